@@ -14,7 +14,7 @@ import pytest
 from conftest import erd
 
 import screwcli
-from screwcli import cache, loader
+from screwcli import cache, source
 
 UR5 = erd("ur_description/urdf/ur5_robot.urdf")
 PANDA = erd("panda_description/urdf/panda.urdf")
@@ -102,7 +102,7 @@ def test_xacro_is_refused_with_advice(tmp_path):
 
 
 def test_too_large(tmp_path, monkeypatch):
-    monkeypatch.setattr(loader, "MAX_BYTES", 100)
+    monkeypatch.setattr(source, "MAX_BYTES", 100)
     refused(tmp_path, robot(links("a" * 200)), "larger than")
 
 

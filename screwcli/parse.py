@@ -1,0 +1,67 @@
+"""Strict reading of numbers from text: URDF attributes and joint values.
+
+Python's ``float`` accepts far more than a number written in a URDF or a CSV file: underscores
+(``float("0_5") == 5.0``), digits of other scripts (``float("٣") == 3.0``), surrounding white space of any kind,
+``"infinity"`` and ``"nan"``. Every numeric field the project reads goes through :func:`number`, which takes
+only ASCII decimal notation: an optional sign, digits with an optional point, an optional exponent. ``inf`` and
+``nan`` are refused unless the caller asks for them.
+
+>>> number("-1.5e-3")
+-0.0015
+>>> numbers("0 0.5  -1")
+(0.0, 0.5, -1.0)
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+from .errors import ScrewError
+
+DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
+NON_FINITE = re.compile(r"[+-]?(?:inf|infinity|nan)\Z", re.ASCII | re.IGNORECASE)
+SEPARATORS = " \t\n\r"  # XML white space; nothing else separates numbers
+
+
+def is_number(text: str, *, allow_inf: bool = False) -> bool:
+    """Whether ``text`` is one number in strict ASCII decimal notation (no surrounding white space)."""
+    return bool(DECIMAL.match(text) or (allow_inf and NON_FINITE.match(text) and "nan" not in text.lower()))
+
+
+def number(text: str, what: str = "value", *, allow_inf: bool = False) -> float:
+    """Parse one number strictly.
+
+    Args:
+        text: the text, e.g. ``"1e-3"``; no white space, underscores or non-ASCII digits.
+        what: what the number is, for the message (``"joint 'j1' limit lower"``).
+        allow_inf: accept ``inf``/``-inf`` (never ``nan``).
+
+    Returns:
+        float, finite unless ``allow_inf``; a decimal too large for a double (``1e400``) is refused as not finite.
+
+    Raises:
+        ScrewError: naming ``what`` and the text.
+    """
+    if not isinstance(text, str):
+        raise ScrewError(f"{what}: {text!r} is not a number")
+    if DECIMAL.match(text):
+        x = float(text)
+        if math.isinf(x) and not allow_inf:
+            raise ScrewError(f"{what}: {text} is too large (not a finite double)")
+        return x
+    if NON_FINITE.match(text):
+        if allow_inf and "nan" not in text.lower():
+            return float(text)
+        raise ScrewError(f"{what}: {text} is not a finite number")
+    raise ScrewError(f"{what}: {text!r} is not a number")
+
+
+def numbers(text: str, what: str = "value", *, count: int | None = None) -> tuple[float, ...]:
+    """Parse white-space separated numbers strictly (XML white space only), optionally exactly ``count`` of them."""
+    if not isinstance(text, str):
+        raise ScrewError(f"{what}: {text!r} is not a list of numbers")
+    fields = re.split(r"[ \t\n\r]+", text.strip(SEPARATORS)) if text.strip(SEPARATORS) else []
+    if count is not None and len(fields) != count:
+        raise ScrewError(f"{what} = {text!r} must have {count} numbers, has {len(fields)}")
+    return tuple(number(f, what) for f in fields)
