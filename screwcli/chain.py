@@ -19,9 +19,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._array import as_array
+from .constants import FRAMES
 from .errors import ScrewError
-
-FRAMES = ("spatial", "body", "hybrid")
 
 
 @dataclass(frozen=True)

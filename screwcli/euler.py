@@ -22,10 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import so3
+from . import quaternion, so3
 from ._array import as_array
 from .errors import ScrewError
-from .quaternion import _from_matrix as _quaternion_from_matrix
 
 __all__ = ["SEQUENCES", "from_matrix", "matrix_to_rpy", "rpy_to_matrix", "to_matrix"]
 
@@ -88,7 +87,7 @@ def from_matrix(R, seq: str = "zyz") -> np.ndarray:
         ScrewError: unknown sequence, bad shape or non-finite entries.
     """
     s1, s2, s3 = _parse(seq)
-    q = _quaternion_from_matrix(as_array(R, (3, 3), "R"))
+    q = quaternion.from_matrix(R)
     # The method is stated for extrinsic sequences: intrinsic (s1, s2, s3) is extrinsic (s3, s2, s1).
     i, j, k = s3, s2, s1
     proper = i == k

@@ -30,8 +30,7 @@ import numpy as np
 
 from ._array import as_array
 from ._parallel import for_chunks
-
-CHUNK = 8192  # configurations per sweep: large enough to amortise numpy's call overhead, small for the cache
+from .constants import CHUNK, FRAMES
 
 
 def _frame_with_z(z: np.ndarray) -> np.ndarray:
@@ -298,10 +297,10 @@ def change_frame(g, Js, frame: str) -> np.ndarray:
         ``(..., 6, k)``, computed batch-last like the engine (``np.cross`` on batch-first views is ten times
         slower) and returned as a batch-first view.
     """
-    if frame not in ("spatial", "body", "hybrid"):
+    if frame not in FRAMES:
         from .errors import ScrewError
 
-        raise ScrewError(f"unknown frame {frame!r}: choose one of spatial, body, hybrid")
+        raise ScrewError(f"unknown frame {frame!r}: choose one of {', '.join(FRAMES)}")
     Js = np.asarray(Js, dtype=np.float64)
     if frame == "spatial":
         return Js

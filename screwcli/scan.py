@@ -32,12 +32,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import singularity
+from .constants import CHUNK
 from .errors import ScrewError
 
 MEASURES = ("inverse_condition", "sigma_min", "yoshikawa")
 ROWS = ("all", "linear", "angular")
 THRESHOLD = 1e-2  # near-singular: measure < 0.01 (a condition number above 100 for inverse_condition)
-BATCH = 8192  # configurations per batch
+BATCH = CHUNK  # configurations per batch
 RESERVOIR = 65536  # configurations kept for the percentiles
 WORST = 5
 BINS = 20  # most bars of the histogram

@@ -154,8 +154,8 @@ def screw_motion(pitch, point, direction, theta) -> np.ndarray:
     wxq = np.cross(w, q)
     p_rot = -np.sin(tb) * wxq - 2.0 * np.sin(0.5 * tb) ** 2 * np.cross(w, wxq) + hf * tb * w
     p_trans = tb * w
-    R_rot = so3._exp(w, t)
+    R_rot = so3.exp(w, t, check=False)
     fin3 = finite[..., None]
     p = np.where(fin3, p_rot, p_trans)
     R = np.where(fin3[..., None], R_rot, np.eye(3))
-    return se3._compose(R, p)
+    return se3.from_rotation_translation(R, p, check=False)

@@ -45,6 +45,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .constants import CHUNK
 from .errors import ScrewError
 
 RTOL = 1e-9  # rank: sigma <= RTOL * max(1, sigma_max) counts as zero
@@ -184,7 +185,6 @@ class Conditioning(NamedTuple):
 
 
 R_EXACT = 1e-3  # below this sigma_min / sigma_max, conditioning() takes LAPACK's singular values
-_CHUNK = 8192  # matrices per pass: amortises numpy's call overhead, work arrays stay in the L3 cache
 _EPS = float(np.finfo(np.float64).eps)
 
 
@@ -254,7 +254,7 @@ def conditioning(J, tol=None, rows: str = "all") -> Conditioning:
 
     from ._parallel import for_chunks
 
-    for_chunks(fast, total, _CHUNK)
+    for_chunks(fast, total, CHUNK)
     t = _tolerance(smax[:, None], tol)
     ok &= (smin > 2.0 * t) & (smin >= R_EXACT * smax)
     rk = np.full(total, k, dtype=np.intp)

@@ -18,26 +18,23 @@ import numpy as np
 
 from ._array import as_array, as_scalar_batch, require_unit
 
-__all__ = ["exp", "hat", "is_rotation", "log", "rot_x", "rot_y", "rot_z", "vee"]
+__all__ = ["exp", "hat", "is_rotation", "log", "norm", "rot_x", "rot_y", "rot_z", "vee"]
 
 # Axis returned by log() when the rotation is the identity and every axis is equally right.
 _DEFAULT_AXIS = np.array([0.0, 0.0, 1.0])
 
 
-def hat(omega) -> np.ndarray:
+def hat(omega, *, check: bool = True) -> np.ndarray:
     """The skew-symmetric matrix of a 3-vector, so that ``hat(omega) @ b = omega x b``.
 
     Args:
         omega: ``(..., 3)``.
+        check: validate ``omega``; ``False`` trusts float64 arrays of the right shape (the library's own calls).
 
     Returns:
         ``(..., 3, 3)``: ``[[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]`` (MLS sec. 2.2.2).
     """
-    w = as_array(omega, (3,), "omega")
-    return _hat(w)
-
-
-def _hat(w: np.ndarray) -> np.ndarray:
+    w = as_array(omega, (3,), "omega") if check else omega
     w1, w2, w3 = w[..., 0], w[..., 1], w[..., 2]
     z = np.zeros_like(w1)
     return np.stack(
@@ -50,7 +47,7 @@ def _hat(w: np.ndarray) -> np.ndarray:
     )
 
 
-def vee(W) -> np.ndarray:
+def vee(W, *, check: bool = True) -> np.ndarray:
     """The 3-vector of a skew-symmetric matrix, the inverse of :func:`hat`.
 
     It reads the skew-symmetric part ``(W - W^T) / 2``, so a matrix that is skew only up to rounding
@@ -58,22 +55,20 @@ def vee(W) -> np.ndarray:
 
     Args:
         W: ``(..., 3, 3)``.
+        check: validate ``W``; ``False`` trusts float64 arrays of the right shape (the library's own calls).
 
     Returns:
         ``(..., 3)``: ``(W32, W13, W21)`` of the skew part.
     """
-    W = as_array(W, (3, 3), "W")
-    return _vee(W)
-
-
-def _vee(W: np.ndarray) -> np.ndarray:
+    if check:
+        W = as_array(W, (3, 3), "W")
     return 0.5 * np.stack(
         [W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0], W[..., 1, 0] - W[..., 0, 1]],
         axis=-1,
     )
 
 
-def exp(omega, theta) -> np.ndarray:
+def exp(omega, theta, *, check: bool = True) -> np.ndarray:
     """Rotation by ``theta`` about the unit axis ``omega``: Rodrigues' formula.
 
     ``e^{hat(omega) theta} = I + hat(omega) sin(theta) + hat(omega)^2 (1 - cos(theta))`` (seed, "Exponential
@@ -82,6 +77,8 @@ def exp(omega, theta) -> np.ndarray:
     Args:
         omega: ``(..., 3)``, unit axes.
         theta: ``(...)``, angles in radians; broadcasts with the batch of ``omega``.
+        check: validate ``omega`` and ``theta``; ``False`` trusts float64 arrays, and then ``omega`` may also be
+            0 (giving I).
 
     Returns:
         ``(..., 3, 3)`` rotation matrices.
@@ -89,22 +86,19 @@ def exp(omega, theta) -> np.ndarray:
     Raises:
         ScrewError: ``omega`` is not ``(..., 3)``, not finite, or not a unit vector.
     """
-    w = as_array(omega, (3,), "omega")
-    require_unit(w, "omega")
-    t = as_scalar_batch(theta, "theta")
-    return _exp(w, t)
-
-
-def _exp(w: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Rodrigues without checks; ``w`` may also be 0 (giving I)."""
-    W = _hat(w)
+    if check:
+        omega = as_array(omega, (3,), "omega")
+        require_unit(omega, "omega")
+        theta = as_scalar_batch(theta, "theta")
+    t = theta
+    W = hat(omega, check=False)
     s = np.sin(t)[..., None, None]
     # 1 - cos(t) = 2 sin^2(t/2) keeps full relative precision for small t.
     c1 = (2.0 * np.sin(0.5 * t) ** 2)[..., None, None]
     return np.eye(3) + s * W + c1 * (W @ W)
 
 
-def log(R) -> tuple[np.ndarray, np.ndarray]:
+def log(R, *, check: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Exponential coordinates of a rotation: the unit axis ``omega`` and angle ``theta`` in ``[0, pi]``.
 
     Inverse of :func:`exp` (MLS sec. 2.2.2): ``trace(R) = 1 + 2 cos(theta)`` and
@@ -119,6 +113,7 @@ def log(R) -> tuple[np.ndarray, np.ndarray]:
 
     Args:
         R: ``(..., 3, 3)`` rotation matrices.
+        check: validate ``R``; ``False`` trusts float64 arrays of the right shape (the library's own calls).
 
     Returns:
         ``(omega, theta)``: unit axes ``(..., 3)`` and angles ``(...)`` in ``[0, pi]``.
@@ -126,18 +121,10 @@ def log(R) -> tuple[np.ndarray, np.ndarray]:
     Raises:
         ScrewError: ``R`` is not ``(..., 3, 3)`` or not finite.
     """
-    R = as_array(R, (3, 3), "R")
-    return _log(R)
-
-
-def _norm(x: np.ndarray) -> np.ndarray:
-    """Length of 3-vectors by hypot, not sqrt of a sum of squares, which underflows below ~1e-154."""
-    return np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2])
-
-
-def _log(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    s = _vee(R)  # sin(theta) * omega
-    sin_t = _norm(s)
+    if check:
+        R = as_array(R, (3, 3), "R")
+    s = vee(R, check=False)  # sin(theta) * omega
+    sin_t = norm(s)
     cos_t = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
     theta = np.arctan2(sin_t, cos_t)
 
@@ -157,6 +144,18 @@ def _log(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     omega = np.where((cos_t < 0.0)[..., None], axis_sym, axis_skew)
     return omega, theta
+
+
+def norm(x) -> np.ndarray:
+    """Length of 3-vectors by ``hypot``, not the square root of a sum of squares, which underflows below ~1e-154.
+
+    Args:
+        x: ``(..., 3)`` float64 (not checked: a kernel for the math modules).
+
+    Returns:
+        ``(...)``.
+    """
+    return np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2])
 
 
 def _rot(axis: int, angle, name: str) -> np.ndarray:
@@ -208,7 +207,7 @@ def rot_z(gamma) -> np.ndarray:
     return _rot(2, gamma, "gamma")
 
 
-def is_rotation(R, tol: float = 1e-9) -> np.ndarray:
+def is_rotation(R, tol: float = 1e-9, *, check: bool = True) -> np.ndarray:
     """Whether each matrix is in SO(3): ``R R^T = I`` and ``det R = 1``, entrywise within ``tol``.
 
     A matrix holding nan or inf is simply not a rotation (``False``), so one bad element does not
@@ -217,6 +216,7 @@ def is_rotation(R, tol: float = 1e-9) -> np.ndarray:
     Args:
         R: ``(..., 3, 3)``.
         tol: tolerance on ``max |R R^T - I|`` and on ``|det R - 1|``.
+        check: validate ``R``'s shape; ``False`` trusts float64 arrays of the right shape (the library's own calls).
 
     Returns:
         ``(...)`` bool array.
@@ -224,11 +224,8 @@ def is_rotation(R, tol: float = 1e-9) -> np.ndarray:
     Raises:
         ScrewError: ``R`` is not numeric or not ``(..., 3, 3)``.
     """
-    R = as_array(R, (3, 3), "R", finite=False)
-    return _is_rotation(R, tol)
-
-
-def _is_rotation(R: np.ndarray, tol: float) -> np.ndarray:
+    if check:
+        R = as_array(R, (3, 3), "R", finite=False)
     finite = np.all(np.isfinite(R), axis=(-2, -1))
     Rf = np.where(finite[..., None, None], R, 0.0)
     ortho = np.max(np.abs(Rf @ np.swapaxes(Rf, -1, -2) - np.eye(3)), axis=(-2, -1))

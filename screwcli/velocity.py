@@ -49,7 +49,7 @@ def spatial_angular_velocity(R, R_dot) -> np.ndarray:
     """
     R = as_array(R, (3, 3), "R")
     R_dot = as_array(R_dot, (3, 3), "R_dot")
-    return so3._vee(R_dot @ np.swapaxes(R, -1, -2))
+    return so3.vee(R_dot @ np.swapaxes(R, -1, -2), check=False)
 
 
 def body_angular_velocity(R, R_dot) -> np.ndarray:
@@ -66,7 +66,7 @@ def body_angular_velocity(R, R_dot) -> np.ndarray:
     """
     R = as_array(R, (3, 3), "R")
     R_dot = as_array(R_dot, (3, 3), "R_dot")
-    return so3._vee(np.swapaxes(R, -1, -2) @ R_dot)
+    return so3.vee(np.swapaxes(R, -1, -2) @ R_dot, check=False)
 
 
 def spatial_velocity(g, g_dot) -> np.ndarray:
@@ -84,7 +84,7 @@ def spatial_velocity(g, g_dot) -> np.ndarray:
     """
     g = as_array(g, (4, 4), "g")
     g_dot = as_array(g_dot, (4, 4), "g_dot")
-    return se3._vee(g_dot @ se3._inverse(g))
+    return se3.vee(g_dot @ se3.inverse(g, check=False), check=False)
 
 
 def body_velocity(g, g_dot) -> np.ndarray:
@@ -102,7 +102,7 @@ def body_velocity(g, g_dot) -> np.ndarray:
     """
     g = as_array(g, (4, 4), "g")
     g_dot = as_array(g_dot, (4, 4), "g_dot")
-    return se3._vee(se3._inverse(g) @ g_dot)
+    return se3.vee(se3.inverse(g, check=False) @ g_dot, check=False)
 
 
 def body_to_spatial(V_b, g) -> np.ndarray:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,7 +13,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "screwcli"
 
 # Lower number = lower layer. The engine (kinematics) works on arrays only, so it sits with the mathematics.
 LAYERS = {
-    "errors": 0, "_array": 0, "_parallel": 0, "parse": 0,
+    "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "parse": 0,
     "so3": 1, "quaternion": 1, "euler": 1, "se3": 1, "screws": 1, "velocity": 1, "kinematics": 1,
     "robots": 2, "chain": 2, "loader": 2, "cache": 2, "source": 2,
     "singularity": 3, "validate": 3, "scan": 3,
@@ -66,3 +68,9 @@ def test_the_library_never_imports_the_cli():
     for path in SOURCES:
         if path.relative_to(PACKAGE).parts[0] != "cli":
             assert "cli" not in _imports(path), path
+
+
+def test_constants_need_no_numpy():
+    """The command line reads its choices from screwcli.constants before numpy is imported."""
+    code = "import sys, screwcli.constants as c; assert c.FRAMES and 'numpy' not in sys.modules, sorted(sys.modules)"
+    subprocess.run([sys.executable, "-c", code], check=True)

@@ -13,6 +13,7 @@ from contextlib import contextmanager
 
 import click
 
+from ..constants import FRAMES
 from .options import (
     ScrewCommand,
     chain_options,
@@ -22,8 +23,6 @@ from .options import (
     q_options,
     robot_argument,
 )
-
-FRAMES = ("spatial", "body", "hybrid")
 
 
 def warn(message: str) -> None:

@@ -13,9 +13,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..constants import CHUNK
 from ..errors import ScrewError
-
-CHUNK = 8192  # configurations per call into the batched engine
 
 
 def _number(text: str, what: str) -> float:

@@ -11,8 +11,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
-
 
 class Header(NamedTuple):
     """Which chain a result is about."""

@@ -11,6 +11,7 @@ import sys
 
 import click
 
+from ..constants import CHUNK
 from .options import ScrewCommand, chain_options, debug_option, robot_argument
 
 
@@ -73,7 +74,7 @@ def _names(text: str | None) -> list[str] | None:
               help="Exit 1 when the near-singular fraction exceeds FRACTION (for CI).")
 @click.option("--worst", type=int, default=5, show_default=True, metavar="K", callback=_at_least(0),
               help="How many of the worst configurations to show.")
-@click.option("--batch", type=int, default=8192, show_default=True, metavar="B", callback=_at_least(1),
+@click.option("--batch", type=int, default=CHUNK, show_default=True, metavar="B", callback=_at_least(1),
               help="Configurations per batch: memory is bounded by it, whatever N.")
 @chain_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (full precision, radians).")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 import math
 
-from ..results import ROWS
+from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
 
 

@@ -14,7 +14,7 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from ..results import ROWS
+from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
 
 

@@ -1,0 +1,19 @@
+"""Names and sizes shared by the library and the command line, in one place; importable without numpy.
+
+The command line reads them for its choices and defaults (so ``screw --help`` imports nothing heavy), the
+library for its checks, so the two cannot drift apart.
+"""
+
+from __future__ import annotations
+
+#: Frames a Jacobian can be expressed in: ``J^s`` (MLS eq. 3.54), ``J^b = Ad_g^-1 J^s`` (eq. 3.55), and the
+#: velocity of the tool origin with the angular velocity, both in base axes.
+FRAMES = ("spatial", "body", "hybrid")
+
+#: The rows of a Jacobian and the components of a twist ``(v, omega)``: linear first, as in MLS.
+JACOBIAN_ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+#: Configurations per sweep of the engine, per pass of the singular-value kernels, per call the command line
+#: makes for many configurations and per batch of a scan: large enough to amortise numpy's call overhead,
+#: small enough that the work arrays stay in the cache.
+CHUNK = 8192
