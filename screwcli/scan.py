@@ -10,9 +10,8 @@ whose size does not depend on ``N``:
 - **Evaluation** (MLS section 3.4, as :func:`screwcli.singularity.analyze`): the pose, the spatial Jacobian and
   the joints' current twists in one sweep (:meth:`~screwcli.chain.Chain.fk_jacobian_twists`); the hybrid
   Jacobian (tool-origin velocity and angular velocity, base axes); its rank and manipulability measures
-  (:func:`screwcli.singularity.conditioning`, exact, without the middle singular values), for all rows and
-  for the rows of the chosen measure; the seed's four geometric cases
-  (:func:`screwcli.singularity.chain_cases`).
+  (:func:`screwcli.conditioning.conditioning`, without the middle singular values), for all rows and for the
+  rows of the chosen measure; the seed's four geometric cases (:func:`screwcli.cases.chain_cases`).
 - **Statistics.** Exact counts (singular, near-singular, each case and each set of joints); exact minimum,
   maximum and mean of every measure; percentiles from a uniform random subsample of at most ``reservoir``
   configurations (every configuration when ``N <= reservoir``, then they are exact); an exact histogram of
@@ -24,6 +23,7 @@ Memory is ``O(batch + reservoir + worst)`` whatever ``N``. Units: radians and me
 
 from __future__ import annotations
 
+import difflib
 import math
 import time
 from collections.abc import Callable, Iterable, Mapping
@@ -32,6 +32,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import singularity
+from ._parallel import workers
+from .cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, count_cases
+from .conditioning import conditioning
 from .constants import CHUNK
 from .errors import ScrewError
 
@@ -53,7 +56,7 @@ class Measure:
     """A manipulability measure of some rows of the hybrid Jacobian: ``yoshikawa:linear`` and the like.
 
     ``rows`` ``"linear"`` (``vx vy vz``, m per unit of q) or ``"angular"`` (``wx wy wz``, rad per unit of q)
-    keep one unit; ``"all"`` mixes metres and radians (see :func:`screwcli.singularity.manipulability`).
+    keep one unit; ``"all"`` mixes metres and radians (see :func:`screwcli.conditioning.manipulability`).
     """
 
     name: str = "inverse_condition"
@@ -111,8 +114,6 @@ def _index(chain, name: str, what: str) -> int:
         if j.name == name and j.mimic is not None:
             raise ScrewError(f"{what}: joint {name!r} mimics {chain.joint_names[j.variable]!r}; use "
                              f"{chain.joint_names[j.variable]} instead")
-    import difflib
-
     near = difflib.get_close_matches(name, chain.joint_names, n=3)
     hint = f"; did you mean {', '.join(near)}?" if near else ""
     raise ScrewError(f"{what}: {name!r} is not a joint of the chain {chain.base} -> {chain.tip}{hint} "
@@ -433,14 +434,14 @@ def _labels(measure: Measure) -> list[str]:
 
 def _evaluate(chain, q, tol, measure: Measure, full: int, angle_tol: float, length_tol: float) -> _Batch:
     _, H, twists = chain.fk_jacobian_twists(q, "hybrid")
-    c = singularity.conditioning(H, tol)
+    c = conditioning(H, tol)
     cols = [getattr(c, name) for name in MEASURES]
     chosen = getattr(c, measure.name)
     if measure.rows != "all":
-        b = singularity.conditioning(H, rows=measure.rows)
+        b = conditioning(H, rows=measure.rows)
         cols += [getattr(b, name) for name in MEASURES]
         chosen = getattr(b, measure.name)
-    ids, table = singularity.chain_cases(chain, twists, angle_tol=angle_tol, length_tol=length_tol)
+    ids, table = chain_cases(chain, twists, angle_tol=angle_tol, length_tol=length_tol)
     return _Batch(c.rank < full, np.stack(cols, axis=1), chosen, ids, table)
 
 
@@ -489,16 +490,13 @@ class _Tally:
         return out
 
     def cases(self) -> tuple[dict[str, int], tuple[CaseCount, ...]]:
-        counts = dict.fromkeys(singularity.CASES, 0)
         found: dict[tuple[str, tuple[str, ...]], int] = {}
         for res, k in zip(self.table, self.per_result, strict=True):
-            for name in {c.case for c in res}:
-                counts[name] += k
             for c in res:
                 found[c.case, c.joints] = found.get((c.case, c.joints), 0) + k
-        order = {name: i for i, name in enumerate(singularity.CASES)}
+        order = {name: i for i, name in enumerate(CASES)}
         ranked = sorted(found.items(), key=lambda item: (-item[1], order[item[0][0]], item[0][1]))
-        return counts, tuple(CaseCount(c, js, k) for (c, js), k in ranked)
+        return count_cases(self.table, self.per_result), tuple(CaseCount(c, js, k) for (c, js), k in ranked)
 
 
 # ---------------------------------------------------------------------------------------------- the scan
@@ -507,7 +505,7 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
          vary: Iterable[str] | None = None, fixed: Mapping[str, float] | None = None, batch: int = BATCH,
          worst: int = WORST, reservoir: int = RESERVOIR, bins: int = BINS,
          progress: Callable[[int, int], None] | None = None,
-         angle_tol: float = singularity.ANGLE_TOL, length_tol: float = singularity.LENGTH_TOL) -> ScanReport:
+         angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL) -> ScanReport:
     """Scan a chain's workspace: how often, where and how it is singular or badly conditioned.
 
     Batches are evaluated on a small thread pool (``SCREW_THREADS``, default the usable cores; numpy
@@ -547,8 +545,6 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
     rng = np.random.default_rng(seed)
     keys = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])  # the subsample's own stream
     args = (tol, m, min(6, chain.n), float(angle_tol), float(length_tol))
-    from ._parallel import workers
-
     threads = min(workers(), -(-samples // batch))
     pending: list = []  # (future or batch, q, start, keys), in sample order
     done = folded = 0

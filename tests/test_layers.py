@@ -17,6 +17,8 @@ LAYERS = {
     "so3": 1, "quaternion": 1, "euler": 1, "se3": 1, "screws": 1, "velocity": 1, "kinematics": 1,
     "robots": 2, "chain": 2, "loader": 2, "cache": 2, "source": 2,
     "singularity": 3, "validate": 3, "scan": 3,
+    "conditioning": 1, "extremes": 1,  # pure numerics on batches of matrices, below the analysis that uses them
+    "cases": 3, "prefilter": 3,
     "cli": 4,
 }
 

@@ -1,4 +1,4 @@
-"""Tests of screwcli.scan and of the fast paths it runs on (singularity.conditioning, the case pre-filter).
+"""Tests of screwcli.scan and of the fast paths it runs on (conditioning.conditioning, the case pre-filter).
 
 Oracles: scipy.linalg.svdvals and np.linalg.svd for singular values; the full geometric-case search without
 its pre-filter; the planar 2R arm's closed form l1 l2 |sin theta_2| and the analytic probability of
@@ -18,6 +18,8 @@ from conftest import BUNDLED, erd
 
 import screwcli
 from screwcli import ScrewError, singularity
+from screwcli.cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, search
+from screwcli.conditioning import R_EXACT, RTOL, conditioning, rank
 from screwcli.scan import PERCENTILES, THRESHOLD, Measure, plan, scan
 
 RNG = np.random.default_rng(20240612)
@@ -104,17 +106,17 @@ def stress(shape, count=200):
 @pytest.mark.parametrize("shape", [(6, 7), (6, 6), (6, 3), (3, 7), (3, 3), (6, 2), (2, 6), (6, 1), (6, 9)])
 def test_conditioning_against_svdvals(shape):
     J = stress(shape)
-    c = singularity.conditioning(J)
+    c = conditioning(J)
     ref = np.array([scipy.linalg.svdvals(x) for x in J])
     smax, smin = ref[:, 0], ref[:, -1]
     inv = smin / smax
-    expected_rank = np.sum(ref > singularity.RTOL * np.maximum(1, smax)[:, None], axis=1)
+    expected_rank = np.sum(ref > RTOL * np.maximum(1, smax)[:, None], axis=1)
     np.testing.assert_array_equal(c.rank, expected_rank)
     # the documented bounds: sigma_max to a few eps relative, sigma_min to a few eps * sigma_max absolute ...
     assert np.all(np.abs(c.sigma_max - smax) <= 16 * EPS * smax)
     assert np.all(np.abs(c.sigma_min - smin) <= 16 * EPS * smax)
     # ... which is 1e-12 relative above the cut-off, for the product of all singular values too
-    fast = inv >= singularity.R_EXACT
+    fast = inv >= R_EXACT
     assert fast.sum() > 0.3 * len(J)
     assert np.all(np.abs(c.sigma_min - smin)[fast] <= 1e-12 * smin[fast])
     assert np.all(np.abs(c.yoshikawa - ref.prod(axis=1))[fast] <= 1e-12 * ref.prod(axis=1)[fast])
@@ -123,9 +125,9 @@ def test_conditioning_against_svdvals(shape):
 
 def test_conditioning_takes_lapack_values_below_the_cut_off():
     J = stress((6, 7), 100)
-    c = singularity.conditioning(J)
+    c = conditioning(J)
     s = np.linalg.svd(J, compute_uv=False)
-    slow = s[:, -1] / s[:, 0] < singularity.R_EXACT * 0.99
+    slow = s[:, -1] / s[:, 0] < R_EXACT * 0.99
     assert slow.sum() > 10
     np.testing.assert_array_equal(c.sigma_min[slow], s[slow, -1])
     np.testing.assert_array_equal(c.sigma_max[slow], s[slow, 0])
@@ -135,9 +137,9 @@ def test_conditioning_takes_lapack_values_below_the_cut_off():
 def test_conditioning_on_robot_jacobians_and_the_gram_matrix_bound(panda):
     q = RNG.uniform(panda.lower, panda.upper, (3000, panda.n))
     J = panda.jacobian(q, "hybrid")
-    c = singularity.conditioning(J)
+    c = conditioning(J)
     s = np.linalg.svd(J, compute_uv=False)
-    fast = s[:, -1] / s[:, 0] >= singularity.R_EXACT
+    fast = s[:, -1] / s[:, 0] >= R_EXACT
     rel = np.abs(c.sigma_min - s[:, -1]) / s[:, -1]
     assert rel[fast].max() <= 1e-12
     # why not eigvalsh(J J^T): its error grows as eps (sigma_max / sigma_min)^2, 1e-10 at the same cut-off
@@ -148,30 +150,30 @@ def test_conditioning_on_robot_jacobians_and_the_gram_matrix_bound(panda):
 def test_conditioning_rank_tolerance_and_degenerate_matrices():
     s = [3.0, 1.0, 1e-3, 1e-7, 1e-12, 0.0]
     J = with_singular_values(s, 6, 6)
-    assert singularity.conditioning(J).rank == singularity.rank(J) == 4
-    assert singularity.conditioning(J, tol=1e-2).rank == 2
-    assert singularity.conditioning(np.stack([J, J]), tol=np.array([1e-2, 1e-8])).rank.tolist() == [2, 4]
-    assert singularity.conditioning(J, tol=1e-14).rank == 5
-    z = singularity.conditioning(np.zeros((6, 4)))
+    assert conditioning(J).rank == rank(J) == 4
+    assert conditioning(J, tol=1e-2).rank == 2
+    assert conditioning(np.stack([J, J]), tol=np.array([1e-2, 1e-8])).rank.tolist() == [2, 4]
+    assert conditioning(J, tol=1e-14).rank == 5
+    z = conditioning(np.zeros((6, 4)))
     assert (z.rank, z.sigma_max, z.sigma_min, z.inverse_condition, z.yoshikawa) == (0, 0.0, 0.0, 0.0, 0.0)
-    e = singularity.conditioning(np.zeros((5, 6, 0)))
+    e = conditioning(np.zeros((5, 6, 0)))
     assert e.rank.shape == (5,) and not e.yoshikawa.any()
-    one = singularity.conditioning(np.eye(6)[:, :1])
+    one = conditioning(np.eye(6)[:, :1])
     assert (one.sigma_min, one.inverse_condition, one.yoshikawa) == (1.0, 1.0, 1.0)
     with pytest.raises(ScrewError, match="rows"):
-        singularity.conditioning(np.eye(6), rows="translational")
+        conditioning(np.eye(6), rows="translational")
     for bad in (-1, np.nan, "x", [1e-3, 1e-4]):
         with pytest.raises(ScrewError, match="tol"):
-            singularity.conditioning(np.eye(6), tol=bad)
+            conditioning(np.eye(6), tol=bad)
 
 
 @pytest.mark.parametrize("batch", [(), (1,), (3, 1, 2)])
 def test_conditioning_batches(batch):
     J = RNG.normal(size=batch + (6, 7))
-    c = singularity.conditioning(J)
+    c = conditioning(J)
     assert c.rank.shape == c.sigma_min.shape == batch
     for idx in np.ndindex(*batch):
-        one = singularity.conditioning(J[idx])
+        one = conditioning(J[idx])
         assert one.rank == c.rank[idx]
         np.testing.assert_allclose(one.sigma_min, c.sigma_min[idx], rtol=1e-14)
         np.testing.assert_allclose(one.yoshikawa, c.yoshikawa[idx], rtol=1e-14)
@@ -180,18 +182,18 @@ def test_conditioning_batches(batch):
 def test_conditioning_does_not_depend_on_threads(monkeypatch, panda):
     J = panda.jacobian(RNG.uniform(panda.lower, panda.upper, (20000, panda.n)), "hybrid")
     monkeypatch.setenv("SCREW_THREADS", "1")
-    one = singularity.conditioning(J)
+    one = conditioning(J)
     monkeypatch.setenv("SCREW_THREADS", "2")
-    two = singularity.conditioning(J)
+    two = conditioning(J)
     for a, b in zip(one, two, strict=True):
         np.testing.assert_array_equal(a, b)
 
 
 # ---------------------------------------------------------------------------------------------- the case pre-filter
 def same_cases(twists, revolute, **tol):
-    args = (float(tol.get("angle_tol", singularity.ANGLE_TOL)), float(tol.get("length_tol", singularity.LENGTH_TOL)))
-    a_ids, a_table = singularity._search(twists, revolute, *args, prefilter=True)
-    b_ids, b_table = singularity._search(twists, revolute, *args, prefilter=False)
+    args = (float(tol.get("angle_tol", ANGLE_TOL)), float(tol.get("length_tol", LENGTH_TOL)))
+    a_ids, a_table = search(twists, revolute, *args, prefilter=True)
+    b_ids, b_table = search(twists, revolute, *args, prefilter=False)
     got = [a_table[i] for i in a_ids]
     want = [b_table[i] for i in b_ids]
     assert got == want
@@ -253,7 +255,7 @@ def test_prefilter_changes_no_answer_near_the_tolerances():
     tw = np.array(batch)
     found = same_cases(tw, np.ones(6, dtype=bool))
     kinds = {case for res in found for case, _ in res}
-    assert kinds == set(singularity.CASES)
+    assert kinds == set(CASES)
     same_cases(tw, np.ones(6, dtype=bool), angle_tol=1e-6, length_tol=1e-6)
     same_cases(tw, np.ones(6, dtype=bool), angle_tol=1e-13, length_tol=1e-14)
     same_cases(tw, np.ones(6, dtype=bool), angle_tol=3e-3, length_tol=1e-3)  # coarser than the filter's cut-off
@@ -264,11 +266,11 @@ def test_chain_cases_match_analyze(ur5):
     q = RNG.uniform(-np.pi, np.pi, (500, 6))
     q[::3, 4] = 0.0
     q[1::4, 2] = 0.0
-    ids, table = singularity.chain_cases(ur5, ur5.joint_twists(q))
+    ids, table = chain_cases(ur5, ur5.joint_twists(q))
     assert table[0] == ()
     assert [table[i] for i in ids] == list(singularity.analyze(ur5, q).cases)
     with pytest.raises(ScrewError, match="shape"):
-        singularity.chain_cases(ur5, np.zeros((3, 5, 6)))
+        chain_cases(ur5, np.zeros((3, 5, 6)))
 
 
 # ---------------------------------------------------------------------------------------------- sampling plans

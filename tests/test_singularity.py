@@ -1,4 +1,5 @@
-"""Tests of screwcli.singularity: rank, manipulability and the seed's four singularity cases.
+"""Tests of screwcli.singularity (the analysis and its report), screwcli.conditioning (rank, manipulability)
+and screwcli.cases (the seed's four singularity cases).
 
 Expected values come from the robots' geometry (which axes are parallel, where they meet), from determinants
 (np.linalg.det, eigenvalues of J^T J) and from scipy.linalg.svdvals, never from the module's own code paths.
@@ -15,21 +16,18 @@ import scipy.stats
 from conftest import BUNDLED, erd
 
 import screwcli
-from screwcli import ScrewError
-from screwcli.singularity import (
+from screwcli import ScrewError, cases, conditioning, singularity
+from screwcli.cases import (
     CASES,
     Case,
-    analyze,
-    case_counts,
     collinear_revolute,
     geometric_cases,
     intersecting_revolute,
-    manipulability,
     parallel_axes,
     parallel_coplanar_revolute,
-    rank,
-    singular_values,
 )
+from screwcli.conditioning import manipulability, rank, singular_values
+from screwcli.singularity import analyze, case_counts
 
 RNG = np.random.default_rng(20240611)
 
@@ -85,6 +83,18 @@ def ur5():
 @pytest.fixture(scope="module")
 def elbow():
     return screwcli.load(str(BUNDLED / "elbow.urdf"), tip="tool", cache=False)
+
+
+# ---------------------------------------------------------------------------------------------- where things live
+def test_singularity_keeps_the_names_it_had():
+    # the split into conditioning and cases keeps every public name of screwcli.singularity where it was
+    for name in ("singular_values", "rank", "manipulability", "conditioning", "default_tol", "Manipulability",
+                 "Conditioning", "RTOL", "R_EXACT", "ROWS"):
+        assert getattr(singularity, name) is getattr(conditioning, name), name
+    for name in ("geometric_cases", "collinear_revolute", "parallel_coplanar_revolute", "intersecting_revolute",
+                 "parallel_axes", "chain_cases", "Case", "CASES", "ANGLE_TOL", "LENGTH_TOL"):
+        assert getattr(singularity, name) is getattr(cases, name), name
+    assert set(singularity.__all__) <= set(dir(singularity))
 
 
 # ---------------------------------------------------------------------------------------------- singular values, rank

@@ -9,7 +9,7 @@ What is timed:
 - ``scan``: the whole of :func:`screwcli.scan.scan` (sampling, fk + spatial Jacobian + joint twists in one
   sweep, the hybrid Jacobian, rank and the three manipulability measures, the four geometric cases, every
   statistic, the worst configurations' full reports), with the default threads and with one;
-- its parts, one thread: the engine's sweep, ``singularity.conditioning`` (extreme singular values, exact), the
+- its parts, one thread: the engine's sweep, ``conditioning.conditioning`` (extreme singular values, exact), the
   case search with its pre-filter, and numpy's batched SVD for comparison;
 - the peer: for each configuration ``pinocchio.computeFrameJacobian(model, data, q, fid, pinocchio.WORLD)`` and
   ``np.linalg.svd(J, compute_uv=False)`` (what a user would write), and, as a stronger peer, the same loop
@@ -38,7 +38,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import best_of, erd_path, pinocchio_panda  # noqa: E402
 
 import screwcli  # noqa: E402
-from screwcli import singularity  # noqa: E402
+from screwcli.cases import chain_cases  # noqa: E402
+from screwcli.conditioning import R_EXACT, conditioning  # noqa: E402
 from screwcli.scan import scan  # noqa: E402
 
 
@@ -81,10 +82,10 @@ def main(argv=None) -> int:
         t_fk = best_of(lambda: chain.fk_jacobian_twists(Q, "spatial"), args.repeat)
         rows.append(("  part: fk + J^s + joint twists, one sweep", t_fk))
         J = chain.jacobian(Q, "hybrid")
-        t_cond = best_of(lambda: singularity.conditioning(J), args.repeat)
-        rows.append(("  part: singularity.conditioning(J) (rank, measures)", t_cond))
-        t_cases = best_of(lambda: singularity.chain_cases(chain, tw), args.repeat)
-        rows.append(("  part: singularity.chain_cases (pre-filter + search)", t_cases))
+        t_cond = best_of(lambda: conditioning(J), args.repeat)
+        rows.append(("  part: conditioning(J) (rank, measures)", t_cond))
+        t_cases = best_of(lambda: chain_cases(chain, tw), args.repeat)
+        rows.append(("  part: cases.chain_cases (pre-filter + search)   ", t_cases))
         t_svd = best_of(lambda: np.linalg.svd(J, compute_uv=False), max(1, args.repeat // 2))
         rows.append(("  for comparison: np.linalg.svd(J) batched (all sigmas)", t_svd))
 
@@ -113,8 +114,8 @@ def main(argv=None) -> int:
         Jp = np.array([pin.computeFrameJacobian(model, data, qp[i], fid, pin.WORLD)[:, :arm] for i in range(k)])
         assert np.allclose(Jp, Js[:k], atol=1e-12, rtol=0), "Pinocchio's WORLD Jacobian differs from J^s"
         s = np.linalg.svd(Jp, compute_uv=False)
-        c = singularity.conditioning(Jp)
-        fast = s[:, -1] / s[:, 0] >= singularity.R_EXACT
+        c = conditioning(Jp)
+        fast = s[:, -1] / s[:, 0] >= R_EXACT
         for got, want in [(c.sigma_max, s[:, 0]), (c.sigma_min, s[:, -1]), (c.yoshikawa, s.prod(axis=1))]:
             assert np.all(np.abs(got - want)[fast] <= 1e-12 * want[fast]), "conditioning differs from LAPACK"
         rep = max(1, args.repeat // 2)
