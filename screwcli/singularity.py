@@ -42,7 +42,6 @@ from .conditioning import (
     check_tol,
     conditioning,
     default_tol,
-    inverse_condition,
     manipulability,
     rank,
     singular_values,
@@ -56,14 +55,6 @@ __all__ = [
 ]
 
 
-def _measures(s: np.ndarray) -> Manipulability:
-    if s.shape[-1] == 0:  # nothing moves: no ability to move in any direction
-        z = np.zeros(s.shape[:-1])
-        return Manipulability(z, z.copy(), z.copy())
-    smin, smax = s[..., -1], s[..., 0]
-    return Manipulability(smin.copy(), inverse_condition(smin, smax), np.prod(s, axis=-1))
-
-
 @dataclass(frozen=True, eq=False)
 class SingularityReport:
     """Rank, manipulability and geometric cases of a chain at a batch of configurations.
@@ -75,7 +66,9 @@ class SingularityReport:
         rank: numerical rank of the Jacobian.
         full_rank: ``min(6, n)``; 0 for a chain without variables, which is never singular.
         singular_values: ``(..., k)``, ``k = min(6, n)``, descending, of the ``frame`` Jacobian.
-        sigma_min, inverse_condition, yoshikawa: :func:`manipulability` of the ``frame`` Jacobian, all rows.
+        sigma_min, inverse_condition, yoshikawa: the measures of the ``frame`` Jacobian, all rows, from
+            :func:`~screwcli.conditioning.conditioning` like the rank (the very numbers a scan reports; they agree
+            with ``singular_values``, which are LAPACK's, to the bound stated there).
         cases: for one configuration a tuple of :class:`Case`; for a batch an object array of the batch shape
             holding one such tuple per configuration.
         tol: the absolute rank tolerance used, per configuration.
@@ -187,9 +180,8 @@ def analyze(chain, q, tol=None, *, frame: str = "hybrid", angle_tol: float = ANG
     _, J, twists = chain.fk_jacobian_twists(q, frame)  # one sweep over the joints for both
     s = singular_values(J)
     t = check_tol(s, tol)
-    rk = np.sum(s > t[..., None], axis=-1)
+    c = conditioning(J, tol)  # the rank and every measure, from their one source
     full = min(6, chain.n)
-    meas = _measures(s)
     total = int(np.prod(batch, dtype=np.int64))
     twists = twists.reshape((total, len(chain.joints), 6))
     ids, table = chain_cases(chain, twists, angle_tol=angle_tol, length_tol=length_tol)
@@ -200,8 +192,8 @@ def analyze(chain, q, tol=None, *, frame: str = "hybrid", angle_tol: float = ANG
         return x[()] if single else x
 
     return SingularityReport(
-        singular=out(rk < full), rank=out(rk), full_rank=full, singular_values=s,
-        sigma_min=out(meas.sigma_min), inverse_condition=out(meas.inverse_condition), yoshikawa=out(meas.yoshikawa),
+        singular=out(c.rank < full), rank=out(c.rank), full_rank=full, singular_values=s,
+        sigma_min=out(c.sigma_min), inverse_condition=out(c.inverse_condition), yoshikawa=out(c.yoshikawa),
         cases=table[int(ids)] if single else as_objects(table)[ids], tol=out(t), frame=frame,
         angle_tol=float(angle_tol), length_tol=float(length_tol), _case_ids=ids, _case_table=table,
     )

@@ -347,8 +347,9 @@ def test_samples_are_numpys_uniform_draws(ur5):
     q = np.random.default_rng(3).uniform(p.lower, p.upper, (2000, ur5.n))
     for w in r.worst:
         np.testing.assert_array_equal(w.q, q[w.sample])
-    # the worst are the lowest inverse_condition of all samples, by an independent computation
-    exact = singularity.manipulability(ur5.jacobian(q, "hybrid")).inverse_condition
+    # the worst are the lowest inverse_condition of all samples, by an independent computation (LAPACK's SVD)
+    s = np.linalg.svd(ur5.jacobian(q, "hybrid"), compute_uv=False)
+    exact = s[:, -1] / s[:, 0]
     assert [w.sample for w in r.worst] == np.lexsort((np.arange(2000), exact))[:20].tolist()
     np.testing.assert_allclose([w.value for w in r.worst], np.sort(exact)[:20], rtol=1e-12, atol=1e-18)
 
