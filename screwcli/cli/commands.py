@@ -311,6 +311,7 @@ def singular(tol, **kw):
         click.get_current_context().exit(1)
 
 
+from .export import export  # noqa: E402
 from .scan import scan  # noqa: E402  (defined in its own module: a command with its own options and report)
 
-COMMANDS = (robots, info, check, fk, jacobian, singular, scan)
+COMMANDS = (robots, info, check, fk, jacobian, singular, scan, export)

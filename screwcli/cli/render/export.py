@@ -1,0 +1,128 @@
+"""``screw export`` output: a :class:`screwcli.export.ModernRobotics` as text, JSON or numpy code to paste.
+
+Every format says that the screw axes are Modern Robotics' ``(omega, v)``, angular first (screw's own twists
+are ``(v, omega)``). JSON and Python carry full double precision (``repr`` round-trips); ``mr`` is for
+reading, with ``precision`` digits after the point.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .jsonout import dumps
+
+ROWS = ("wx", "wy", "wz", "vx", "vy", "vz")  # Modern Robotics' screw-axis order
+ORDER = "screw axes S = (omega, v), angular first: Modern Robotics' order (screw's twists are (v, omega))"
+
+
+def _title(e) -> str:
+    return f"{e.robot}: {e.base} -> {e.tip} ({e.n} joint{'' if e.n == 1 else 's'}) in Modern Robotics' notation"
+
+
+def _safe(text: str) -> str:
+    """``text`` for one line of a comment: control characters (a newline would end the comment) escaped."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
+# ---------------------------------------------------------------------------------------------- json
+def to_json(e) -> dict:
+    """The JSON object of ``screw export --format json`` (keys in the README); ``null`` where a limit is absent."""
+    return {
+        "robot": e.robot, "base": e.base, "tip": e.tip, "joints": list(e.joints), "kinds": list(e.kinds),
+        "rows": list(ROWS), "Slist": e.Slist, "Blist": e.Blist, "M": e.M,
+        "limits": {"lower": e.lower, "upper": e.upper, "velocity": e.velocity, "effort": e.effort},
+    }
+
+
+def render_json(e) -> str:
+    return dumps(to_json(e)) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------- python
+def _py(x: float) -> str:
+    x = float(x)
+    if math.isinf(x):
+        return "np.inf" if x > 0 else "-np.inf"
+    return repr(x + 0.0)
+
+
+def _py_row(values) -> str:
+    return "[" + ", ".join(_py(x) for x in values) + "]"
+
+
+def render_python(e) -> str:
+    """numpy code that defines ``joints``, ``M``, ``Slist``, ``Blist`` and the limits, ready to paste."""
+    lines = [
+        f"# {_safe(_title(e))} (made by screw export)",
+        f"# {ORDER}.",
+        "# T = mr.FKinSpace(M, Slist, thetalist) = mr.FKinBody(M, Blist, thetalist); thetalist in radians and metres.",
+        "import numpy as np",
+        "",
+        "joints = [" + ", ".join(repr(name) for name in e.joints) + "]",
+        "M = np.array([",
+        *(f"    {_py_row(row)}," for row in e.M),
+        "])",
+    ]
+    for name, axes, frame in (("Slist", e.Slist, "space frame"), ("Blist", e.Blist, "tool frame")):
+        lines.append(f"{name} = np.array([  # one row per joint here, transposed to (6, n) below; {frame}")
+        lines.append(f"    # {', '.join(ROWS)}")
+        for i, joint in enumerate(e.joints):
+            lines.append(f"    {_py_row(axes[:, i])},  # {i + 1} {_safe(repr(joint))} ({e.kinds[i]})")
+        lines.append("]).reshape(-1, 6).T")
+    lines += [
+        "# limits per joint: position (-np.inf, np.inf where none), velocity (rad/s or m/s), effort (N m or N)",
+        f"lower = np.array({_py_row(e.lower)})",
+        f"upper = np.array({_py_row(e.upper)})",
+        f"velocity = np.array({_py_row(e.velocity)})",
+        f"effort = np.array({_py_row(e.effort)})",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------- mr (text)
+def _num(x: float, precision: int) -> str:
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    s = f"{x:.{precision}f}"
+    return s[1:] if s.startswith("-") and float(s) == 0 else s
+
+
+def _width(arrays, precision: int) -> int:
+    return max([len(_num(x, precision)) for A in arrays for x in A.flat] + [1])
+
+
+def _matrix(label: str, A, heads, row_labels, precision: int, width: int) -> list[str]:
+    cells = [[_num(x, precision) for x in row] for row in A]
+    out = [label]
+    if heads:
+        out.append("      " + "  ".join(h.rjust(width) for h in heads))
+    for name, row in zip(row_labels, cells, strict=True):
+        out.append(f"  {name:>2}  " + "  ".join(c.rjust(width) for c in row))
+    return out
+
+
+def render_mr(e, precision: int = 4) -> str:
+    """Text for reading: the joints and their limits, then ``M``, ``Slist`` and ``Blist`` as matrices."""
+    lines = [f"# {_safe(_title(e))}:",
+             "# screw axes S = (omega, v), angular first (screw's own twists are (v, omega));",
+             "# T(theta) = e^[S1]theta1 ... e^[Sn]thetan M = M e^[B1]theta1 ... e^[Bn]thetan,",
+             "# theta in radians and metres.", ""]
+    unit = {"prismatic": "m"}
+    rows = [("#", "joint", "type", "lower", "upper", "velocity", "effort")]
+    for i, (name, kind) in enumerate(zip(e.joints, e.kinds, strict=True)):
+        u = unit.get(kind, "rad")
+        rows.append((str(i + 1), _safe(name), kind, f"{_num(e.lower[i], precision)} {u}",
+                     f"{_num(e.upper[i], precision)} {u}", f"{_num(e.velocity[i], precision)} {u}/s",
+                     _num(e.effort[i], precision) + (" N" if kind == "prismatic" else " N m")))
+    widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
+    for r in rows:
+        cells = [c.ljust(w) if k in (1, 2) else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths, strict=True))]
+        lines.append("  ".join(cells).rstrip())
+    lines.append("")
+    lines += _matrix("M (the tool pose at theta = 0) =", e.M, [], [""] * 4, precision,
+                     _width([e.M], precision))
+    heads = [str(i + 1) for i in range(e.n)]
+    width = max(_width([e.Slist, e.Blist], precision), len(heads[-1]) if heads else 1)
+    lines += ["", *_matrix("Slist (space frame, one column per joint) =", e.Slist, heads, ROWS, precision, width)]
+    lines += ["", *_matrix("Blist (tool frame, one column per joint) =", e.Blist, heads, ROWS, precision, width)]
+    return "\n".join(lines) + "\n"
