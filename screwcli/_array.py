@@ -1,4 +1,4 @@
-"""Input checking shared by the math modules: trailing shapes, finiteness, unit vectors.
+"""Input checking shared by the math modules (trailing shapes, finiteness, unit vectors), and read-only arrays.
 
 Only trailing axes are checked; leading axes are a batch and broadcast freely.
 """
@@ -52,3 +52,10 @@ def require_unit(v: np.ndarray, name: str, tol: float = 1e-9) -> None:
     if not np.all(np.abs(n - 1.0) <= tol):
         bad = float(np.max(np.abs(n - 1.0)))
         raise ScrewError(f"{name} must be a unit vector (|{name}| = 1), off by up to {bad:.3g}; normalise it first")
+
+
+def read_only(a) -> np.ndarray:
+    """A read-only copy of ``a``: for the arrays a model holds and exposes, which nothing may change later."""
+    a = np.array(a)
+    a.setflags(write=False)
+    return a

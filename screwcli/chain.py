@@ -1,9 +1,9 @@
 """The kinematic chain: unit twists, the home pose g_st(0), the variables and their limits.
 
 A :class:`Chain` is plain data, made once from a URDF by :mod:`screwcli.loader` (or read back from the
-model cache), plus methods that delegate to :mod:`screwcli.kinematics`. Conventions
-(../shared/CONVENTIONS.md): twists are ``(v, omega)`` in the base frame at home; ``q`` are the chain's
-variables in radians and metres, base to tip.
+model cache), plus its :class:`~screwcli.kinematics.Engine`, built with it, and methods over the engine's one
+call (:meth:`Chain.evaluate`). Every array it exposes is read-only. Conventions (docs/conventions.md): twists
+are ``(v, omega)`` in the base frame at home; ``q`` are the chain's variables in radians and metres, base to tip.
 
 Two index spaces appear here:
 
@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._array import as_array
-from .constants import FRAMES
+from ._array import as_array, read_only
 from .errors import ScrewError
+from .kinematics import Engine, Kinematics, resolved_rates
 
 
 @dataclass(frozen=True)
@@ -66,6 +66,21 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class _Derived:
+    """What a Chain computes from its data when it is made."""
+
+    twists: np.ndarray
+    revolute: np.ndarray
+    variable_index: np.ndarray
+    multipliers: np.ndarray
+    offsets: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    one_to_one: bool  # physical joints are the variables, in order, unscaled: Jacobian columns need no summing
+    engine: Engine
+
+
+@dataclass(frozen=True)
 class TreeJoint:
     """One joint of the whole URDF tree (for ``screw info`` and ``screw check``)."""
 
@@ -108,9 +123,34 @@ class Chain:
     tree: tuple[TreeJoint, ...] = ()
     root: str = ""
     all_links: tuple[str, ...] = ()
-    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+    _derived: _Derived = field(init=False, repr=False, compare=False)
 
-    # ------------------------------------------------------------------ derived data
+    def __post_init__(self):
+        # Built once, here: every array the chain exposes is a read-only copy, and the engine is made from the
+        # same data, so nothing can change one without the other and threads need no warm-up call.
+        object.__setattr__(self, "home", read_only(as_array(self.home, (4, 4), "home")))
+        homes = np.asarray(self.link_homes, dtype=np.float64).reshape(len(self.links), 4, 4)
+        object.__setattr__(self, "link_homes", read_only(homes))
+        m = len(self.joints)
+        axes = np.array([j.axis for j in self.joints], dtype=np.float64).reshape(m, 3)
+        points = np.array([j.point for j in self.joints], dtype=np.float64).reshape(m, 3)
+        revolute = np.array([j.is_revolute for j in self.joints], dtype=bool)
+        index = np.array([j.variable for j in self.joints], dtype=np.intp)
+        multipliers = np.array([j.multiplier for j in self.joints], dtype=np.float64)
+        d = _Derived(
+            twists=read_only(np.array([j.twist for j in self.joints], dtype=np.float64).reshape(m, 6)),
+            revolute=read_only(revolute),
+            variable_index=read_only(index),
+            multipliers=read_only(multipliers),
+            offsets=read_only(np.array([j.offset for j in self.joints], dtype=np.float64)),
+            lower=read_only([-np.inf if lim.lower is None else lim.lower for lim in self.limits]),
+            upper=read_only([np.inf if lim.upper is None else lim.upper for lim in self.limits]),
+            one_to_one=m == self.n and bool(np.array_equal(index, np.arange(m))) and bool(np.all(multipliers == 1.0)),
+            engine=Engine(axes, points, revolute, self.home, self.link_homes, self.link_depths),
+        )
+        object.__setattr__(self, "_derived", d)
+
+    # ------------------------------------------------------------------ derived data (read-only arrays)
     @property
     def n(self) -> int:
         """Number of variables."""
@@ -118,47 +158,43 @@ class Chain:
 
     @property
     def twists(self) -> np.ndarray:
-        """Unit twists ``xi_i`` of the physical moving joints at home, base frame, ``(m, 6)``."""
-        if "twists" not in self._cache:
-            t = np.array([j.twist for j in self.joints], dtype=float).reshape(len(self.joints), 6)
-            t.setflags(write=False)
-            self._cache["twists"] = t
-        return self._cache["twists"]
+        """Unit twists ``xi_i`` of the physical moving joints at home, base frame, ``(m, 6)`` (MLS eq. 3.2)."""
+        return self._derived.twists
 
     @property
     def revolute(self) -> np.ndarray:
         """Boolean mask over physical joints: revolute or continuous, ``(m,)``."""
-        return np.array([j.is_revolute for j in self.joints], dtype=bool)
+        return self._derived.revolute
 
     @property
     def variable_index(self) -> np.ndarray:
         """For each physical joint, the index of the variable that drives it, ``(m,)``."""
-        return np.array([j.variable for j in self.joints], dtype=np.intp)
+        return self._derived.variable_index
 
     @property
     def multipliers(self) -> np.ndarray:
-        return np.array([j.multiplier for j in self.joints], dtype=float)
+        """``multiplier_j`` per physical joint (1 unless it mimics another), ``(m,)``."""
+        return self._derived.multipliers
 
     @property
     def offsets(self) -> np.ndarray:
-        return np.array([j.offset for j in self.joints], dtype=float)
+        """``offset_j`` per physical joint (0 unless it mimics another), ``(m,)``."""
+        return self._derived.offsets
 
     @property
     def lower(self) -> np.ndarray:
         """Lower position limits per variable, ``-inf`` where none, ``(n,)``."""
-        return np.array([-np.inf if lim.lower is None else lim.lower for lim in self.limits], dtype=float)
+        return self._derived.lower
 
     @property
     def upper(self) -> np.ndarray:
         """Upper position limits per variable, ``+inf`` where none, ``(n,)``."""
-        return np.array([np.inf if lim.upper is None else lim.upper for lim in self.limits], dtype=float)
+        return self._derived.upper
 
-    def _engine(self):
-        if "engine" not in self._cache:
-            from .kinematics import Engine
-
-            self._cache["engine"] = Engine(self.twists, self.revolute, self.home)
-        return self._cache["engine"]
+    @property
+    def engine(self) -> Engine:
+        """The product-of-exponentials engine of this chain, over the physical joints (made with the chain)."""
+        return self._derived.engine
 
     # ------------------------------------------------------------------ configuration handling
     def check_q(self, q) -> np.ndarray:
@@ -166,13 +202,13 @@ class Chain:
         try:
             a = np.asarray(q, dtype=np.float64)
         except (TypeError, ValueError):
-            raise ScrewError(f"q must be numbers, one per joint: {', '.join(self.joint_names)}") from None
+            raise ScrewError(f"q must be numbers, one per joint: {', '.join(self.joint_names)}", param="q") from None
         if a.ndim == 0 or a.shape[-1] != self.n:
             got = 0 if a.ndim == 0 else a.shape[-1]
             names = ", ".join(self.joint_names) if self.joint_names else "(none)"
-            raise ScrewError(f"expected {self.n} joint values ({names}), got {got}")
+            raise ScrewError(f"expected {self.n} joint values ({names}), got {got}", param="q")
         if not np.all(np.isfinite(a)):
-            raise ScrewError("joint values must be finite (no nan or inf)")
+            raise ScrewError("joint values must be finite (no nan or inf)", param="q")
         return a
 
     def expand(self, q) -> np.ndarray:
@@ -184,79 +220,66 @@ class Chain:
         """The home configuration, ``(n,)`` zeros."""
         return np.zeros(self.n)
 
-    # ------------------------------------------------------------------ kinematics
-    def fk(self, q) -> np.ndarray:
-        """Forward kinematics ``g_st(q) = exp(xi_1 th_1) ... exp(xi_m th_m) g_st(0)`` (MLS eq. 3.3).
+    # ------------------------------------------------------------------ kinematics: one call, and conveniences
+    def evaluate(self, q, jacobian: str | None = None, *, twists: bool = False, lines: bool = False,
+                 links: bool = False) -> Kinematics:
+        """One sweep over the joints at ``q``, returning what was asked for (the other fields are ``None``).
 
         Args:
-            q: ``(..., n)`` variables.
+            q: ``(..., n)`` variables, radians and metres.
+            jacobian: ``"spatial"`` (J^s, MLS eq. 3.54), ``"body"`` (J^b = Ad_g^-1 J^s, eq. 3.55) or ``"hybrid"``
+                (tool-origin velocity and angular velocity in base axes); None for no Jacobian.
+            twists: also the joints' current twists ``xi_i'``, ``(..., m, 6)``.
+            lines: also the joints' current axis lines: directions ``axes`` and points ``points``, ``(..., m, 3)``.
+            links: also the poses of every link on the chain (``links``), ``(..., L, 4, 4)``.
 
         Returns:
-            ``(..., 4, 4)`` poses of the tip in the base frame.
+            :class:`~screwcli.kinematics.Kinematics`: ``pose`` ``(..., 4, 4)`` always; ``jacobian`` ``(..., 6, n)``
+            with one column per variable (a mimic joint's column adds to its master's, scaled by the multiplier).
         """
-        return self._engine().fk(self.expand(q))
+        r = self.engine.evaluate(self.expand(q), jacobian, twists=twists, lines=lines, links=links)
+        return r if r.jacobian is None else r._replace(jacobian=self._to_variables(r.jacobian))
+
+    def fk(self, q) -> np.ndarray:
+        """Forward kinematics ``g_st(q) = exp(xi_1 th_1) ... exp(xi_m th_m) g_st(0)`` (MLS eq. 3.3), ``(..., 4, 4)``."""
+        return self.evaluate(q).pose
 
     def jacobian(self, q, frame: str = "spatial") -> np.ndarray:
-        """Manipulator Jacobian, columns per variable (mimic twists summed with their multipliers).
-
-        Args:
-            q: ``(..., n)`` variables.
-            frame: ``"spatial"`` (J^s, MLS eq. 3.54), ``"body"`` (J^b = Ad_g^-1 J^s, eq. 3.55) or
-                ``"hybrid"`` (tool-origin velocity and angular velocity in base axes).
-
-        Returns:
-            ``(..., 6, n)``, rows ``(vx, vy, vz, wx, wy, wz)``.
-        """
-        if frame not in FRAMES:
-            raise ScrewError(f"unknown frame {frame!r}: choose one of {', '.join(FRAMES)}")
-        theta = self.expand(q)
-        _, J = self._engine().fk_jacobian(theta, frame=frame)
-        return self._to_variables(J)
+        """Manipulator Jacobian in ``frame`` (see :meth:`evaluate`), ``(..., 6, n)``, rows ``(vx, ..., wz)``."""
+        return self.evaluate(q, frame).jacobian
 
     def fk_jacobian(self, q, frame: str = "spatial") -> tuple[np.ndarray, np.ndarray]:
         """``(fk(q), jacobian(q, frame))`` computed in one sweep over the joints."""
-        if frame not in FRAMES:
-            raise ScrewError(f"unknown frame {frame!r}: choose one of {', '.join(FRAMES)}")
-        g, J = self._engine().fk_jacobian(self.expand(q), frame=frame)
-        return g, self._to_variables(J)
+        return self.evaluate(q, frame)[:2]
+
+    def fk_jacobian_twists(self, q, frame: str = "spatial") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(fk(q), jacobian(q, frame), joint_twists(q))`` from one sweep over the joints."""
+        r = self.evaluate(q, frame, twists=True)
+        return r.pose, r.jacobian, r.twists
+
+    def joint_twists(self, q) -> np.ndarray:
+        """Current twists of the physical joints in the base frame ``xi_i'`` (MLS eq. 3.54), ``(..., m, 6)``."""
+        return self.evaluate(q, twists=True).twists
+
+    def link_poses(self, q) -> np.ndarray:
+        """Poses of every link on the chain (``links``), base frame, ``(..., L, 4, 4)``."""
+        return self.evaluate(q, links=True).links
 
     def resolved_rates(self, q, V, frame: str = "spatial", *, threshold: float = 1e-3, damping: float | None = None):
         """Joint velocities that give the twist ``V`` (in ``frame``) at ``q``: ``theta_dot = J^-1 V``, made safe.
 
         See :func:`screwcli.kinematics.resolved_rates` for when it is exact, least squares or damped.
         """
-        from .kinematics import resolved_rates
-
         return resolved_rates(self.jacobian(q, frame), V, threshold=threshold, damping=damping)
-
-    def fk_jacobian_twists(self, q, frame: str = "spatial") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(fk(q), jacobian(q, frame), joint_twists(q))`` from one sweep over the joints."""
-        if frame not in FRAMES:
-            raise ScrewError(f"unknown frame {frame!r}: choose one of {', '.join(FRAMES)}")
-        from .kinematics import change_frame
-
-        g, Js = self._engine().fk_jacobian(self.expand(q), frame="spatial")
-        J = self._to_variables(change_frame(g, Js, frame))
-        return g, J, np.swapaxes(Js, -1, -2)
-
-    def joint_twists(self, q) -> np.ndarray:
-        """Current twists of the physical joints in the base frame ``xi_i'`` (MLS eq. 3.54), ``(..., m, 6)``."""
-        _, J = self._engine().fk_jacobian(self.expand(q), frame="spatial")
-        return np.swapaxes(J, -1, -2)
-
-    def link_poses(self, q) -> np.ndarray:
-        """Poses of every link on the chain (``links``), base frame, ``(..., L, 4, 4)``."""
-        return self._engine().link_poses(self.expand(q), self.link_homes, self.link_depths)
 
     def _to_variables(self, J: np.ndarray) -> np.ndarray:
         """Sum physical-joint columns into variable columns with their multipliers: ``(..., 6, m) -> (..., 6, n)``."""
-        idx = self.variable_index
-        m = len(self.joints)
-        if m == self.n and np.array_equal(idx, np.arange(m)) and np.all(self.multipliers == 1.0):
+        if self._derived.one_to_one:
             return J
+        idx = self.variable_index
         out = np.zeros(J.shape[:-1] + (self.n,))
         scaled = J * self.multipliers
-        for j in range(m):  # a loop over joints, never over configurations
+        for j in range(len(self.joints)):  # a loop over joints, never over configurations
             out[..., idx[j]] += scaled[..., j]
         return out
 
