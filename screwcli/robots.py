@@ -1,6 +1,6 @@
 """Robot names: what ``ROBOT`` may be besides a path, and the default tip link of each name.
 
-The names live in one table, ``robots/robots.toml`` (installed as the package ``screwcli.robots_data``). Each
+The names live in one table, ``screwcli/robots_data/robots.toml`` (package data). Each
 names a URDF that is either bundled with screw (the textbook robots of MLS chapter 3) or installed by the
 PyPI package example-robot-data, which has no Python module: its wheel puts the files under
 ``<site-packages>/cmeel.prefix/share/example-robot-data/robots``, found here by scanning ``sys.path``.
@@ -44,7 +44,7 @@ _ERD_FROM_SYS_PATH = (
 
 @dataclass(frozen=True)
 class RobotEntry:
-    """One robot name from ``robots/robots.toml``.
+    """One robot name from ``robots_data/robots.toml``.
 
     Attributes:
         name: the short, stable, lowercase name (``panda``, ``ur5_limited``, ``scara``).
@@ -77,14 +77,12 @@ def robots_dir() -> Path:
     """Return the directory of bundled URDFs and the names table.
 
     Returns:
-        The installed package ``screwcli.robots_data`` when screw is installed (pyproject maps ``robots/`` to
-        it), else ``robots/`` next to the ``screwcli`` source tree.
+        The package ``screwcli.robots_data`` (package data of a wheel, and the same directory in a checkout).
     """
     # Look where the files are first: importing importlib.resources costs ~5 ms of every warm CLI call.
     here = Path(__file__).resolve().parent
-    for path in (here / "robots_data", here.parent / "robots"):  # an installed wheel; a checkout (editable)
-        if (path / TABLE).is_file():
-            return path
+    if (here / "robots_data" / TABLE).is_file():
+        return here / "robots_data"
     try:
         from importlib.resources import files
 
@@ -94,7 +92,7 @@ def robots_dir() -> Path:
     except (ImportError, TypeError):
         # Installed somewhere that is not a directory (a zip).
         pass
-    return here.parent / "robots"
+    return here / "robots_data"
 
 
 def example_robot_data_dir() -> Path | None:

@@ -13,6 +13,7 @@ import pytest
 from test_cli import run
 
 import screwcli
+from screwcli.cli import COMMANDS as REGISTRY
 from screwcli.cli import cli, results
 from screwcli.cli.options import complete_link, complete_robot
 from screwcli.cli.render.table import TableRenderer
@@ -32,7 +33,14 @@ def python(code: str, env=None) -> subprocess.CompletedProcess:
 
 
 def test_the_commands_are_the_contracts():
-    assert list(cli.commands) == COMMANDS
+    assert cli.list_commands(None) == COMMANDS
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_the_group_lists_each_command_by_the_first_line_of_its_help(command):
+    cmd = cli.get_command(None, command)
+    assert cmd.name == command
+    assert cmd.help.strip().splitlines()[0] == REGISTRY[command][1]
 
 
 @pytest.mark.parametrize("command", COMMANDS)
@@ -58,18 +66,32 @@ def test_every_command_is_in_the_readme(command):
     assert f"screw {command}" in readme.read_text()
 
 
-def test_help_imports_neither_yourdfpy_nor_rich_nor_numpy():
+def test_help_imports_no_command_and_neither_yourdfpy_nor_rich_nor_numpy():
     code = """
 import sys
 from screwcli.cli import cli
-for args in (["--help"], *[[c, "--help"] for c in cli.commands]):
-    cli.main(args, standalone_mode=False)
-heavy = [m for m in ("yourdfpy", "lxml", "rich.console", "rich.table", "numpy", "trimesh") if m in sys.modules]
+cli.main(["--help"], standalone_mode=False)
+cli.main([], standalone_mode=False)
+heavy = [m for m in ("yourdfpy", "lxml", "rich.console", "rich.table", "numpy", "trimesh", "screwcli.cli.commands",
+                     "screwcli.cli.scan") if m in sys.modules]
 print("HEAVY", heavy)
 """
     r = python(code)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "HEAVY []"
+
+
+def test_a_command_imports_only_its_own_module():
+    code = """
+import sys
+from screwcli.cli import cli
+cli.main(["fk", "planar_2r", "0.1", "0.2", "--json"], standalone_mode=False)
+print("LOADED", [m for m in ("screwcli.cli.scan", "screwcli.scan", "rich.console", "yourdfpy") if m in sys.modules])
+"""
+    r = python(code, {"SCREW_NO_CACHE": ""})
+    assert r.returncode == 0, r.stderr
+    python(code)  # the first call filled the model cache
+    assert python(code).stdout.strip().splitlines()[-1] == "LOADED []"
 
 
 def test_a_warm_call_uses_the_model_cache_and_skips_yourdfpy(tmp_path):
@@ -119,9 +141,9 @@ def test_completion_of_robot_names_and_links():
     names = [c.value for c in complete_robot(None, None, "pan")]
     assert "panda" in names and all(n.startswith("pan") for n in names)
     ctx = cli.make_context("screw", ["fk", "panda"], resilient_parsing=True)
-    sub = cli.commands["fk"].make_context("fk", ["panda"], parent=ctx, resilient_parsing=True)
+    sub = cli.get_command(ctx, "fk").make_context("fk", ["panda"], parent=ctx, resilient_parsing=True)
     assert complete_link(sub, None, "panda_h") == ["panda_hand", "panda_hand_tcp"]
-    sub = cli.commands["fk"].make_context("fk", ["no-such-robot"], parent=ctx, resilient_parsing=True)
+    sub = cli.get_command(ctx, "fk").make_context("fk", ["no-such-robot"], parent=ctx, resilient_parsing=True)
     assert complete_link(sub, None, "") == []
 
 

@@ -7,14 +7,15 @@ singularity). ``--debug`` (or ``SCREW_DEBUG=1``) shows the traceback of an unexp
 
 from __future__ import annotations
 
+import importlib
 import os
 import sys
+import traceback
 
 import click
 
 from .. import __version__
 from ..errors import ScrewError
-from .commands import COMMANDS
 
 USAGE = 2  # exit code for bad usage or bad input
 INTERRUPTED = 130  # 128 + SIGINT, as shells report it
@@ -31,14 +32,53 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
+# The commands, in the order of the contract: name -> (module of screwcli.cli, its one-line help).
+#
+# This is the one place where the CLI defers imports. A command's module imports what it needs (numpy, the
+# library) at its top and is imported only when that command runs or shows its own --help, so `screw --help`
+# and a warm `screw fk` import nothing they do not use. The one-line help is the first line of the command's
+# docstring (tests/test_cli_help.py checks they agree), so the group lists the commands without importing them.
+# A new command: a module in cli/ defining a click command of the same name, and one line here.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "robots": ("commands", "List the robot names that ROBOT accepts."),
+    "info": ("commands", "Show the chain: joints, twists, screws, limits, g_st(0), link tree."),
+    "check": ("commands", "Validate a URDF for CI: exit 0 when clean, 1 on errors."),
+    "fk": ("commands", "Forward kinematics: the tool pose g_st(q)."),
+    "jacobian": ("commands", "The 6 x n manipulator Jacobian at Q."),
+    "singular": ("commands", "Is the chain singular at Q? Exit 0 if regular, 1 if singular."),
+    "scan": ("scan", "Scan the workspace: how often and where the robot is singular or near it."),
+    "export": ("export", "Slist, Blist and M for Modern Robotics (Lynch & Park)."),
+}
+
+
 class ScrewGroup(click.Group):
-    """A click group that turns every error into one line on stderr and a contract exit code."""
+    """A click group that loads its commands lazily (:data:`COMMANDS`) and turns every error into one line on
+    stderr and a contract exit code."""
+
+    def __init__(self, *args, lazy: dict[str, tuple[str, str]] | None = None, **kw):
+        super().__init__(*args, **kw)
+        self.lazy = dict(lazy or {})
 
     def list_commands(self, ctx):
-        return list(self.commands)  # the order of the contract, not alphabetical
+        return [*self.lazy, *(name for name in self.commands if name not in self.lazy)]  # the contract's order
+
+    def get_command(self, ctx, name):
+        if name not in self.commands and name in self.lazy:
+            module = importlib.import_module(f".{self.lazy[name][0]}", __name__)
+            self.add_command(getattr(module, name), name)
+        return super().get_command(ctx, name)
+
+    def format_commands(self, ctx, formatter):
+        """The command list of ``screw --help``, from :data:`COMMANDS` (no command module is imported)."""
+        rows = [(name, help_) for name, (_, help_) in self.lazy.items()]
+        rows += [(name, cmd.get_short_help_str(80)) for name, cmd in self.commands.items() if name not in self.lazy]
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         args = sys.argv[1:] if args is None else list(args)
+        args = args or ["--help"]  # a bare `screw` prints the help, exit 0
         try:
             rv = super().main(args, prog_name or "screw", complete_var, standalone_mode=False, **extra)
             code = rv if isinstance(rv, int) else 0
@@ -66,8 +106,6 @@ class ScrewGroup(click.Group):
 
 
 def _traceback() -> None:
-    import traceback
-
     traceback.print_exc()
 
 
@@ -76,7 +114,7 @@ def _fail(message: str, code: int) -> int:
     return code
 
 
-@click.group("screw", cls=ScrewGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group("screw", cls=ScrewGroup, lazy=COMMANDS, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="screw")
 @click.option("--debug", is_flag=True, help="Show a traceback on errors (as every command's --debug).")
 def cli(debug):
@@ -90,10 +128,6 @@ def cli(debug):
       screw fk panda 0 -0.785 0 -2.356 0 1.571 0.785
       screw singular ur5 0 -1.57 1.2 0 0 0 || echo singular
     """
-
-
-for _command in COMMANDS:
-    cli.add_command(_command)
 
 
 def main():

@@ -1,7 +1,8 @@
 """The commands: parse the command line, call the library, hand the results to a renderer.
 
-Each docstring is the command's ``--help``. The library (and numpy, yourdfpy, rich) is imported inside the
-commands, so ``screw --help`` imports none of it.
+Each docstring is the command's ``--help`` (its first line is repeated in :data:`screwcli.cli.COMMANDS`). This
+module is imported only when one of its commands runs (the group loads it lazily), so it imports what it needs
+here; the renderer of the chosen format is imported by :func:`screwcli.cli.render.get`.
 """
 
 from __future__ import annotations
@@ -12,8 +13,13 @@ import sys
 from contextlib import contextmanager
 
 import click
+import numpy as np
 
+from .. import load, validate
 from ..constants import FRAMES
+from ..errors import ScrewError
+from . import configs, render, results
+from .messages import warn
 from .options import (
     ScrewCommand,
     chain_options,
@@ -23,22 +29,15 @@ from .options import (
     q_options,
     robot_argument,
 )
-
-
-def warn(message: str) -> None:
-    click.echo(f"screw: warning: {message}", err=True)
+from .progress import Progress
 
 
 def _load(robot, base, tip, no_cache):
-    from .. import load
-
     return load(robot, base=base, tip=tip, cache=False if no_cache else None)
 
 
 def _renderer(as_json, as_csv, precision, deg=False):
-    from .render import get
-
-    return get(output_format(as_json, as_csv), precision=precision, deg=deg)
+    return render.get(output_format(as_json, as_csv), precision=precision, deg=deg)
 
 
 # ---------------------------------------------------------------------------------------------- robots, info, check
@@ -57,8 +56,6 @@ def robots(as_json, as_csv, precision, debug):
       screw robots
       screw robots --json | jq -r '.robots[].name'
     """
-    from . import results
-
     r = _renderer(as_json, as_csv, precision)
     r.render(results.robots())
     r.close()
@@ -82,8 +79,6 @@ def info(robot, base, tip, no_cache, deg, as_json, as_csv, precision, debug):
       screw info panda
       screw info ur5 --tip tool0 --json
     """
-    from . import results
-
     chain = _load(robot, base, tip, no_cache)
     r = _renderer(as_json, as_csv, precision, deg)
     r.render(results.info(chain))
@@ -111,9 +106,6 @@ def check(robot, base, tip, strict, as_json, as_csv, precision, debug):
       screw check robot.urdf || echo "robot.urdf has errors"
       screw check panda --strict --json
     """
-    from .. import validate
-    from . import results
-
     res = results.CheckResult(validate.check(robot, base=base, tip=tip), strict=strict)
     r = _renderer(as_json, as_csv, precision)
     r.render(res)
@@ -158,11 +150,6 @@ class _Limits:
         return f"{math.degrees(x):.6g} deg" if self.deg else f"{x:.6g} rad"
 
     def __call__(self, q, lines=(), label: str | None = None) -> None:
-        import numpy as np
-
-        from .. import validate
-        from ..errors import ScrewError
-
         below, above = validate.limit_violations(self.chain, q)
         rows, cols = np.nonzero(below | above)
         shown = 1 if self.strict else max(0, self.SHOWN - self.count)
@@ -185,10 +172,6 @@ class _Limits:
 def _run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
          precision, debug):
     """Load the chain, read the configurations, and render ``build(chain, batch)`` for each chunk."""
-    from ..errors import ScrewError
-    from . import configs, results
-    from .progress import Progress
-
     output_format(as_json, as_csv)  # refuse --json --csv before any work
     if input_file is not None:
         if q or assignments or home:
@@ -235,8 +218,6 @@ def fk(**kw):
       screw fk panda --home --set panda_joint4=-90 --deg
       screw fk panda --input configs.csv --json > poses.jsonl
     """
-    from . import results
-
     _run(results.fk, **kw)
 
 
@@ -262,8 +243,6 @@ def jacobian(frame, **kw):
       screw jacobian ur5 0 -1.57 1.2 0 0 0 --frame body
       screw jacobian panda --home --json | jq .jacobian
     """
-    from . import results
-
     _run(lambda chain, batch: results.jacobian(chain, batch, frame), **kw)
 
 
@@ -295,10 +274,6 @@ def singular(tol, **kw):
       screw singular elbow 0 0 0 0 0 0 || echo singular
       screw singular ur5 0 -1.57 1.2 0 0.3 0 --json
     """
-    import numpy as np
-
-    from . import results
-
     found = []
 
     def build(chain, batch):
@@ -310,8 +285,3 @@ def singular(tol, **kw):
     if any(found):
         click.get_current_context().exit(1)
 
-
-from .export import export  # noqa: E402
-from .scan import scan  # noqa: E402  (defined in its own module: a command with its own options and report)
-
-COMMANDS = (robots, info, check, fk, jacobian, singular, scan, export)

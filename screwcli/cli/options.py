@@ -1,14 +1,14 @@
-"""Shared options and argument handling for the commands: one decorator per option group.
-
-Only click is imported at module level, so ``screw --help`` stays fast; everything that completes or checks
-values imports the library lazily.
-"""
+"""Shared options and argument handling for the commands: one decorator per option group."""
 
 from __future__ import annotations
 
 import re
 
 import click
+from click.shell_completion import CompletionItem
+
+from ..loader import read_source, read_tree
+from ..robots import entries
 
 # A token that is a negative number (Q values such as -1.57, -.5, -1e-3, -inf), not an option.
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
@@ -59,12 +59,7 @@ class ScrewCommand(click.Command):
 # ---------------------------------------------------------------------------------------------- completion
 def complete_robot(ctx, param, incomplete):
     """Robot names from ``screw robots``, and files (the shell completes paths)."""
-    from click.shell_completion import CompletionItem
-
-    items = []
     try:
-        from ..robots import entries
-
         items = [CompletionItem(e.name, help=e.description) for e in entries() if e.name.startswith(incomplete)]
     except Exception:  # completion must never fail loudly
         items = []
@@ -77,8 +72,6 @@ def complete_link(ctx, param, incomplete):
     if not robot or robot == "-":
         return []
     try:
-        from ..loader import read_source, read_tree
-
         tree = read_tree(read_source(robot), with_model=False)
     except Exception:
         return []

@@ -11,6 +11,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .. import euler, loader, quaternion, screws, singularity
+from ..errors import ScrewError
+from ..robots import entries
+
 
 class Header(NamedTuple):
     """Which chain a result is about."""
@@ -115,8 +119,6 @@ class CheckResult(NamedTuple):
 
 # ---------------------------------------------------------------------------------------------- builders
 def fk(chain, batch: Batch) -> FkResult:
-    from .. import euler, quaternion
-
     g = chain.fk(batch.q)
     R = g[..., :3, :3]
     return FkResult(batch, g, quaternion.from_matrix(R), euler.matrix_to_rpy(R), euler.from_matrix(R, "zyz"))
@@ -127,24 +129,16 @@ def jacobian(chain, batch: Batch, frame: str) -> JacobianResult:
 
 
 def singular(chain, batch: Batch, tol: float | None) -> SingularResult:
-    from .. import singularity
-
     return SingularResult(batch, singularity.analyze(chain, batch.q, tol=tol))
 
 
 def info(chain) -> InfoResult:
-    from .. import screws
-
     pitch = screws.twist_to_screw(chain.twists).pitch if len(chain.joints) else np.zeros(0)
     return InfoResult(chain, np.asarray(pitch, dtype=float).reshape(len(chain.joints)))
 
 
 def robots() -> RobotsResult:
     """Every robot name, with the number of variables of its default chain (parsed without yourdfpy)."""
-    from .. import loader
-    from ..errors import ScrewError
-    from ..robots import entries
-
     rows = []
     for e in entries():
         try:

@@ -10,9 +10,18 @@ import math
 import sys
 
 import click
+import numpy as np
+from rich.console import Console
 
+from .. import load, validate
+from .. import scan as library
 from ..constants import CHUNK
+from ..errors import ScrewError
+from .configs import assignments_by_name
+from .messages import warn
 from .options import ScrewCommand, chain_options, debug_option, robot_argument
+from .progress import Progress
+from .render.scan import Invocation, ScanTable, render_json
 
 
 def _at_least(least: int):
@@ -44,8 +53,6 @@ def _digits(ctx, param, value):
 
 
 def _names(text: str | None) -> list[str] | None:
-    from ..errors import ScrewError
-
     if text is None:
         return None
     names = [n.strip() for n in text.split(",") if n.strip()]
@@ -100,17 +107,8 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, fail_
       screw scan planar_2r --vary shoulder --set elbow=0 --measure yoshikawa:linear --json
       screw scan robot.urdf --fail-above 0.05 || echo "too often near-singular"
     """
-    import numpy as np
-
-    from .. import load, validate
-    from .. import scan as library
-    from .commands import warn
-    from .render.scan import Invocation, ScanTable, render_json
-
     measure_ = library.Measure.parse(measure)  # refuse a bad measure before loading anything
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
-    from .configs import assignments_by_name
-
     fixed = assignments_by_name(chain, assignments)
     p = library.plan(chain, _names(vary), fixed)
     held = np.array([i not in p.varied for i in range(chain.n)])
@@ -118,8 +116,6 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, fail_
     for i in np.flatnonzero((below[0] | above[0]) & held):
         warn(f"--set {chain.joint_names[i]} = {p.fixed[i]:.6g} is outside its limits "
              f"[{chain.lower[i]:.6g}, {chain.upper[i]:.6g}]")
-    from .progress import Progress
-
     with Progress(f"scan {chain.robot}", samples, unit="items") as bar:
         report = library.scan(chain, samples, seed=seed, tol=tol, measure=measure_, threshold=threshold,
                               vary=[chain.joint_names[i] for i in p.varied], fixed=fixed, batch=batch, worst=worst,
@@ -128,8 +124,6 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, fail_
     if as_json:
         render_json(report, how, sys.stdout)
     else:
-        from rich.console import Console
-
         ScanTable(Console(highlight=False, soft_wrap=False), digits=precision).render(report, how)
     if fail_above is not None and report.fraction(report.near_singular) > fail_above:
         click.get_current_context().exit(1)

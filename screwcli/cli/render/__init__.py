@@ -10,7 +10,13 @@ through :meth:`Renderer.render`, and is closed at the end. Formats:
 
 from __future__ import annotations
 
+import importlib
+import sys
 from typing import IO
+
+# format -> (module, class). The one deferred import of the renderers: only the chosen format's module is
+# imported, so JSON and CSV never import rich (~25 ms of a warm call).
+FORMATS = {"table": ("table", "TableRenderer"), "json": ("jsonout", "JsonRenderer"), "csv": ("csvout", "CsvRenderer")}
 
 
 class Renderer:
@@ -23,8 +29,6 @@ class Renderer:
 
     @property
     def out(self) -> IO[str]:
-        import sys
-
         return self._out if self._out is not None else sys.stdout
 
     def render(self, result) -> None:
@@ -63,16 +67,9 @@ def get(fmt: str, out: IO[str] | None = None, *, precision: int = 4, deg: bool =
         deg: show revolute values and angles in degrees (tables only; JSON and CSV are always radians).
         console: a rich Console for tables (tests pass a fixed-width, colourless one).
     """
-    if fmt == "json":
-        from .jsonout import JsonRenderer
-
-        return JsonRenderer(out, precision=precision, deg=deg)
-    if fmt == "csv":
-        from .csvout import CsvRenderer
-
-        return CsvRenderer(out, precision=precision, deg=deg)
-    if fmt == "table":
-        from .table import TableRenderer
-
-        return TableRenderer(out, precision=precision, deg=deg, console=console)
-    raise ValueError(f"unknown format {fmt!r}")
+    if fmt not in FORMATS:
+        raise ValueError(f"unknown format {fmt!r}")
+    module, name = FORMATS[fmt]
+    cls = getattr(importlib.import_module(f".{module}", __name__), name)
+    extra = {"console": console} if fmt == "table" else {}
+    return cls(out, precision=precision, deg=deg, **extra)

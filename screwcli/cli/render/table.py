@@ -13,6 +13,7 @@ import os
 from rich import box
 from rich.console import Console
 from rich.table import Table
+from rich.tree import Tree
 
 from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
@@ -161,8 +162,6 @@ class TableRenderer(Renderer):
         )
 
     def _tree(self, c):
-        from rich.tree import Tree  # only info shows a tree
-
         on_chain = set(c.links)
         kids: dict[str, list] = {}
         for tj in c.tree:
