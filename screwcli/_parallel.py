@@ -1,26 +1,32 @@
-"""Chunks of a batch on a small thread pool: numpy's loops and BLAS release the GIL, so a sweep over the
-joints for one chunk of configurations runs beside another on the next core.
+"""One thread pool for the whole library: numpy's loops and BLAS release the GIL, so a sweep over the joints for
+one chunk of configurations (or one batch of a scan) runs beside another on the next core.
 
-``SCREW_THREADS`` sets the number of threads (``1`` turns this off); the default is the number of cores this
-process may use, at most 8. Results never depend on it: each chunk is computed the same way, alone, into its
-own slice of the output.
+``SCREW_THREADS`` sets how many threads a batch may use (``1`` turns this off, at most :data:`POOL_SIZE`); the
+default is the number of cores this process may use, at most 8. Results never depend on it: each chunk is
+computed the same way, alone, into its own slice of the output.
+
+The pool's own threads never hand work to the pool again: work asked for on one of them (a scan's batch calls
+the engine, which would split it into chunks) runs right there, so the pool cannot wait on itself.
 """
 
 from __future__ import annotations
 
 import os
 import threading
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 
-_POOL = None  # a concurrent.futures.ThreadPoolExecutor, made (and imported) on first need
+POOL_SIZE = 32  # threads the pool may start; it starts them only when work waits, and callers submit fewer
+_POOL: ThreadPoolExecutor | None = None
 _LOCK = threading.Lock()
+_WORKER = threading.local()  # .yes on the pool's own threads
 
 
 def workers() -> int:
-    """How many threads a batch may use."""
+    """How many threads a batch may use: ``SCREW_THREADS``, else the usable cores (at most 8)."""
     env = os.environ.get("SCREW_THREADS", "").strip()
     if env:
         try:
-            return max(1, int(env))
+            return min(POOL_SIZE, max(1, int(env)))
         except ValueError:
             return 1
     try:
@@ -30,21 +36,35 @@ def workers() -> int:
     return max(1, min(8, cores))
 
 
-def _pool(n: int):
-    from concurrent.futures import ThreadPoolExecutor
+def on_pool_thread() -> bool:
+    """Whether the calling thread is one of the pool's (then it must not wait on the pool)."""
+    return getattr(_WORKER, "yes", False)
 
+
+def _mark_worker() -> None:
+    _WORKER.yes = True
+
+
+def executor() -> ThreadPoolExecutor:
+    """The library's one thread pool, made on first need."""
     global _POOL
     with _LOCK:
-        if _POOL is None or _POOL._max_workers < n:
-            _POOL = ThreadPoolExecutor(max_workers=n, thread_name_prefix="screw")
+        if _POOL is None:
+            _POOL = ThreadPoolExecutor(POOL_SIZE, thread_name_prefix="screw", initializer=_mark_worker)
         return _POOL
+
+
+def cancel(futures: list[Future]) -> None:
+    """Cancel what has not started and wait for what has: nothing of ours runs on after the caller gives up."""
+    running = [f for f in futures if not f.cancel()]
+    wait(running)
 
 
 def for_chunks(fn, n: int, chunk: int) -> None:
     """Call ``fn(start, stop)`` for consecutive chunks of ``range(n)``; in parallel when there are several."""
     bounds = [(s, min(n, s + chunk)) for s in range(0, n, chunk)]
     w = min(workers(), len(bounds))
-    if w <= 1 or threading.current_thread().name.startswith("screw"):  # no nested pools
+    if w <= 1 or on_pool_thread():
         for s, e in bounds:
             fn(s, e)
         return
@@ -56,5 +76,9 @@ def for_chunks(fn, n: int, chunk: int) -> None:
         for s, e in group:
             fn(s, e)
 
-    for f in [_pool(w).submit(run, g) for g in runs]:
-        f.result()
+    futures = [executor().submit(run, g) for g in runs]
+    try:
+        for f in futures:
+            f.result()
+    finally:
+        cancel(futures)

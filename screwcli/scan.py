@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import singularity
-from ._parallel import workers
+from ._parallel import cancel, executor, on_pool_thread, workers
 from .cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, count_cases
 from .conditioning import conditioning
 from .constants import CHUNK
@@ -548,12 +548,7 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
     threads = min(workers(), -(-samples // batch))
     pending: list = []  # (future or batch, q, start, keys), in sample order
     done = folded = 0
-    chain.fk(chain.zero())  # builds the engine once, before any thread needs it
-    pool = None
-    if threads > 1:
-        from concurrent.futures import ThreadPoolExecutor
-
-        pool = ThreadPoolExecutor(threads, thread_name_prefix="screw-scan")  # "screw*": no nested pools
+    pool = executor() if threads > 1 and not on_pool_thread() else None
     try:
         while folded < samples:
             while done < samples and len(pending) < max(1, threads):
@@ -568,7 +563,7 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
                 progress(folded, samples)
     finally:
         if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
+            cancel([job for job, *_ in pending])
     counts, cases = tally.cases()
     low = tally.low
     worst_list = ()
