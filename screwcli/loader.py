@@ -1,99 +1,187 @@
 """URDF -> :class:`~screwcli.chain.Chain`: a strict, safe parser, then yourdfpy, then twists and g_st(0).
 
-yourdfpy is the URDF model, but it never sees a file that is not well-formed: on an XML error it falls back to a
-recovering parser and returns a partial robot without complaint (a truncated UR5 loads as 4 joints instead of
-16 and validates). So every file is first parsed here by a hardened lxml parser (no DTD, no entities, no
-network, no huge trees) and checked for the structure a kinematic tree needs; only then does yourdfpy read it,
-with meshes off.
+Strict where safety or kinematics need it, tolerant everywhere else (the README's "Reading URDFs safely"):
+
+- The XML is parsed by a hardened lxml parser (no DTD, no entities, no network, no huge trees); a document that
+  has a DTD of any kind is refused by inspecting the parsed document, whatever its encoding. XML that urdfdom
+  and Pinocchio read is read too: any ``version`` in the declaration, white space before it, namespace
+  prefixes nobody declared, a default namespace on ``<robot>``.
+- Only the kinematic elements are read: ``<link name>`` and, in ``<joint>``, its type, parent, child, origin,
+  axis, limit and mimic, every number through :mod:`screwcli.parse`. Geometry, materials, sensors, plugins
+  and any unknown tag are never looked at, so nothing in them can break loading.
+- A defect in one joint refuses only the chains through it (:attr:`Tree.defects`); what the loader tolerates
+  but a person should know is a :class:`Finding` in :attr:`Tree.notes`, reported by ``screw check``.
+- yourdfpy is the URDF model: it is handed a stripped copy holding only what the chain needs (links and the
+  sound joints' names, kinds, parents, children, origins and axes) and composes each joint's origin. Any
+  exception from it is a :class:`~screwcli.ScrewError`.
+
+Everything here is linear in the size of the file: children, roots and mimic resolution are computed once.
 """
 
 from __future__ import annotations
 
 import difflib
 import io
+import math
 import os
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
 from .chain import Chain, Joint, Limits, TreeJoint
 from .errors import ScrewError
+from .parse import number, numbers
 from .source import MAX_BYTES, Source, read_source  # noqa: F401  (re-exported: loader.read_source)
 
 MOVING = ("revolute", "continuous", "prismatic")
-JOINT_TYPES = MOVING + ("fixed", "floating", "planar")
+UNSUPPORTED = ("floating", "planar", "spherical")  # joints with no single twist: chains through them are refused
+JOINT_TYPES = MOVING + ("fixed",) + UNSUPPORTED
+# lengths, angles and limits (not axes: directions) beyond this are refused: no robot is that large, and the
+# products of such numbers overflow a double (sampling a range of 1e308 already does)
+MAX_MAGNITUDE = 1e100
+XACRO_DIRECTIVES = frozenset(
+    "macro include property arg if unless insert_block call element attribute eval-comment".split()
+)
+# what each kinematic element may carry; anything else (not namespaced) is probably a typo
+KNOWN_ATTRIBUTES = {
+    "joint": {"name", "type"},
+    "parent": {"link"},
+    "child": {"link"},
+    "origin": {"xyz", "rpy"},
+    "axis": {"xyz"},
+    "limit": {"lower", "upper", "effort", "velocity"},
+    "mimic": {"joint", "multiplier", "offset"},
+}
+
+
+class URDFError(ScrewError):
+    """A :class:`~screwcli.ScrewError` about a URDF, with a stable ``code`` and the joint or link it concerns."""
+
+    def __init__(self, message: str, *, code: str, joint: str | None = None, link: str | None = None,
+                 param: str | None = None, candidates: tuple = ()):
+        super().__init__(message, param=param)
+        self.code = code
+        self.joint = joint
+        self.link = link
+        self.candidates = candidates  # for code "several_tips": ((link, joints), ...), best first
+
+
+class Finding(NamedTuple):
+    """One problem found in a URDF.
+
+    Attributes:
+        level: ``"error"`` (the loader refuses it, or the chains through it) or ``"warning"``.
+        code: a stable identifier, e.g. ``"non_unit_axis"``.
+        message: one line a person can act on.
+        joint, link: what it is about, where that applies.
+    """
+
+    level: str
+    code: str
+    message: str
+    joint: str | None = None
+    link: str | None = None
 
 
 # ---------------------------------------------------------------------------------------------- strict XML
-def parse_xml(data: bytes, label: str):
-    """Parse ``data`` with a hardened parser and return the ``<robot>`` element.
+_ALLOWED_XML_ERRORS = {"ERR_UNKNOWN_VERSION", "NS_ERR_UNDEFINED_NAMESPACE", "NS_ERR_QNAME"}
+_LEADING_SPACE = re.compile(rb"(\xef\xbb\xbf)?([ \t\r\n]+)(<\?xml[^>]{0,200}\?>)")
 
-    Refuses anything not well-formed, any DTD or entity declaration, and roots other than ``<robot>``.
-    """
+
+def _fromstring(data: bytes, recover: bool):
+    """``(root, error, log)``: the parsed root or None, the syntax error or None, and the parser's own log."""
     from lxml import etree
 
-    if b"<!ENTITY" in data or b"<!DOCTYPE" in data:
-        raise ScrewError(f"{label}: declares a DOCTYPE or entities; URDF needs neither, and they are refused (unsafe)")
     parser = etree.XMLParser(
         resolve_entities=False,
         no_network=True,
         load_dtd=False,
         dtd_validation=False,
+        attribute_defaults=False,
         huge_tree=False,
         remove_comments=True,
         remove_pis=True,
-        recover=False,
+        recover=recover,
     )
     try:
-        root = etree.fromstring(data, parser)
+        return etree.fromstring(data, parser), None, parser.error_log
     except etree.XMLSyntaxError as e:
-        line = f" at line {e.lineno}" if getattr(e, "lineno", None) else ""
-        msg = str(e.msg if hasattr(e, "msg") else e).split("\n")[0]
-        raise ScrewError(f"{label}: not well-formed XML{line}: {msg}") from None
-    except ValueError as e:  # e.g. a str with an encoding declaration, or bad bytes
-        raise ScrewError(f"{label}: not readable as XML: {e}") from None
+        return None, (_one_line(getattr(e, "msg", None) or e), getattr(e, "lineno", None)), parser.error_log
+
+
+def parse_xml(data: bytes, label: str):
+    """Parse ``data`` with a hardened parser and return the ``<robot>`` element, its namespace made the default.
+
+    Refuses anything not well-formed, any DTD (internal subset, ATTLIST, ENTITY, external), any entity, and
+    roots other than ``<robot>``; tolerates what urdfdom tolerates (any XML version, white space before the
+    declaration, undeclared namespace prefixes).
+    """
+    from lxml import etree
+
+    m = _LEADING_SPACE.match(data)
+    if m:  # white space before the declaration: move it after, so that line numbers stay right
+        data = (m.group(1) or b"") + m.group(3) + m.group(2) + data[m.end():]
+    try:
+        root, error, log = _fromstring(data, recover=False)
+        if error is not None and len(log) and all(e.type_name in _ALLOWED_XML_ERRORS for e in log):
+            # only errors urdfdom does not see (it ignores versions and namespaces): read it recovering, and
+            # accept that only if recovery had nothing else to mend
+            root, error, log = _fromstring(data, recover=True)
+            bad = [e for e in log if e.type_name not in _ALLOWED_XML_ERRORS]
+            if error is None and (bad or root is None):
+                root, error = None, ((_one_line(bad[0].message), bad[0].line) if bad else ("no element", None))
+    except ValueError as e:  # e.g. bad bytes for the declared encoding
+        raise URDFError(f"{label}: not readable as XML: {_one_line(e)}", code="not_xml") from None
+    except Exception as e:  # lxml's own errors (encodings it cannot convert, ...)
+        raise URDFError(f"{label}: not readable as XML: {type(e).__name__}: {_one_line(e)}", code="not_xml") from None
+    if error is not None:
+        msg, lineno = error
+        line = f" at line {lineno}" if lineno else ""
+        if "ntity" in msg:
+            raise URDFError(f"{label}: declares a DOCTYPE or entities ({msg}{line}); URDF needs neither, and "
+                            "they are refused (unsafe)", code="doctype")
+        raise URDFError(f"{label}: not well-formed XML{line}: {msg}", code="not_xml")
     if root is None:
-        raise ScrewError(f"{label}: no XML element found")
+        raise URDFError(f"{label}: no XML element found", code="not_xml")
+    info = root.getroottree().docinfo
+    if info.internalDTD is not None or info.externalDTD is not None or info.doctype or info.system_url:
+        raise URDFError(f"{label}: declares a DOCTYPE or entities; URDF needs neither, and they are refused (unsafe)",
+                        code="doctype")
     for el in root.iter():
         if isinstance(el, etree._Entity):
-            raise ScrewError(f"{label}: uses an entity reference (&{el.name};); refused for safety")
-    tag = etree.QName(root).localname if isinstance(root.tag, str) else ""
-    if tag != "robot":
-        raise ScrewError(f"{label}: the root element is <{tag}>, not <robot>; is this a URDF file?")
-    ns = root.nsmap or {}
-    if any("xacro" in (uri or "") for uri in ns.values()) and any(
-        isinstance(el.tag, str) and "xacro" in el.tag for el in root.iter()
-    ):
-        raise ScrewError(f"{label}: is a xacro file; expand it first: xacro {label} | screw ... -")
+            raise URDFError(f"{label}: uses an entity reference (&{el.name};); refused for safety", code="entity")
+    tag = root.tag if isinstance(root.tag, str) else ""
+    namespace, local = (tag[1:].split("}", 1) if tag.startswith("{") else (None, tag))
+    if local != "robot":
+        raise URDFError(f"{label}: the root element is <{_local(tag)}>, not <robot>; is this a URDF file?",
+                        code="not_urdf")
+    if namespace:  # <robot xmlns="...">: its namespace is URDF's
+        prefix = "{" + namespace + "}"
+        for el in root.iter():
+            if isinstance(el.tag, str) and el.tag.startswith(prefix):
+                el.tag = el.tag[len(prefix):]
     return root
 
 
-def _floats(text: str | None, count: int, what: str, label: str, default: str) -> np.ndarray:
-    text = default if text is None else text
-    try:
-        vals = [float(x) for x in text.split()]
-    except ValueError:
-        raise ScrewError(f"{label}: {what} = {text!r} is not {count} numbers") from None
-    if len(vals) != count:
-        raise ScrewError(f"{label}: {what} = {text!r} must have {count} numbers, has {len(vals)}")
-    arr = np.array(vals)
-    if not np.all(np.isfinite(arr)):
-        raise ScrewError(f"{label}: {what} = {text!r} is not finite")
-    return arr
+def _one_line(text) -> str:
+    return " ".join(str(text).split())
 
 
-def _number(text: str | None, what: str, label: str) -> float | None:
-    if text is None:
-        return None
-    try:
-        x = float(text)
-    except ValueError:
-        raise ScrewError(f"{label}: {what} = {text!r} is not a number") from None
-    if np.isnan(x):
-        raise ScrewError(f"{label}: {what} is nan")
-    return x
+def _is_xacro(tag: str) -> bool:
+    return tag.startswith("xacro:") or (tag.startswith("{") and "xacro" in tag[: tag.find("}")])
 
 
+def _local(tag: str) -> str:
+    return tag.rsplit("}", 1)[-1].rsplit(":", 1)[-1]
+
+
+def _is_expression(value: str) -> bool:
+    return "${" in value or "$(" in value
+
+
+# ---------------------------------------------------------------------------------------------- the tree
 @dataclass(frozen=True)
 class RawJoint:
     """A joint as read from the XML, checked for kinematics."""
@@ -104,13 +192,28 @@ class RawJoint:
     child: str
     origin: np.ndarray  # (4, 4) joint frame in the parent link's frame, as yourdfpy composes it
     axis: np.ndarray  # as written (not normalised)
-    limits: Limits | None
+    limits: Limits | None  # as written (reversed limits included)
     mimic: tuple[str, float, float] | None  # (joint, multiplier, offset)
+    line: int = 0
+    has_axis: bool = True
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def reversed_limits(self) -> bool:
+        lim = self.limits
+        return lim is not None and lim.lower is not None and lim.upper is not None and lim.lower > lim.upper
 
 
 @dataclass(frozen=True)
 class Tree:
-    """The checked structure of a URDF: its links and joints."""
+    """The checked structure of a URDF: its links and joints, what no chain may pass through, and notes.
+
+    ``defects`` maps a joint to the error that refuses every chain through it (its own defect, or a broken
+    mimic); ``notes`` are warnings found while reading (``xacro_leftover``, ``unknown_attribute``, ...);
+    ``mimics`` maps each moving joint that mimics another to ``(master, multiplier, offset)``, resolved to the
+    joint that mimics nothing; ``root`` is the main root (the one with the most links below it).
+    """
 
     robot: str
     label: str
@@ -118,196 +221,479 @@ class Tree:
     joints: dict  # name -> RawJoint, in file order
     parent_joint: dict  # child link -> RawJoint
     roots: tuple[str, ...]
+    children: dict = field(default_factory=dict)  # link -> [child links], file order
+    defects: dict = field(default_factory=dict)  # joint name -> URDFError
+    notes: tuple = ()
+    mimics: dict = field(default_factory=dict)
+    root: str = ""
+    sizes: dict = field(default_factory=dict)  # root -> number of links in its subtree
 
 
-def check_tree(root, label: str, fallback_name: str = "robot", model=None) -> Tree:
-    """Check the ``<robot>`` element's kinematic structure and read its joints strictly.
+class _Reader:
+    """One pass over the ``<robot>`` element: links, joints, defects and notes."""
 
-    Numbers are checked here; with a yourdfpy ``model`` of the same file, each joint's origin is taken from it
-    (yourdfpy is the URDF model; this pass only guards its input).
-    """
-    robot = root.get("name") or fallback_name
-    links = []
-    seen = set()
-    for el in root.findall("link"):
+    def __init__(self, root, label: str):
+        self.root, self.label = root, label
+        self.notes: list[Finding] = []
+        self.defects: dict[str, URDFError] = {}
+
+    def note(self, code: str, message: str, joint: str | None = None, link: str | None = None) -> None:
+        self.notes.append(Finding("warning", code, message, joint, link))
+
+    def defect(self, joint: str, code: str, message: str) -> None:
+        if joint not in self.defects:  # the first defect of a joint is the one reported
+            self.defects[joint] = URDFError(f"{self.label}: {message}", code=code, joint=joint)
+
+    # ------------------------------------------------------------------ elements
+    def scan(self):
+        """Sort the top-level elements; warn about xacro leftovers and namespaced look-alikes anywhere."""
+        link_els, joint_els = [], []
+        for top in self.root:
+            if not isinstance(top.tag, str):
+                continue
+            if top.tag == "link":
+                link_els.append(top)
+            elif top.tag == "joint":
+                joint_els.append(top)
+            elif _local(top.tag) in ("link", "joint") and not _is_xacro(top.tag):
+                self.note("namespaced_element", f"<{top.tag}> at line {top.sourceline} is not a URDF "
+                          f"<{_local(top.tag)}> (it has a namespace) and is ignored")
+            kinematic = top.tag == "joint"
+            for el in top.iter():
+                if not isinstance(el.tag, str):
+                    continue
+                if _is_xacro(el.tag):
+                    local = _local(el.tag)
+                    if local in XACRO_DIRECTIVES:
+                        raise URDFError(
+                            f"{self.label}: is a xacro file (<xacro:{local}> at line {el.sourceline}); expand it "
+                            f"first: xacro {self.label} > robot.urdf", code="xacro_file")
+                    if kinematic:
+                        self.defect(top.get("name") or "", "xacro_leftover",
+                                    f"joint {top.get('name')!r} holds <xacro:{local}> at line {el.sourceline}, a "
+                                    "xacro macro that was never expanded")
+                    else:
+                        self.note("xacro_leftover", f"<xacro:{local}> at line {el.sourceline} is a xacro macro "
+                                  "that was never expanded; ignored", link=top.get("name") if top.tag == "link"
+                                  else None)
+                    continue
+                if not kinematic:
+                    for attr, value in el.attrib.items():
+                        if _is_expression(value):
+                            self.note("xacro_leftover", f"<{el.tag} {attr}> at line {el.sourceline} holds "
+                                      f"{value!r}, an unexpanded xacro expression; ignored (kinematics does not "
+                                      "read it)", link=top.get("name") if top.tag == "link" else None)
+        return link_els, joint_els
+
+    def links(self, link_els) -> list[str]:
+        out, seen = [], set()
+        for el in link_els:
+            name = el.get("name")
+            if not name:
+                raise URDFError(f"{self.label}: a <link> at line {el.sourceline} has no name", code="no_name")
+            if name in seen:
+                raise URDFError(f"{self.label}: two links are named {name!r}; link names must be unique",
+                                code="duplicate_link", link=name)
+            seen.add(name)
+            out.append(name)
+        return out
+
+    def _attr(self, el, attr: str, joint: str) -> str | None:
+        value = el.get(attr)
+        if value is not None and _is_expression(value):
+            self.defect(joint, "xacro_expression", f"joint {joint!r} <{el.tag} {attr}={value!r}> at line "
+                        f"{el.sourceline} is an unexpanded xacro expression; it must be a number here (was "
+                        "the xacro macro given all its arguments?)")
+            return None
+        return value
+
+    def _numbers(self, el, attr: str, joint: str, default: tuple, bound: bool = True) -> tuple:
+        text = self._attr(el, attr, joint) if el is not None else None
+        if text is None:
+            return default
+        what = f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline}"
+        try:
+            vals = numbers(text, what, count=3)
+        except ScrewError as e:
+            self.defect(joint, "bad_number", str(e))
+            return default
+        if bound and max(abs(v) for v in vals) > MAX_MAGNITUDE:
+            self.defect(joint, "too_large", f"{what} = {text!r} is beyond ±{MAX_MAGNITUDE:g}; no robot is that "
+                        "large")
+            return default
+        return vals
+
+    def _number(self, el, attr: str, joint: str) -> float | None:
+        text = self._attr(el, attr, joint)
+        if text is None:
+            return None
+        what = f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline}"
+        try:
+            x = number(text.strip(" \t\r\n"), what)
+        except ScrewError as e:
+            self.defect(joint, "bad_number", str(e))
+            return None
+        if abs(x) > MAX_MAGNITUDE:
+            self.defect(joint, "too_large", f"{what} = {text} is beyond ±{MAX_MAGNITUDE:g}, more than sampling can "
+                        "represent (leave the limit out for an unlimited joint)")
+            return None
+        return x
+
+    def _unknown_attributes(self, el, joint: str) -> None:
+        for sub in [el, *el]:
+            if not isinstance(sub.tag, str) or sub.tag not in KNOWN_ATTRIBUTES:
+                continue
+            for attr in sub.attrib:
+                if ":" in attr or "{" in attr or attr in KNOWN_ATTRIBUTES[sub.tag]:
+                    continue
+                known = sorted(KNOWN_ATTRIBUTES[sub.tag])
+                self.note("unknown_attribute", f"joint {joint!r} <{sub.tag}> at line {sub.sourceline} has an unknown "
+                          f"attribute {attr!r} (ignored){_close(attr, known)}", joint=joint)
+
+    def joint(self, el, seen_links: set, joints: dict, parent_joint: dict) -> RawJoint:
+        label = self.label
         name = el.get("name")
         if not name:
-            raise ScrewError(f"{label}: a <link> has no name")
-        if name in seen:
-            raise ScrewError(f"{label}: two links are named {name!r}; link names must be unique")
-        seen.add(name)
-        links.append(name)
-    if not links:
-        raise ScrewError(f"{label}: the robot {robot!r} has no links")
-    joints: dict[str, RawJoint] = {}
-    parent_joint: dict[str, RawJoint] = {}
-    for el in root.findall("joint"):
-        name = el.get("name")
-        if not name:
-            raise ScrewError(f"{label}: a <joint> has no name")
-        where = f"{label}: joint {name!r}"
+            raise URDFError(f"{label}: a <joint> at line {el.sourceline} has no name", code="no_name")
+        where = f"joint {name!r}"
         if name in joints:
-            raise ScrewError(f"{label}: two joints are named {name!r}; joint names must be unique")
-        kind = el.get("type")
-        if kind not in JOINT_TYPES:
-            raise ScrewError(f"{where} has type {kind!r}; expected one of {', '.join(JOINT_TYPES)}")
+            raise URDFError(f"{label}: two joints are named {name!r}; joint names must be unique",
+                            code="duplicate_joint", joint=name)
         p, c = el.find("parent"), el.find("child")
         parent = p.get("link") if p is not None else None
         child = c.get("link") if c is not None else None
         if not parent or not child:
-            raise ScrewError(f"{where} needs <parent link=...> and <child link=...>")
+            raise URDFError(f"{label}: {where} (line {el.sourceline}) needs <parent link=...> and <child link=...>",
+                            code="no_parent_or_child", joint=name)
         for role, link in (("parent", parent), ("child", child)):
-            if link not in seen:
-                raise ScrewError(f"{where}: its {role} link {link!r} is not a <link> of the robot")
+            if link not in seen_links:
+                raise URDFError(f"{label}: {where}: its {role} link {link!r} is not a <link> of the robot"
+                                f"{_close(link, seen_links)}", code="unknown_link", joint=name, link=link)
         if parent == child:
-            raise ScrewError(f"{where} joins link {parent!r} to itself")
+            raise URDFError(f"{label}: {where} joins link {parent!r} to itself", code="cycle", joint=name)
         if child in parent_joint:
-            raise ScrewError(
+            raise URDFError(
                 f"{label}: link {child!r} has two parents (joints {parent_joint[child].name!r} and {name!r}); "
-                "a URDF must be a tree"
-            )
+                "a URDF must be a tree", code="two_parents", joint=name, link=child)
+        kind = el.get("type")
+        if kind not in JOINT_TYPES:
+            self.defect(name, "bad_joint_type", f"{where} has type {kind!r}; expected one of {', '.join(JOINT_TYPES)}")
+        self._unknown_attributes(el, name)
         o = el.find("origin")
-        xyz = _floats(o.get("xyz") if o is not None else None, 3, f"joint {name!r} origin xyz", label, "0 0 0")
-        rpy = _floats(o.get("rpy") if o is not None else None, 3, f"joint {name!r} origin rpy", label, "0 0 0")
+        xyz = self._numbers(o, "xyz", name, (0.0, 0.0, 0.0))
+        rpy = self._numbers(o, "rpy", name, (0.0, 0.0, 0.0))
+        if max(abs(v) for v in rpy) > 2 * math.pi:
+            self.note("large_rpy", f"{where} <origin rpy=\"{o.get('rpy')}\"> at line {o.sourceline} has an angle "
+                      "beyond 2 pi: degrees where radians are meant?", joint=name)
         a = el.find("axis")
-        axis = _floats(a.get("xyz") if a is not None else None, 3, f"joint {name!r} axis", label, "1 0 0")
-        if kind in MOVING and float(np.linalg.norm(axis)) < 1e-12:
-            raise ScrewError(f"{where} has a zero axis; give it a direction, e.g. <axis xyz=\"0 0 1\"/>")
-        lim = el.find("limit")
+        axis = np.array([1.0, 0.0, 0.0])
+        moving = kind in MOVING
+        if a is not None:
+            if a.get("xyz") is None:
+                if moving:
+                    self.defect(name, "axis_without_xyz", f"{where} has <axis> without xyz at line {a.sourceline}; "
+                                "write its direction, e.g. <axis xyz=\"0 0 1\"/>")
+            else:
+                axis = np.array(self._numbers(a, "xyz", name, (1.0, 0.0, 0.0), bound=False))  # a direction
+                if moving and float(np.max(np.abs(axis))) < 1e-12:
+                    self.defect(name, "zero_axis", f"{where} has a zero axis; give it a direction, e.g. "
+                                "<axis xyz=\"0 0 1\"/>")
+        elif moving:
+            self.note("no_axis", f"{kind} {where} has no <axis>: URDF's default x axis (1 0 0) is used; write it "
+                      "out if it is meant", joint=name)
         limits = None
+        lim = el.find("limit")
         if lim is not None:
-            limits = Limits(
-                lower=_number(lim.get("lower"), f"joint {name!r} limit lower", label),
-                upper=_number(lim.get("upper"), f"joint {name!r} limit upper", label),
-                velocity=_number(lim.get("velocity"), f"joint {name!r} limit velocity", label),
-                effort=_number(lim.get("effort"), f"joint {name!r} limit effort", label),
-            )
-            if limits.lower is not None and limits.upper is not None and limits.lower > limits.upper:
-                raise ScrewError(f"{where}: limit lower {limits.lower} is above upper {limits.upper}")
-        mim = el.find("mimic")
+            limits = Limits(*(self._number(lim, k, name) for k in ("lower", "upper", "velocity", "effort")))
+            if moving and kind != "continuous" and limits.lower is not None and limits.upper is not None and (
+                    limits.lower > limits.upper):
+                self.note("reversed_limits", f"{where} has limit lower {limits.lower:g} above upper {limits.upper:g} "
+                          "(pybullet's way of saying none); it is treated as unlimited", joint=name)
         mimic = None
-        if mim is not None:
-            master = mim.get("joint")
+        mim = el.find("mimic")
+        if mim is not None and moving:
+            master = self._attr(mim, "joint", name)
+            mult = self._number(mim, "multiplier", name)
+            off = self._number(mim, "offset", name)
             if not master:
-                raise ScrewError(f"{where}: <mimic> needs a joint attribute")
-            mult = _number(mim.get("multiplier"), f"joint {name!r} mimic multiplier", label)
-            off = _number(mim.get("offset"), f"joint {name!r} mimic offset", label)
-            mult = 1.0 if mult is None else mult
-            off = 0.0 if off is None else off
-            if not (np.isfinite(mult) and np.isfinite(off)):
-                raise ScrewError(f"{where}: mimic multiplier and offset must be finite")
-            mimic = (master, mult, off)
-        if model is not None:
-            origin = model.joint_map[name].origin
-            origin = np.eye(4) if origin is None else np.asarray(origin, dtype=float)
-        else:
-            origin = _origin_matrix(xyz, rpy)
-        rj = RawJoint(name, kind, parent, child, origin, axis, limits, mimic)
-        joints[name] = rj
-        parent_joint[child] = rj
+                self.defect(name, "broken_mimic", f"{where}: <mimic> at line {mim.sourceline} needs a joint "
+                            "attribute")
+            else:
+                mimic = (master, 1.0 if mult is None else mult, 0.0 if off is None else off)
+        origin = _origin_matrix(np.array(xyz), np.array(rpy))
+        return RawJoint(name, kind or "", parent, child, origin, axis, limits, mimic, el.sourceline or 0,
+                        a is not None, tuple(rpy), tuple(xyz))
+
+
+def check_tree(root, label: str, fallback_name: str = "robot") -> Tree:
+    """Check the ``<robot>`` element's kinematic structure and read its joints strictly.
+
+    A structural defect (no links, a link with two parents, a cycle, an unknown link, duplicate names) refuses
+    the file; a defect in one joint is recorded in :attr:`Tree.defects` and refuses only the chains through
+    it. Origins are composed here; :func:`read_tree` takes them from yourdfpy's model.
+    """
+    robot = root.get("name") or fallback_name
+    reader = _Reader(root, label)
+    link_els, joint_els = reader.scan()
+    links = reader.links(link_els)
+    if not links:
+        raise URDFError(f"{label}: the robot {robot!r} has no links", code="no_links")
+    seen = set(links)
+    joints: dict[str, RawJoint] = {}
+    parent_joint: dict[str, RawJoint] = {}
+    for el in joint_els:
+        rj = reader.joint(el, seen, joints, parent_joint)
+        joints[rj.name] = rj
+        parent_joint[rj.child] = rj
+    children: dict[str, list[str]] = {x: [] for x in links}
     for rj in joints.values():
-        if rj.mimic is not None and rj.mimic[0] not in joints:
-            near = difflib.get_close_matches(rj.mimic[0], list(joints), n=3)
-            hint = f"; did you mean {', '.join(near)}?" if near else ""
-            raise ScrewError(f"{label}: joint {rj.name!r} mimics {rj.mimic[0]!r}, which is not a joint{hint}")
-    # cycles: walk up from each link; a tree reaches a root in fewer steps than there are links
-    for link in links:
-        cur, steps = link, 0
-        while cur in parent_joint:
-            cur = parent_joint[cur].parent
-            steps += 1
-            if steps > len(links):
-                raise ScrewError(f"{label}: the joints form a cycle through link {link!r}; a URDF must be a tree")
+        children[rj.parent].append(rj.child)
     roots = tuple(x for x in links if x not in parent_joint)
-    return Tree(robot, label, tuple(links), joints, parent_joint, roots)
+    sizes = _subtree_sizes(roots, children)
+    if sum(sizes.values()) != len(links):  # links not below any root hang in a cycle
+        below = set()
+        for r in roots:
+            below.update(_subtree(children, r))
+        link = next(x for x in links if x not in below)
+        raise URDFError(f"{label}: the joints form a cycle through link {link!r}; a URDF must be a tree",
+                        code="cycle", link=link)
+    mimics = _resolve_mimics(joints, reader)
+    main = max(roots, key=lambda r: sizes[r])  # the first of the largest
+    return Tree(robot, label, tuple(links), joints, parent_joint, roots, children, reader.defects,
+                tuple(reader.notes), mimics, main, sizes)
 
 
-# ---------------------------------------------------------------------------------------------- chain
+def _subtree(children: dict, top: str) -> list[str]:
+    out, stack = [], [top]
+    while stack:
+        cur = stack.pop()
+        out.append(cur)
+        stack.extend(reversed(children[cur]))
+    return out
+
+
+def _subtree_sizes(roots, children) -> dict[str, int]:
+    return {r: len(_subtree(children, r)) for r in roots}
+
+
+def _resolve_mimics(joints: dict, reader: _Reader) -> dict:
+    """``joint -> (master, multiplier, offset)`` for every moving joint that mimics, in one pass (memoised)."""
+    done: dict[str, tuple[str, float, float]] = {}
+    label = reader.label
+    for start, rj in joints.items():
+        if rj.mimic is None or start in done or start in reader.defects:
+            continue
+        path, on_path = [], set()
+        cur = rj
+        error = None
+        while True:
+            path.append(cur.name)
+            on_path.add(cur.name)
+            master = cur.mimic[0]
+            if master in done:
+                tail = done[master]
+                break
+            if master not in joints:
+                error = ("broken_mimic", f"joint {cur.name!r} mimics {master!r}, which is not a joint"
+                         f"{_close(master, joints)}")
+                break
+            mj = joints[master]
+            if master in on_path:
+                cycle = path[path.index(master):] + [master]
+                error = ("broken_mimic", f"mimic cycle: {' -> '.join(cycle)}")
+                break
+            if master in reader.defects:
+                error = ("broken_mimic", f"joint {cur.name!r} mimics {master!r}, which is refused: "
+                         f"{str(reader.defects[master]).removeprefix(label + ': ')}")
+                break
+            if mj.kind not in MOVING:
+                error = ("broken_mimic", f"joint {cur.name!r} mimics {master!r}, a {mj.kind or 'untyped'} joint")
+                break
+            if mj.mimic is None:
+                tail = (master, 1.0, 0.0)
+                break
+            cur = mj
+        if error is not None:
+            for name in path:
+                msg = error[1] if name == path[-1] or error[1].startswith("mimic cycle") else (
+                    f"joint {name!r} mimics {joints[name].mimic[0]!r}, whose mimic is broken: {error[1]}")
+                reader.defect(name, error[0], msg)
+            continue
+        # q_name = m q_master + o, resolved from the end of the path back to its start
+        master, mult, off = tail
+        for name in reversed(path):
+            _, m, o = joints[name].mimic
+            mult, off = m * mult, m * off + o
+            if not (math.isfinite(mult) and math.isfinite(off)) or name in reader.defects:
+                reader.defect(name, "broken_mimic", f"joint {name!r}: its chain of mimics multiplies to a number "
+                              "beyond a double")
+                continue
+            done[name] = (master, mult, off)
+    return done
+
+
+# ---------------------------------------------------------------------------------------------- chains
 def _close(name: str, options) -> str:
     near = difflib.get_close_matches(name, list(options), n=3)
     return f"; did you mean {', '.join(near)}?" if near else ""
 
 
 def children(tree: Tree) -> dict[str, list[str]]:
-    out: dict[str, list[str]] = {x: [] for x in tree.links}
-    for rj in tree.joints.values():
-        out[rj.parent].append(rj.child)
-    return out
+    """Each link's child links, in file order."""
+    return tree.children
 
 
 def leaves(tree: Tree, below: str) -> list[str]:
     """The leaf links of the subtree under ``below``, in file order."""
-    kids = children(tree)
-    out, stack = [], [below]
+    return [x for x in _subtree(tree.children, below) if not tree.children[x]]
+
+
+def main_root(tree: Tree) -> str:
+    """The root with the most links below it (the first such in file order)."""
+    return tree.root
+
+
+def joint_block(tree: Tree, rj: RawJoint) -> URDFError | None:
+    """Why no chain may pass through joint ``rj``, or None."""
+    if rj.name in tree.defects:
+        return tree.defects[rj.name]
+    if rj.kind in UNSUPPORTED:
+        return URDFError(
+            f"{tree.label}: joint {rj.name!r} between {rj.parent!r} and {rj.child!r} is {rj.kind}, which has no "
+            f"single twist; start the chain past it with base={rj.child}", code="unsupported_joint", joint=rj.name,
+            param="base")
+    return None
+
+
+def walk(tree: Tree, base: str) -> dict[str, tuple[int, URDFError | None]]:
+    """For every link below ``base``: the number of moving joints from ``base`` and the first block on the way."""
+    out = {base: (0, None)}
+    stack = [base]
     while stack:
         cur = stack.pop()
-        if not kids[cur]:
-            out.append(cur)
-        stack.extend(reversed(kids[cur]))
+        n, block = out[cur]
+        for child in tree.children[cur]:
+            rj = tree.parent_joint[child]
+            out[child] = (n + (rj.kind in MOVING), block or joint_block(tree, rj))
+            stack.append(child)
     return out
 
 
-def _resolve_mimic(tree: Tree, rj: RawJoint) -> tuple[RawJoint, float, float]:
-    """Follow a mimic to the joint that mimics nothing: ``q = mult * q_master + off``."""
-    mult, off, cur, seen = 1.0, 0.0, rj, [rj.name]
-    while cur.mimic is not None:
-        master_name, m, o = cur.mimic
-        # q_cur = m q_master + o, and q_rj = mult q_cur + off
-        off = mult * o + off
-        mult = mult * m
-        cur = tree.joints[master_name]
-        if cur.name in seen:
-            raise ScrewError(f"{tree.label}: mimic cycle: {' -> '.join(seen + [cur.name])}")
-        seen.append(cur.name)
-        if cur.kind not in MOVING:
-            raise ScrewError(f"{tree.label}: joint {seen[-2]!r} mimics {cur.name!r}, a {cur.kind} joint")
-    return cur, mult, off
+SENSOR_WORDS = frozenset(
+    "camera cam imu lidar laser scan sensor sensors depth rgb rgbd optical sonar gps kinect realsense infra "
+    "color ir stereo velodyne hokuyo ultrasonic".split()
+)
+# conventional flange or TCP names, best first ("*" is any prefix)
+TIP_NAMES = ("tool0", "flange", "tcp", "ee_link", "end_effector_link", "end_effector", "ee", "*_tool0",
+             "*_flange", "*_tcp", "*_ee_link", "*_end_effector_link", "*_end_effector", "*_ee", "*_hand")
+
+
+def _tip_rank(link: str) -> int | None:
+    low = link.lower()
+    for i, pattern in enumerate(TIP_NAMES):
+        if low == pattern or (pattern.startswith("*") and low.endswith(pattern[1:]) and len(low) > len(pattern) - 1):
+            return i
+    return None
+
+
+def is_sensor(link: str) -> bool:
+    """Whether a link's name says it is a sensor frame (``camera_link``, ``imu``, ``lidar_optical_frame``)."""
+    return any(w in SENSOR_WORDS for w in re.split(r"[^a-z]+", link.lower()))
+
+
+def tip_candidates(tree: Tree, base: str) -> tuple[str | None, tuple[tuple[str, int], ...]]:
+    """The default tip below ``base`` (or None) and the candidates, ``((link, joints), ...)`` best first.
+
+    A conventional flange or TCP name (``tool0``, ``flange``, ``ee_link``, ``*_tcp``, ``*_hand``, ...) wins
+    when exactly one link below ``base`` has the best-ranked such name, leaf or not; otherwise the one leaf
+    whose chain has a variable and that is not obviously a sensor.
+    """
+    below = walk(tree, base)
+    order = _subtree(tree.children, base)
+    ranked = [(r, x) for x in order if below[x][0] > 0 and (r := _tip_rank(x)) is not None]
+    if ranked:
+        best = min(r for r, _ in ranked)
+        top = [x for r, x in ranked if r == best]
+        if len(top) == 1:
+            return top[0], ()
+    all_leaves = [x for x in order if not tree.children[x]]
+    useful = [x for x in all_leaves if below[x][0] > 0 and not is_sensor(x)]
+    if len(useful) == 1:
+        return useful[0], ()
+    if not useful and len(all_leaves) == 1:
+        return all_leaves[0], ()
+    pool = dict.fromkeys([x for _, x in sorted(ranked, key=lambda t: t[0])] + (useful or all_leaves))
+    cands = sorted(pool, key=lambda x: (_tip_rank(x) is None, _tip_rank(x) or 0, -below[x][0]))
+    return None, tuple((x, below[x][0]) for x in cands)
+
+
+def _is_ancestor(tree: Tree, base: str, link: str) -> bool:
+    cur = link
+    while True:
+        if cur == base:
+            return True
+        rj = tree.parent_joint.get(cur)
+        if rj is None:
+            return False
+        cur = rj.parent
+
+
+def _root_of(tree: Tree, link: str) -> str:
+    cur = link
+    while cur in tree.parent_joint:
+        cur = tree.parent_joint[cur].parent
+    return cur
+
+
+def choose(tree: Tree, base: str | None, tip: str | None, default_tip: str | None = None) -> tuple[str, str]:
+    """The ``(base, tip)`` a request means, or :class:`URDFError` saying why there is none."""
+    label = tree.label
+    for param, link in (("base", base), ("tip", tip)):
+        if link is not None and link not in tree.children:
+            raise URDFError(f"{label}: no link named {link!r} (for {param}){_close(link, tree.links)}",
+                            code="unknown_link", link=link, param=param)
+    explicit_base = base is not None
+    if base is None:
+        base = tree.root
+    if tip is None:
+        if default_tip is not None and default_tip in tree.children and _is_ancestor(tree, base, default_tip):
+            # a robot name's registered tip (its flange or TCP) wins
+            return base, default_tip
+        tip, cands = tip_candidates(tree, base)
+        if tip is None:
+            shown = ", ".join(f"{x} ({n} joint{'s' if n != 1 else ''})" for x, n in cands[:12])
+            more = f", ... ({len(cands)} in all)" if len(cands) > 12 else ""
+            raise URDFError(f"{label}: the chain has several possible tips: {shown}{more}; choose one with tip=LINK",
+                            code="several_tips", param="tip", candidates=cands, link=base)
+        return base, tip
+    if not _is_ancestor(tree, base, tip):
+        own = _root_of(tree, tip)
+        if explicit_base:
+            raise URDFError(
+                f"{label}: link {base!r} is not an ancestor of {tip!r}; a chain runs from a base down to a tip "
+                f"(the root of {tip!r} is {own!r})", code="not_below", link=tip, param="base")
+        raise URDFError(
+            f"{label}: link {tip!r} is not below the root {base!r}: it hangs from {own!r}, which no joint connects "
+            f"to the robot (a joint missing?); give base={own} for the chain from there", code="not_below", link=tip,
+            param="tip")
+    return base, tip
 
 
 def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, default_tip: str | None = None) -> Chain:
     """Walk ``base -> tip`` and compute each moving joint's unit twist and ``g_st(0)``."""
     label = tree.label
-    if base is not None and base not in tree.links:
-        raise ScrewError(f"{label}: no link named {base!r} (for --base){_close(base, tree.links)}")
-    if tip is not None and tip not in tree.links:
-        raise ScrewError(f"{label}: no link named {tip!r} (for --tip){_close(tip, tree.links)}")
-    if base is None:
-        if len(tree.roots) == 1:
-            base = tree.roots[0]
-        elif tip is not None:
-            base = _root_of(tree, tip)
-        else:
-            raise ScrewError(f"{label}: several root links ({', '.join(tree.roots)}); choose one with --base")
-    if tip is None:
-        # A robot name's registered tip (its flange or TCP) wins over the only leaf: on arms whose one leaf is
-        # a gripper jaw (Unitree Z1, SO-100) the leaf would add the jaw's joint to the chain.
-        below = leaves(tree, base)
-        if default_tip is not None and default_tip in tree.links and _is_ancestor(tree, base, default_tip):
-            tip = default_tip
-        elif len(below) == 1:
-            tip = below[0]
-        else:
-            shown = ", ".join(below[:12]) + (f", ... ({len(below)} in all)" if len(below) > 12 else "")
-            raise ScrewError(f"{label}: the chain has several possible tips ({shown}); choose one with --tip LINK")
-    # path from tip up to base
+    base, tip = choose(tree, base, tip, default_tip)
     path: list[RawJoint] = []
     cur = tip
     while cur != base:
-        if cur not in tree.parent_joint:
-            raise ScrewError(
-                f"{label}: link {base!r} is not an ancestor of {tip!r}; a chain runs from a base down to a tip "
-                f"(the root is {_root_of(tree, tip)!r})"
-            )
         rj = tree.parent_joint[cur]
         path.append(rj)
         cur = rj.parent
     path.reverse()
     for rj in path:
-        if rj.kind in ("floating", "planar"):
-            raise ScrewError(
-                f"{label}: joint {rj.name!r} between {rj.parent!r} and {rj.child!r} is {rj.kind}, which has no single "
-                f"twist; start the chain past it with --base {rj.child}"
-            )
+        block = joint_block(tree, rj)
+        if block is not None:
+            raise block
     # variables: chain joints that mimic nothing, and the joints that chain joints mimic, base to tip
     var_index: dict[str, int] = {}
     var_joints: list[RawJoint] = []
@@ -319,38 +705,42 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
     for rj in path:
         T = T @ rj.origin
         if rj.kind in MOVING:
-            master, mult, off = _resolve_mimic(tree, rj) if rj.mimic else (rj, 1.0, 0.0)
-            if master.kind != rj.kind and "prismatic" in (master.kind, rj.kind):
-                raise ScrewError(
-                    f"{label}: joint {rj.name!r} ({rj.kind}) mimics {master.name!r} ({master.kind}); "
-                    "a revolute joint cannot follow a prismatic one"
-                )
-            if master.name not in var_index:
-                var_index[master.name] = len(var_joints)
-                var_joints.append(master)
-            axis = T[:3, :3] @ (rj.axis / np.linalg.norm(rj.axis))
+            master, mult, off = tree.mimics.get(rj.name, (rj.name, 1.0, 0.0)) if rj.mimic else (rj.name, 1.0, 0.0)
+            if master not in var_index:
+                var_index[master] = len(var_joints)
+                var_joints.append(tree.joints[master])
+            a = rj.axis / np.max(np.abs(rj.axis))  # scaled first: no overflow for 1e200, no underflow for 1e-200
+            axis = T[:3, :3] @ (a / np.linalg.norm(a))
             axis = axis / np.linalg.norm(axis)
+            point = T[:3, 3]
+            if not (np.all(np.isfinite(axis)) and np.all(np.isfinite(point)) and np.all(np.isfinite(np.cross(
+                    axis, point)))):
+                raise URDFError(f"{label}: joint {rj.name!r}: its twist is not finite (origins too large?)",
+                                code="non_finite", joint=rj.name)
             joints.append(
                 Joint(
                     name=rj.name,
                     kind=rj.kind,
                     axis=tuple(float(x) for x in axis),
-                    point=tuple(float(x) for x in T[:3, 3]),
+                    point=tuple(float(x) for x in point),
                     parent=rj.parent,
                     child=rj.child,
-                    variable=var_index[master.name],
+                    variable=var_index[master],
                     multiplier=float(mult),
                     offset=float(off),
                     mimic=rj.mimic[0] if rj.mimic else None,
                 )
             )
+        elif not np.all(np.isfinite(T)):
+            raise URDFError(f"{label}: joint {rj.name!r}: g_st(0) is not finite there (origins too large?)",
+                            code="non_finite", joint=rj.name)
         links.append(rj.child)
         homes.append(T.copy())
         depths.append(len(joints))
     limits = []
     for vj in var_joints:
         lim = vj.limits or Limits()
-        if vj.kind == "continuous":
+        if vj.kind == "continuous" or vj.reversed_limits:
             lim = Limits(None, None, lim.velocity, lim.effort)
         limits.append(lim)
     return Chain(
@@ -367,26 +757,9 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
         link_homes=np.array(homes),
         link_depths=tuple(depths),
         tree=tuple(TreeJoint(j.name, j.kind, j.parent, j.child) for j in tree.joints.values()),
-        root=tree.roots[0] if len(tree.roots) == 1 else _root_of(tree, tip),
+        root=tree.root,
         all_links=tree.links,
     )
-
-
-def _root_of(tree: Tree, link: str) -> str:
-    cur = link
-    while cur in tree.parent_joint:
-        cur = tree.parent_joint[cur].parent
-    return cur
-
-
-def _is_ancestor(tree: Tree, base: str, link: str) -> bool:
-    cur = link
-    while True:
-        if cur == base:
-            return True
-        if cur not in tree.parent_joint:
-            return False
-        cur = tree.parent_joint[cur].parent
 
 
 def read_tree(src: Source, *, with_model: bool = True) -> Tree:
@@ -396,7 +769,14 @@ def read_tree(src: Source, *, with_model: bool = True) -> Tree:
     tree = check_tree(root, src.label, fallback)
     if not with_model:
         return tree
-    return check_tree(root, src.label, fallback, model=yourdfpy_model(root, tree.robot))
+    model = yourdfpy_model(tree)
+    joints = {}
+    for name, rj in tree.joints.items():
+        if name in model.joint_map:
+            origin = model.joint_map[name].origin
+            rj = replace(rj, origin=np.eye(4) if origin is None else np.asarray(origin, dtype=float))
+        joints[name] = rj
+    return replace(tree, joints=joints, parent_joint={rj.child: rj for rj in joints.values()})
 
 
 def _origin_matrix(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
@@ -413,23 +793,41 @@ def _origin_matrix(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
     return T
 
 
-def yourdfpy_model(root, robot_name: str):
-    """The yourdfpy model of a checked ``<robot>`` element, meshes off (``package://`` URIs never matter)."""
-    import yourdfpy
-    from lxml import etree
+def stripped_urdf(tree: Tree) -> bytes:
+    """A URDF holding only what kinematics reads: the links, and each sound joint's kind, links, origin, axis."""
+    from xml.sax.saxutils import quoteattr
 
-    root = etree.fromstring(etree.tostring(root))  # a copy: the name fix below must not leak
-    if not root.get("name"):
-        root.set("name", robot_name)
-    data = etree.tostring(root)
-    return yourdfpy.URDF.load(
-        io.BytesIO(data),
-        build_scene_graph=False,
-        load_meshes=False,
-        build_collision_scene_graph=False,
-        load_collision_meshes=False,
-        filename_handler=yourdfpy.filename_handler_null,
-    )
+    out = [f"<robot name={quoteattr(tree.robot)}>"]
+    out.extend(f"<link name={quoteattr(x)}/>" for x in tree.links)
+    for rj in tree.joints.values():
+        if rj.name in tree.defects or rj.kind not in MOVING + ("fixed", "floating", "planar"):
+            continue
+        axis = f"<axis xyz=\"{' '.join(repr(float(v)) for v in rj.axis)}\"/>" if rj.kind in MOVING else ""
+        out.append(
+            f"<joint name={quoteattr(rj.name)} type=\"{rj.kind}\"><parent link={quoteattr(rj.parent)}/>"
+            f"<child link={quoteattr(rj.child)}/><origin xyz=\"{' '.join(repr(v) for v in rj.xyz)}\" "
+            f"rpy=\"{' '.join(repr(v) for v in rj.rpy)}\"/>{axis}</joint>"
+        )
+    out.append("</robot>")
+    return "".join(out).encode()
+
+
+def yourdfpy_model(tree: Tree):
+    """The yourdfpy model of a checked tree, from its stripped copy; its failures are :class:`URDFError`."""
+    import yourdfpy
+
+    try:
+        return yourdfpy.URDF.load(
+            io.BytesIO(stripped_urdf(tree)),
+            build_scene_graph=False,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+            load_collision_meshes=False,
+            filename_handler=yourdfpy.filename_handler_null,
+        )
+    except Exception as e:  # yourdfpy has no exception type of its own
+        raise URDFError(f"{tree.label}: yourdfpy cannot read it: {type(e).__name__}: {_one_line(e)}",
+                        code="yourdfpy") from None
 
 
 def load(robot, base: str | None = None, tip: str | None = None, *, cache: bool | None = None) -> Chain:

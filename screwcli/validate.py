@@ -1,47 +1,34 @@
 """Validation beyond what the loader refuses: ``screw check``'s findings, and joint-limit checks.
 
-The loader (:mod:`screwcli.loader`) raises :class:`~screwcli.ScrewError` on anything it cannot model; here
-those refusals become *errors* of a report, alongside *warnings* about URDFs that load but are probably not
-what their author meant:
+The loader (:mod:`screwcli.loader`) refuses what it cannot model: the whole file (not XML, a DTD, a cycle, ...)
+or only the chains through a defective joint (a bad number, a zero axis, a broken mimic, ...). Here every
+such refusal becomes an *error* of a report, each with its own code and joint or link, alongside *warnings*
+about URDFs that load but are probably not what their author meant: what the loader noted while reading
+(``xacro_leftover``, ``unknown_attribute``, ``no_axis``, ``large_rpy``, ``reversed_limits``,
+``namespaced_element``) and
 
-- a joint axis that is not a unit vector (URDF axes should be normalised; the loader normalises them);
-- a revolute or prismatic joint without position limits (the URDF spec requires ``<limit lower upper>``);
-- links that cannot be reached from the root (a second root: a forgotten joint);
-- a joint axis less than a degree off a coordinate axis (``0 0.01 1``: usually a typo);
-- a floating or planar joint (chains through it are refused; the message says which ``--base`` to use).
+- a joint axis that is not a unit vector (``non_unit_axis``; the loader normalises it);
+- a revolute or prismatic joint without position limits (``no_limits``), or with lower = upper (``empty_range``);
+- links that cannot be reached from the root (``unreachable``: a second root, a forgotten joint);
+- a joint axis less than a degree off a coordinate axis, but more than 1e-5 rad (``near_axis``: a typo?);
+- a floating, planar or spherical joint (``unsupported_joint``: chains through it are refused).
+
+Linear in the size of the file: every leaf's chain is checked in one walk of the tree.
 """
 
 from __future__ import annotations
 
-import difflib
 import math
 from typing import NamedTuple
 
 import numpy as np
 
-from .errors import ScrewError
+from .loader import Finding, URDFError  # noqa: F401  (Finding is part of this module's API)
 
 UNIT_TOL = 1e-6  # |axis| may differ from 1 by this much before we warn
 NEAR_AXIS_DEG = 1.0  # axes closer than this to a coordinate axis, but not on it, are suspicious
-ON_AXIS_RAD = 1e-9  # ... and closer than this counts as on it
+ON_AXIS_RAD = 1e-5  # ... and closer than this counts as on it (CAD exports round to about this)
 LIMIT_TOL = 1e-9  # joint values may exceed a limit by this much (rounding of typed or converted values)
-
-
-class Finding(NamedTuple):
-    """One problem found in a URDF.
-
-    Attributes:
-        level: ``"error"`` (the loader refuses it) or ``"warning"``.
-        code: a stable identifier, e.g. ``"non_unit_axis"``.
-        message: one line a person can act on.
-        joint, link: what it is about, where that applies.
-    """
-
-    level: str
-    code: str
-    message: str
-    joint: str | None = None
-    link: str | None = None
 
 
 class CheckReport(NamedTuple):
@@ -66,14 +53,14 @@ class CheckReport(NamedTuple):
 
 
 def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport:
-    """Validate a URDF: everything the loader refuses (errors) plus the warnings listed in the module docstring.
+    """Validate a URDF: every error the loader finds (each with its code) plus the warnings in the module docstring.
 
     Args:
         robot: a URDF path, a robot name or ``"-"`` (stdin), as for :func:`screwcli.load`.
         base, tip: check this chain; by default, the chain to the registered tip, or to every leaf.
 
     Returns:
-        CheckReport
+        CheckReport; ``chains_checked`` holds exactly the ``(base, tip)`` pairs :func:`screwcli.load` builds.
 
     Raises:
         ScrewError: when the source cannot be read at all (missing file, a directory, unknown name), or
@@ -84,28 +71,32 @@ def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport
     src = loader.read_source(robot)
     try:
         tree = loader.read_tree(src)
-    except ScrewError as e:
-        return CheckReport(src.label, src.name, (Finding("error", "refused", str(e)),), ())
-    for flag, link in (("--base", base), ("--tip", tip)):
-        if link is not None and link not in tree.links:
-            near = difflib.get_close_matches(link, list(tree.links), n=3)
-            hint = f"; did you mean {', '.join(near)}?" if near else ""
-            raise ScrewError(f"{src.label}: no link named {link!r} (for {flag}){hint}")
-    findings = _tree_warnings(tree)
-    errors, tips = _chain_errors(tree, src, base, tip)
-    return CheckReport(src.label, tree.robot, tuple(errors) + tuple(findings), tuple(tips))
+    except URDFError as e:
+        return CheckReport(src.label, src.name, (Finding("error", e.code, str(e), e.joint, e.link),), ())
+    for param, link in (("base", base), ("tip", tip)):
+        if link is not None and link not in tree.children:
+            raise URDFError(f"{src.label}: no link named {link!r} (for {param}){loader._close(link, tree.links)}",
+                            code="unknown_link", link=link, param=param)
+    errors = [Finding("error", d.code, str(d), d.joint, d.link) for d in tree.defects.values()]
+    warnings = list(tree.notes) + _tree_warnings(tree)
+    chain_errors, tips = _chain_errors(tree, src, base, tip)
+    seen = {f.message for f in errors}
+    errors += [f for f in chain_errors if f.message not in seen]
+    return CheckReport(src.label, tree.robot, tuple(errors) + tuple(warnings), tuple(tips))
 
 
 def _tree_warnings(tree) -> list[Finding]:
     out = []
     for rj in tree.joints.values():
-        if rj.kind in ("floating", "planar"):
+        if rj.name in tree.defects:
+            continue
+        if rj.kind in ("floating", "planar", "spherical"):
             out.append(
                 Finding(
                     "warning",
                     "unsupported_joint",
                     f"joint {rj.name!r} is {rj.kind}: a chain cannot pass through it; start one past it "
-                    f"with --base {rj.child}",
+                    f"with base={rj.child}",
                     joint=rj.name,
                 )
             )
@@ -113,7 +104,8 @@ def _tree_warnings(tree) -> list[Finding]:
         if rj.kind == "fixed":
             continue
         axis = np.asarray(rj.axis, dtype=float)
-        norm = float(np.linalg.norm(axis))
+        scale = float(np.max(np.abs(axis)))
+        norm = scale * float(np.linalg.norm(axis / scale))
         if abs(norm - 1.0) > UNIT_TOL:
             out.append(
                 Finding(
@@ -135,7 +127,7 @@ def _tree_warnings(tree) -> list[Finding]:
                     joint=rj.name,
                 )
             )
-        if rj.kind in ("revolute", "prismatic"):
+        if rj.kind in ("revolute", "prismatic") and not rj.reversed_limits:
             lim = rj.limits
             if lim is None:
                 out.append(
@@ -173,9 +165,9 @@ def _tree_warnings(tree) -> list[Finding]:
 def axis_offset_deg(axis) -> float:
     """The angle in degrees between ``axis`` ``(3,)`` and the nearest coordinate axis (``±x``, ``±y``, ``±z``)."""
     a = np.abs(np.asarray(axis, dtype=float))
-    n = float(np.linalg.norm(a))
-    if n == 0.0:
+    if not a.any():
         return 0.0
+    a = a / a.max()  # scaled first: no overflow for 1e200
     # the angle to the nearest axis from its cosine, computed via the sine for accuracy near 0
     k = int(np.argmax(a))
     others = float(np.linalg.norm(np.delete(a, k)))
@@ -186,90 +178,48 @@ def _vec(v) -> str:
     return "(" + " ".join(f"{float(x):.6g}" for x in v) + ")"
 
 
-def _descendants(tree) -> dict[str, list[str]]:
-    from .loader import children
-
-    kids = children(tree)
-    out = {}
-    for r in tree.roots:
-        seen, stack = [], [r]
-        while stack:
-            cur = stack.pop()
-            seen.append(cur)
-            stack.extend(kids[cur])
-        out[r] = seen
-    return out
-
-
 def main_root(tree) -> str:
     """The root with the most links below it (the first such in file order)."""
-    sub = _descendants(tree)
-    return max(tree.roots, key=lambda r: len(sub[r]))
+    return tree.root
 
 
 def _unreachable(tree) -> list[Finding]:
     if len(tree.roots) < 2:
         return []
-    sub = _descendants(tree)
-    main = main_root(tree)
     out = []
     for r in tree.roots:
-        if r == main:
+        if r == tree.root:
             continue
-        more = len(sub[r]) - 1
+        more = tree.sizes[r] - 1
         tail = f" (and the {more} link{'s' if more > 1 else ''} below it)" if more else ""
         out.append(
             Finding(
                 "warning",
                 "unreachable",
-                f"link {r!r}{tail} is not reachable from the root {main!r}: no joint has it as child",
+                f"link {r!r}{tail} is not reachable from the root {tree.root!r}: no joint has it as child",
                 link=r,
             )
         )
     return out
 
 
-def _path_kinds(tree, base: str, tip: str) -> set[str]:
-    kinds, cur = set(), tip
-    while cur != base and cur in tree.parent_joint:
-        rj = tree.parent_joint[cur]
-        kinds.add(rj.kind)
-        cur = rj.parent
-    return kinds
-
-
-def _chain_errors(tree, src, base, tip) -> tuple[list[Finding], list[str]]:
+def _chain_errors(tree, src, base, tip) -> tuple[list[Finding], list[tuple[str, str]]]:
     """Build the chains a user would get; what the loader refuses there is an error.
 
-    With neither ``base`` nor ``tip`` given and no single default chain, every leaf under the root is tried;
-    chains blocked by a floating or planar joint are then skipped (already a warning), not errors.
+    With neither ``base`` nor ``tip`` given and no registered tip, every leaf under the root is checked in one
+    walk of the tree; chains blocked by a floating, planar or spherical joint are then skipped (already a
+    warning), and those blocked by a defective joint are that joint's error.
     """
-    from .loader import build_chain, leaves
+    from .loader import build_chain, leaves, walk
 
-    explicit = base is not None or tip is not None
-    root = base if base is not None else main_root(tree)
-    if tip is not None:
-        tips = [tip]
-    elif src.default_tip is not None and src.default_tip in tree.links:
-        tips = [src.default_tip]
-    elif root in tree.links:
-        tips = leaves(tree, root)
-    else:
-        tips = [None]
-    errors, built, seen = [], [], set()
-    for t in tips:
+    if base is not None or tip is not None or (src.default_tip is not None and src.default_tip in tree.children):
         try:
-            chain = build_chain(tree, root, t, source=src.label, default_tip=src.default_tip)
-        except ScrewError as e:
-            if not explicit and t is not None and _path_kinds(tree, root, t) & {"floating", "planar"}:
-                continue
-            msg = str(e)
-            if msg not in seen:
-                seen.add(msg)
-                errors.append(Finding("error", "refused", msg, link=t))
-            continue
-        built.append((chain.base, chain.tip))
-    return errors, built
+            chain = build_chain(tree, base, tip, source=src.label, default_tip=src.default_tip)
+        except URDFError as e:
+            return [Finding("error", e.code, str(e), e.joint, e.link)], []
+        return [], [(chain.base, chain.tip)]
+    below = walk(tree, tree.root)
+    return [], [(tree.root, leaf) for leaf in leaves(tree, tree.root) if below[leaf][1] is None]
 
 
 def limit_violations(chain, q, tol: float = LIMIT_TOL) -> tuple[np.ndarray, np.ndarray]:

@@ -79,7 +79,7 @@ def test_warnings_do_not_fail_unless_strict(tmp_path):
         (links("a", "b") + joint("j", "a", "b", axis="0 0 0"), "zero axis"),
         (links("a", "b") + joint("j", "a", "c"), "is not a <link>"),
         (links("a", "b", "c") + joint("p", "a", "b", kind="prismatic") +
-         joint("r", "b", "c", extra='<mimic joint="p"/>'), "a revolute joint cannot follow a prismatic one"),
+         joint("r", "b", "c", extra='<mimic joint="q"/>'), "joint 'r' mimics 'q', which is not a joint"),
     ],
 )
 def test_what_the_loader_refuses_is_an_error(tmp_path, body, match):

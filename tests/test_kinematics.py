@@ -16,9 +16,9 @@ from screwcli import loader
 
 PANDA_PATH = erd("panda_description/urdf/panda.urdf")
 
-# Files that are refused on purpose, with the words the refusal must contain.
+# Files that are refused on purpose (the file, or some of its leaves' chains), with the words the refusal must contain.
 REFUSED = {
-    "alex_psyonic_hands.urdf": "mimics 'index_q1', which is not a joint",  # a real bug in that file
+    "alex_psyonic_hands.urdf": "mimics 'index_q1', which is not a joint",  # a real bug in that file's fingers
     "ur3.urdf": "has no links",  # an empty <robot>: xacro output with nothing expanded
 }
 
@@ -61,7 +61,9 @@ def test_example_robot_data_is_all_there():
 @pytest.mark.parametrize("path", [p for p in ERD_URDFS if p.name in REFUSED], ids=lambda p: p.name)
 def test_refused_on_purpose(path):
     with pytest.raises(screwcli.ScrewError, match=REFUSED[path.name].replace("(", r"\(")):
-        loader.read_tree(loader.read_source(str(path)))
+        tree = loader.read_tree(loader.read_source(str(path)))
+        for leaf in loader.leaves(tree, tree.root):
+            loader.build_chain(tree, None, leaf, str(path))
 
 
 @pytest.mark.parametrize("path", LOADABLE, ids=_ids(LOADABLE))

@@ -98,7 +98,7 @@ def test_deep_nesting_is_refused(tmp_path):
 
 def test_xacro_is_refused_with_advice(tmp_path):
     text = '<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:macro name="m"/><link name="a"/></robot>'
-    refused(tmp_path, text, r"xacro file; expand it first")
+    refused(tmp_path, text, r"is a xacro file \(<xacro:macro> at line 1\); expand it first")
 
 
 def test_too_large(tmp_path, monkeypatch):
@@ -139,19 +139,25 @@ def test_zero_axis(tmp_path):
 
 @pytest.mark.parametrize(
     "origin, match",
-    [('xyz="1 2"', "must have 3 numbers"), ('xyz="1 x 2"', "is not 3 numbers"), ('rpy="0 nan 0"', "not finite")],
+    [
+        ('xyz="1 2"', "must have 3 numbers"),
+        ('xyz="1 x 2"', "<origin xyz> at line 2: 'x' is not a number"),
+        ('rpy="0 nan 0"', "<origin rpy> at line 2: nan is not a finite number"),
+    ],
 )
 def test_bad_numbers(tmp_path, origin, match):
     body = links("a", "b") + joint("j", "a", "b", extra=f"<origin {origin}/>")
     refused(tmp_path, robot(body), match)
 
 
-def test_limits_upside_down(tmp_path):
+def test_limits_upside_down_mean_unlimited(tmp_path):
+    """pybullet's convention for "no limits" (lower 0, upper -1): loaded as unlimited, a warning in check."""
     body = links("a", "b") + (
         '<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
-        '<limit lower="1" upper="-1" effort="1" velocity="1"/></joint>'
+        '<limit lower="0" upper="-1" effort="1" velocity="1"/></joint>'
     )
-    refused(tmp_path, robot(body), "lower 1.0 is above upper -1.0")
+    chain = load_text(tmp_path, robot(body))
+    assert chain.lower.tolist() == [-np.inf] and chain.upper.tolist() == [np.inf]
 
 
 def test_mimic_errors(tmp_path):
@@ -172,7 +178,7 @@ def test_mimic_errors(tmp_path):
 def test_floating_or_planar_in_the_chain(tmp_path, kind):
     body = links("world", "base", "tip") + joint("free", "world", "base", kind=kind) + joint("j", "base", "tip")
     msg = refused(tmp_path, robot(body), f"joint 'free' between 'world' and 'base' is {kind}")
-    assert "--base base" in msg
+    assert "start the chain past it with base=base" in msg  # the CLI says --base base
     chain = load_text(tmp_path, robot(body), base="base")
     assert chain.joint_names == ("j",)
 
@@ -197,7 +203,7 @@ def test_missing_robot_name_takes_the_file_name(tmp_path):
 def test_unknown_tip_names_close_matches():
     with pytest.raises(screwcli.ScrewError, match="no link named 'panda_hnd' .*did you mean panda_hand"):
         screwcli.load(PANDA, tip="panda_hnd")
-    with pytest.raises(screwcli.ScrewError, match="no link named 'panda_link00' \\(for --base\\)"):
+    with pytest.raises(screwcli.ScrewError, match="no link named 'panda_link00' \\(for base\\)"):
         screwcli.load(PANDA, base="panda_link00", tip="panda_hand")
 
 
@@ -206,10 +212,12 @@ def test_base_must_be_an_ancestor_of_the_tip():
         screwcli.load(PANDA, base="panda_leftfinger", tip="panda_rightfinger")
 
 
-def test_several_tips_need_a_choice():
-    match = r"several possible tips \(.*panda_leftfinger.*\); choose one with --tip"
-    with pytest.raises(screwcli.ScrewError, match=match):
-        screwcli.load(PANDA)
+def test_several_tips_need_a_choice(tmp_path):
+    body = links("base", "l1", "l2", "r1") + joint("a", "base", "l1") + joint("b", "l1", "l2")
+    body += joint("c", "base", "r1")
+    msg = refused(tmp_path, robot(body), r"several possible tips: l2 \(2 joints\), r1 \(1 joint\); choose one "
+                  "with tip=LINK")
+    assert "--tip" not in msg  # the library speaks of parameters; the CLI maps them to flags
 
 
 def test_sub_chain_between_two_links():
@@ -363,15 +371,11 @@ def test_every_robot_name_loads_with_its_default_tip():
     from screwcli import robots
 
     for entry in robots.entries():
-        if entry.name == "alex_psyonic_hands":  # its file has mimic joints naming joints that do not exist
-            with pytest.raises(screwcli.ScrewError, match="which is not a joint"):
-                screwcli.load(entry.name)
-            continue
         if entry.tip is None:
             try:
                 chain = screwcli.load(entry.name)
             except screwcli.ScrewError as e:
-                assert "choose one with --tip" in str(e)
+                assert "choose one with tip=LINK" in str(e)
             else:
                 assert chain.tip in chain.all_links
             continue

@@ -16,6 +16,7 @@ import click
 
 from .. import __version__
 from ..errors import ScrewError
+from .messages import flag_words
 
 USAGE = 2  # exit code for bad usage or bad input
 INTERRUPTED = 130  # 128 + SIGINT, as shells report it
@@ -90,7 +91,7 @@ class ScrewGroup(click.Group):
         except ScrewError as e:
             if _debugging(args):
                 _traceback()
-            code = _fail(_one_line(e), USAGE)
+            code = _fail(_one_line(flag_words(str(e), getattr(e, "param", None))), USAGE)
         except click.Abort:
             code = _fail("interrupted", INTERRUPTED)
         except Exception as e:

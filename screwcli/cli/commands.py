@@ -106,7 +106,7 @@ def check(robot, base, tip, strict, as_json, as_csv, precision, debug):
       screw check robot.urdf || echo "robot.urdf has errors"
       screw check panda --strict --json
     """
-    res = results.CheckResult(validate.check(robot, base=base, tip=tip), strict=strict)
+    res = results.check(validate.check(robot, base=base, tip=tip), strict=strict)
     r = _renderer(as_json, as_csv, precision)
     r.render(res)
     r.close()

@@ -2,8 +2,26 @@
 
 from __future__ import annotations
 
+import re
+
 import click
 
 
 def warn(message: str) -> None:
     click.echo(f"screw: warning: {message}", err=True)
+
+
+# the library's parameters that are flags here; its messages write them as ``tip=LINK`` or ``(for tip)``
+FLAGS = {"base": "--base", "tip": "--tip"}
+
+
+def flag_words(message: str, param: str | None = None) -> str:
+    """A library message in the CLI's words: ``tip=LINK`` becomes ``--tip LINK``, ``(for tip)`` ``(for --tip)``.
+
+    With ``param`` (a :class:`ScrewError`'s), only that parameter is mapped; without, every one in ``FLAGS``.
+    """
+    for name in [param] if param in FLAGS else ([] if param else FLAGS):
+        flag = FLAGS[name]
+        message = re.sub(rf"\b{name}=", f"{flag} ", message)
+        message = message.replace(f"(for {name})", f"(for {flag})")
+    return message

@@ -14,6 +14,7 @@ import numpy as np
 from .. import euler, loader, quaternion, screws, singularity
 from ..errors import ScrewError
 from ..robots import entries
+from .messages import flag_words
 
 
 class Header(NamedTuple):
@@ -135,6 +136,12 @@ def singular(chain, batch: Batch, tol: float | None) -> SingularResult:
 def info(chain) -> InfoResult:
     pitch = screws.twist_to_screw(chain.twists).pitch if len(chain.joints) else np.zeros(0)
     return InfoResult(chain, np.asarray(pitch, dtype=float).reshape(len(chain.joints)))
+
+
+def check(report, strict: bool = False) -> CheckResult:
+    """A check report in the CLI's words: its messages name flags (``--tip``), not parameters (``tip=``)."""
+    findings = tuple(f._replace(message=flag_words(f.message)) for f in report.findings)
+    return CheckResult(report._replace(findings=findings), strict=strict)
 
 
 def robots() -> RobotsResult:
