@@ -1,8 +1,17 @@
 """screw: product-of-exponentials kinematics of URDF robots (Murray, Li & Sastry).
 
-The public surface: :func:`load`, :class:`Chain`, :class:`ScrewError`, and the math modules
-``so3``, ``se3``, ``euler``, ``quaternion``, ``screws``, ``velocity``. Heavy modules (the URDF loader and
-yourdfpy behind it) are imported only when first used, so ``import screwcli`` stays cheap.
+The public surface, every name of it imported on first use (``import screwcli`` imports no numpy):
+
+- :func:`load` (a URDF path, a robot name or ``"-"`` -> :class:`~screwcli.chain.Chain`), :func:`check`
+  (:func:`screwcli.validate.check`) and :func:`analyze` (:func:`screwcli.singularity.analyze`);
+- :class:`Chain` and :class:`ScrewError`;
+- the modules: the mathematics (``so3``, ``se3``, ``euler``, ``quaternion``, ``screws``, ``velocity``), the
+  engine (``kinematics``), the model (``chain``, ``loader``, ``robots``, ``cache``) and the analyses
+  (``singularity``, ``scan``, ``validate``, ...). ``screwcli.scan`` and ``screwcli.robots`` are modules (a
+  package attribute named like a submodule becomes that submodule once it is imported): call
+  ``screwcli.scan.scan(chain)`` and ``screwcli.robots.entries()``.
+
+Conventions (twist order, frames, units) are in docs/conventions.md.
 """
 
 from __future__ import annotations
@@ -13,22 +22,24 @@ from .errors import ScrewError
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "Chain",
-    "ScrewError",
-    "__version__",
-    "euler",
-    "kinematics",
-    "load",
-    "quaternion",
-    "screws",
-    "se3",
-    "singularity",
-    "so3",
-    "velocity",
-]
+# name -> (module, attribute): resolved by __getattr__ on first use, then kept in the package's namespace.
+_FUNCTIONS = {
+    "Chain": ("chain", "Chain"),
+    "check": ("validate", "check"),
+    "analyze": ("singularity", "analyze"),
+}
+_MODULES = (
+    "so3", "se3", "euler", "quaternion", "screws", "velocity", "kinematics", "constants", "parse", "errors",
+    "chain", "loader", "source", "robots", "cache",
+    "singularity", "conditioning", "extremes", "cases", "prefilter", "scan", "validate", "export",
+)
 
-_MODULES = {"so3", "se3", "euler", "quaternion", "screws", "velocity", "kinematics", "singularity"}
+__all__ = [  # the functions and classes, then the modules (test_public checks both lists against it)
+    "Chain", "ScrewError", "__version__", "analyze", "check", "load",
+    "cache", "cases", "chain", "conditioning", "constants", "errors", "euler", "export", "extremes", "kinematics",
+    "loader", "parse", "prefilter", "quaternion", "robots", "scan", "screws", "se3", "singularity", "so3", "source",
+    "validate", "velocity",
+]
 
 
 def load(robot, base: str | None = None, tip: str | None = None, *, cache: bool | None = None):
@@ -46,16 +57,20 @@ def load(robot, base: str | None = None, tip: str | None = None, *, cache: bool 
     Raises:
         ScrewError: for every failure caused by the input.
     """
-    from .loader import load as _load
-
-    return _load(robot, base=base, tip=tip, cache=cache)
+    return importlib.import_module(".loader", __name__).load(robot, base=base, tip=tip, cache=cache)
 
 
-def __getattr__(name):
+def __getattr__(name: str):
     if name in _MODULES:
-        return importlib.import_module(f".{name}", __name__)
-    if name == "Chain":
-        from .chain import Chain
+        value = importlib.import_module(f".{name}", __name__)
+    elif name in _FUNCTIONS:
+        module, attr = _FUNCTIONS[name]
+        value = getattr(importlib.import_module(f".{module}", __name__), attr)
+    else:
+        raise AttributeError(f"module 'screwcli' has no attribute {name!r}")
+    globals()[name] = value
+    return value
 
-        return Chain
-    raise AttributeError(f"module 'screwcli' has no attribute {name!r}")
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

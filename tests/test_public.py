@@ -1,0 +1,60 @@
+"""The package's public surface: every name in ``__all__`` is reachable from ``import screwcli``, lazily."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import screwcli
+
+PACKAGE = Path(screwcli.__file__).resolve().parent
+
+
+def _fresh(code: str) -> str:
+    return subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+
+
+def test_import_is_cheap_and_every_name_resolves():
+    out = _fresh(
+        "import sys, screwcli\n"
+        "before = sorted(m for m in ('numpy', 'yourdfpy', 'lxml', 'screwcli.loader') if m in sys.modules)\n"
+        "missing = [n for n in screwcli.__all__ if getattr(screwcli, n, None) is None]\n"
+        "print(before, missing)\n"
+    )
+    assert out.split() == ["[]", "[]"]
+
+
+def test_every_public_module_is_listed():
+    """A new module of the library is part of the surface: add it to _MODULES in screwcli/__init__.py."""
+    files = {p.stem for p in PACKAGE.glob("*.py") if not p.stem.startswith("_")}
+    assert files <= set(screwcli.__all__), sorted(files - set(screwcli.__all__))
+
+
+def test_the_functions_are_the_library_s():
+    from screwcli import scan, singularity, validate
+
+    assert screwcli.check is validate.check
+    assert screwcli.analyze is singularity.analyze
+    assert callable(scan.scan) and screwcli.scan is scan  # a module: its function is screwcli.scan.scan
+    assert screwcli.robots.entries()
+    assert screwcli.Chain is screwcli.chain.Chain
+
+
+def test_dir_lists_the_surface():
+    assert set(screwcli.__all__) <= set(dir(screwcli))
+    assert "load" in dir(screwcli) and "_FUNCTIONS" not in screwcli.__all__
+
+
+def test_unknown_names_are_attribute_errors():
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        screwcli.nope  # noqa: B018
+    assert not hasattr(screwcli, "cli_") and getattr(screwcli, "nope", 1) == 1
+
+
+def test_all_is_the_two_tables():
+    from screwcli import _FUNCTIONS, _MODULES
+
+    assert sorted(screwcli.__all__) == sorted(["ScrewError", "__version__", "load", *_FUNCTIONS, *_MODULES])
