@@ -19,6 +19,7 @@ from .. import load, validate
 from ..constants import FRAMES
 from ..errors import ScrewError
 from . import configs, render, results
+from .dot import show as tree_dot
 from .messages import warn
 from .options import (
     ScrewCommand,
@@ -65,9 +66,10 @@ def robots(as_json, as_csv, precision, debug):
 @robot_argument
 @chain_options
 @click.option("--deg", is_flag=True, help="Show revolute limits and offsets in degrees.")
+@click.option("--dot", is_flag=True, help="Print the link/joint tree as Graphviz DOT instead (chain highlighted).")
 @output_options
 @debug_option
-def info(robot, base, tip, no_cache, deg, as_json, as_csv, precision, debug):
+def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug):
     """Show the chain: joints, twists, screws, limits, g_st(0), link tree.
 
     Per moving joint: its type, axis omega (v for a prismatic joint) and a point q on it, in base
@@ -78,7 +80,10 @@ def info(robot, base, tip, no_cache, deg, as_json, as_csv, precision, debug):
     Example:
       screw info panda
       screw info ur5 --tip tool0 --json
+      screw info panda --dot | dot -Tsvg > panda_tree.svg
     """
+    if dot:
+        return tree_dot(robot, base, tip)
     chain = _load(robot, base, tip, no_cache)
     r = _renderer(as_json, as_csv, precision, deg)
     r.render(results.info(chain))

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import click
 
+from .. import load
+from ..export import modern_robotics
 from .options import ScrewCommand, chain_options, debug_option, robot_argument
+from .render import export as render
 
 FORMATS = ("mr", "json", "python")
 
@@ -32,10 +35,6 @@ def export(robot, fmt, base, tip, no_cache, precision, debug):
       screw export panda --format python > panda_mr.py
       screw export ur5 --format json | jq .Slist
     """
-    from .. import load
-    from ..export import modern_robotics
-    from .render import export as render
-
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
     e = modern_robotics(chain)
     text = {"json": render.render_json, "python": render.render_python}.get(fmt)
