@@ -1,10 +1,10 @@
-"""Intrinsic Euler angles for all 12 axis sequences (MLS sec. 2.2; the seed's "Euler Angles").
+"""Intrinsic Euler angles for all 12 axis sequences (MLS sec. 2.2.3).
 
 Sizes and conventions, once for the whole module:
 
 - angles are ``(..., 3)`` in radians, in the order of the sequence; matrices are ``(..., 3, 3)``;
 - a sequence is three axis letters, **intrinsic** (each rotation about the moving axes): ``"zyz"`` means
-  ``R = R_z(a) R_y(b) R_z(c)``, the seed's ``R_ab = R_z(alpha) R_y(beta) R_z(gamma)``. An intrinsic
+  ``R = R_z(a) R_y(b) R_z(c)``, MLS's ``R_ab = R_z(alpha) R_y(beta) R_z(gamma)``. An intrinsic
   ``"abc"`` equals an extrinsic (fixed-axes) ``"cba"`` with the angles reversed. scipy writes intrinsic
   sequences in upper case (``"ZYZ"``); both cases are accepted here and both mean intrinsic;
 - the 12 sequences are the six Tait-Bryan ones (``xyz xzy yxz yzx zxy zyx``, middle angle in
@@ -47,7 +47,7 @@ def _parse(seq) -> tuple[int, int, int]:
 def to_matrix(angles, seq: str = "zyz") -> np.ndarray:
     """The rotation of intrinsic Euler angles: ``R = R_{s1}(a) R_{s2}(b) R_{s3}(c)`` for ``seq = s1 s2 s3``.
 
-    For ``"zyz"`` this is the seed's ``R_ab = R_z(alpha) R_y(beta) R_z(gamma)``.
+    For ``"zyz"`` this is MLS's ``R_ab = R_z(alpha) R_y(beta) R_z(gamma)``.
 
     Args:
         angles: ``(..., 3)`` angles ``(a, b, c)`` in radians.
@@ -58,6 +58,12 @@ def to_matrix(angles, seq: str = "zyz") -> np.ndarray:
 
     Raises:
         ScrewError: unknown sequence, bad shape or non-finite angles.
+
+    Example:
+        >>> euler.to_matrix([np.pi / 2, 0, 0], 'zyz').round(12) + 0.0
+        array([[ 0., -1.,  0.],
+               [ 1.,  0.,  0.],
+               [ 0.,  0.,  1.]])
     """
     axes = _parse(seq)
     a = as_array(angles, (3,), "angles")
@@ -85,6 +91,11 @@ def from_matrix(R, seq: str = "zyz") -> np.ndarray:
 
     Raises:
         ScrewError: unknown sequence, bad shape or non-finite entries.
+
+    Example:
+        >>> R = euler.to_matrix([0.1, 0.2, 0.3], 'zyx')
+        >>> euler.from_matrix(R, 'zyx')
+        array([0.1, 0.2, 0.3])
     """
     s1, s2, s3 = _parse(seq)
     q = quaternion.from_matrix(R)
@@ -129,6 +140,12 @@ def rpy_to_matrix(rpy) -> np.ndarray:
 
     Returns:
         ``(..., 3, 3)`` rotation matrices.
+
+    Example:
+        >>> euler.rpy_to_matrix([0, 0, np.pi / 2]).round(12) + 0.0  # yaw a quarter turn
+        array([[ 0., -1.,  0.],
+               [ 1.,  0.,  0.],
+               [ 0.,  0.,  1.]])
     """
     rpy = as_array(rpy, (3,), "rpy")
     return to_matrix(rpy[..., ::-1], "zyx")
@@ -143,5 +160,9 @@ def matrix_to_rpy(R) -> np.ndarray:
     Returns:
         ``(..., 3)`` angles ``(roll, pitch, yaw)``: roll and yaw in ``(-pi, pi]``, pitch in
         ``[-pi/2, pi/2]``; at gimbal lock (pitch ``±pi/2``) roll is 0.
+
+    Example:
+        >>> euler.matrix_to_rpy(euler.rpy_to_matrix([0.1, -0.2, 0.3]))
+        array([ 0.1, -0.2,  0.3])
     """
     return from_matrix(R, "zyx")[..., ::-1]

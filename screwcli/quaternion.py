@@ -1,4 +1,4 @@
-"""Quaternions ``Q = q0 + q1 i + q2 j + q3 k = (q0, q)`` and how they rotate vectors (seed; MLS sec. 2.2).
+"""Quaternions ``Q = q0 + q1 i + q2 j + q3 k = (q0, q)`` and how they rotate vectors (MLS sec. 2.2.3).
 
 Sizes and conventions, once for the whole module:
 
@@ -20,7 +20,7 @@ __all__ = ["conjugate", "from_axis_angle", "from_matrix", "multiply", "norm", "r
 
 
 def multiply(Q, P) -> np.ndarray:
-    """The quaternion product ``Q P = (q0 p0 - q . p, q0 p + p0 q + q x p)`` (seed, "Quaternions").
+    """The quaternion product ``Q P = (q0 p0 - q . p, q0 p + p0 q + q x p)`` (MLS sec. 2.2.3).
 
     It composes rotations like matrices: ``to_matrix(Q P) = to_matrix(Q) @ to_matrix(P)``.
 
@@ -30,6 +30,11 @@ def multiply(Q, P) -> np.ndarray:
 
     Returns:
         ``(..., 4)``.
+
+    Example:
+        >>> i, j = [0, 1, 0, 0], [0, 0, 1, 0]
+        >>> quaternion.multiply(i, j)  # i j = k
+        array([0., 0., 0., 1.])
     """
     Q = as_array(Q, (4,), "Q")
     P = as_array(P, (4,), "P")
@@ -45,33 +50,42 @@ def _multiply(Q: np.ndarray, P: np.ndarray) -> np.ndarray:
 
 
 def conjugate(Q) -> np.ndarray:
-    """The conjugate ``Q* = (q0, -q)`` (seed, "Quaternions"); for a unit quaternion, its inverse.
+    """The conjugate ``Q* = (q0, -q)`` (MLS sec. 2.2.3); for a unit quaternion, its inverse.
 
     Args:
         Q: ``(..., 4)``.
 
     Returns:
         ``(..., 4)``.
+
+    Example:
+        >>> quaternion.conjugate([0.5, 0.5, 0.5, 0.5])
+        array([ 0.5, -0.5, -0.5, -0.5])
     """
     Q = as_array(Q, (4,), "Q")
     return Q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
 def norm(Q) -> np.ndarray:
-    """The norm ``|Q| = sqrt(Q Q*) = sqrt(q0^2 + q1^2 + q2^2 + q3^2)`` (seed, "Quaternions").
+    """The norm ``|Q| = sqrt(Q Q*) = sqrt(q0^2 + q1^2 + q2^2 + q3^2)`` (MLS sec. 2.2.3).
 
     Args:
         Q: ``(..., 4)``.
 
     Returns:
         ``(...)``.
+
+    Example:
+        >>> float(quaternion.norm([1, 2, 2, 4]))
+        5.0
     """
     Q = as_array(Q, (4,), "Q")
     return np.linalg.norm(Q, axis=-1)
 
 
 def from_axis_angle(omega, theta) -> np.ndarray:
-    """The unit quaternion of ``e^{hat(omega) theta}``: ``Q = (cos(theta/2), omega sin(theta/2))`` (seed).
+    """The unit quaternion of ``e^{hat(omega) theta}``: ``Q = (cos(theta/2), omega sin(theta/2))``
+    (MLS sec. 2.2.3).
 
     The sign is the formula's (``w < 0`` when ``|theta| > pi``), not the canonical one.
 
@@ -84,6 +98,10 @@ def from_axis_angle(omega, theta) -> np.ndarray:
 
     Raises:
         ScrewError: bad shape, non-finite values or a non-unit ``omega``.
+
+    Example:
+        >>> quaternion.from_axis_angle([0, 0, 1], np.pi / 2)
+        array([0.70710678, 0.        , 0.        , 0.70710678])
     """
     w = as_array(omega, (3,), "omega")
     require_unit(w, "omega")
@@ -109,6 +127,12 @@ def from_matrix(R) -> np.ndarray:
 
     Returns:
         ``(..., 4)`` unit quaternions ``(w, x, y, z)`` with ``w >= 0``.
+
+    Example:
+        >>> quaternion.from_matrix(so3.rot_z(np.pi / 2))
+        array([0.70710678, 0.        , 0.        , 0.70710678])
+        >>> quaternion.from_matrix(np.diag([-1.0, 1.0, -1.0]))  # a half turn about y
+        array([0., 0., 1., 0.])
     """
     R = as_array(R, (3, 3), "R")
     return _from_matrix(R)
@@ -137,7 +161,7 @@ def _from_matrix(R: np.ndarray) -> np.ndarray:
 def to_matrix(Q) -> np.ndarray:
     """The rotation matrix of a unit quaternion, ``R = (q0^2 - q . q) I + 2 q q^T + 2 q0 hat(q)``.
 
-    This is the matrix of ``x -> vector part of Q (0, x) Q*`` (the seed's rotation ``Q X Q*``).
+    This is the matrix of ``x -> vector part of Q (0, x) Q*`` (MLS's rotation ``Q X Q*``).
 
     Args:
         Q: ``(..., 4)`` unit quaternions ``(w, x, y, z)``.
@@ -147,6 +171,12 @@ def to_matrix(Q) -> np.ndarray:
 
     Raises:
         ScrewError: bad shape, non-finite values, or ``|Q| != 1`` (normalise first).
+
+    Example:
+        >>> quaternion.to_matrix([np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)]).round(12) + 0.0
+        array([[ 0., -1.,  0.],
+               [ 1.,  0.,  0.],
+               [ 0.,  0.,  1.]])
     """
     Q = as_array(Q, (4,), "Q")
     require_unit(Q, "Q")
@@ -166,7 +196,7 @@ def _to_matrix(Q: np.ndarray) -> np.ndarray:
 
 
 def rotate(Q, x) -> np.ndarray:
-    """Rotate points by unit quaternions: the vector part of ``Q X Q*`` with ``X = (0, x)`` (seed).
+    """Rotate points by unit quaternions: the vector part of ``Q X Q*`` with ``X = (0, x)`` (MLS sec. 2.2.3).
 
     Args:
         Q: ``(..., 4)`` unit quaternions.
@@ -177,6 +207,11 @@ def rotate(Q, x) -> np.ndarray:
 
     Raises:
         ScrewError: bad shapes, non-finite values, or ``|Q| != 1``.
+
+    Example:
+        >>> Q = quaternion.from_axis_angle([0, 0, 1], np.pi / 2)
+        >>> quaternion.rotate(Q, [1, 0, 0]).round(12) + 0.0
+        array([0., 1., 0.])
     """
     Q = as_array(Q, (4,), "Q")
     require_unit(Q, "Q")

@@ -45,7 +45,7 @@ class Screw(NamedTuple):
 
 
 def twist_to_screw(xi, tol: float = 1e-12) -> Screw:
-    """The screw (pitch, axis, magnitude) of a twist (seed, "Twist to Screw"; MLS sec. 2.3.3).
+    """The screw (pitch, axis, magnitude) of a twist (MLS sec. 2.3.3).
 
     - ``omega != 0``: ``h = omega^T v / |omega|^2``, ``q = omega x v / |omega|^2``,
       direction ``omega / |omega|``, ``M = |omega|``;
@@ -62,6 +62,15 @@ def twist_to_screw(xi, tol: float = 1e-12) -> Screw:
 
     Raises:
         ScrewError: bad shape or non-finite values.
+
+    Example:
+        >>> s = screws.twist_to_screw([0, -1, 0.5, 0, 0, 1])  # about z through (1, 0, 0), 0.5 m a radian
+        >>> float(s.pitch), float(s.magnitude), s.direction
+        (0.5, 1.0, array([0., 0., 1.]))
+        >>> s.point + 0.0  # the point of the axis nearest the origin (+ 0.0 shows -0. as 0.)
+        array([1., 0., 0.])
+        >>> float(screws.twist_to_screw([0, 0, 2, 0, 0, 0]).pitch)  # a pure translation
+        inf
     """
     xi = as_array(xi, (6,), "xi")
     v, w = xi[..., :3], xi[..., 3:]
@@ -92,7 +101,7 @@ def _as_pitch(pitch) -> np.ndarray:
 
 
 def screw_to_twist(pitch, point, direction, magnitude) -> np.ndarray:
-    """The twist of a screw (seed, "Screw to Twist"; MLS sec. 2.3.3).
+    """The twist of a screw (MLS sec. 2.3.3).
 
     ``h`` finite: ``xi = M (-omega x q + h omega, omega)``; ``h = ±inf``: ``xi = M (v, 0)`` with
     ``v = direction`` (the point is irrelevant).
@@ -108,6 +117,12 @@ def screw_to_twist(pitch, point, direction, magnitude) -> np.ndarray:
 
     Raises:
         ScrewError: bad shapes, nan, non-finite point/direction/magnitude, or a non-unit direction.
+
+    Example:
+        >>> screws.screw_to_twist(0.5, [1, 0, 0], [0, 0, 1], 2.0)
+        array([ 0., -2.,  1.,  0.,  0.,  2.])
+        >>> screws.screw_to_twist(np.inf, [0, 0, 0], [0, 0, 1], 0.1)
+        array([0. , 0. , 0.1, 0. , 0. , 0. ])
     """
     h = _as_pitch(pitch)
     q = as_array(point, (3,), "point")
@@ -124,7 +139,7 @@ def screw_to_twist(pitch, point, direction, magnitude) -> np.ndarray:
 def screw_motion(pitch, point, direction, theta) -> np.ndarray:
     """The rigid motion of a screw: rotate by ``theta`` about the axis, translate ``h theta`` along it.
 
-    ``g = [[e^{hat(omega) theta}, (I - e^{hat(omega) theta}) q + h theta omega], [0, 1]]`` (seed, "Screws";
+    ``g = [[e^{hat(omega) theta}, (I - e^{hat(omega) theta}) q + h theta omega], [0, 1]]`` (MLS sec. 2.3.3;
     MLS sec. 2.3.3); for ``h = ±inf``, the pure translation ``[[I, omega theta], [0, 1]]``. It equals
     ``se3.exp(screw_to_twist(h, q, omega, 1), theta)``. The term ``(I - e^{hat(omega) theta}) q`` is evaluated
     as ``-sin(theta) omega x q - (1 - cos(theta)) omega x (omega x q)``, which does not cancel for small
@@ -141,6 +156,14 @@ def screw_motion(pitch, point, direction, theta) -> np.ndarray:
 
     Raises:
         ScrewError: bad shapes, nan, non-finite values other than an infinite pitch, non-unit direction.
+
+    Example:
+        >>> g = screws.screw_motion(0.5, [1, 0, 0], [0, 0, 1], np.pi)
+        >>> g.round(12) + 0.0
+        array([[-1.        ,  0.        ,  0.        ,  2.        ],
+               [ 0.        , -1.        ,  0.        ,  0.        ],
+               [ 0.        ,  0.        ,  1.        ,  1.57079633],
+               [ 0.        ,  0.        ,  0.        ,  1.        ]])
     """
     h = _as_pitch(pitch)
     q = as_array(point, (3,), "point")

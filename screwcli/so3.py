@@ -33,6 +33,12 @@ def hat(omega, *, check: bool = True) -> np.ndarray:
 
     Returns:
         ``(..., 3, 3)``: ``[[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]`` (MLS sec. 2.2.2).
+
+    Example:
+        >>> so3.hat([1, 2, 3])
+        array([[ 0., -3.,  2.],
+               [ 3.,  0., -1.],
+               [-2.,  1.,  0.]])
     """
     w = as_array(omega, (3,), "omega") if check else omega
     w1, w2, w3 = w[..., 0], w[..., 1], w[..., 2]
@@ -59,6 +65,10 @@ def vee(W, *, check: bool = True) -> np.ndarray:
 
     Returns:
         ``(..., 3)``: ``(W32, W13, W21)`` of the skew part.
+
+    Example:
+        >>> so3.vee([[0, -3, 2], [3, 0, -1], [-2, 1, 0]])
+        array([1., 2., 3.])
     """
     if check:
         W = as_array(W, (3, 3), "W")
@@ -71,8 +81,8 @@ def vee(W, *, check: bool = True) -> np.ndarray:
 def exp(omega, theta, *, check: bool = True) -> np.ndarray:
     """Rotation by ``theta`` about the unit axis ``omega``: Rodrigues' formula.
 
-    ``e^{hat(omega) theta} = I + hat(omega) sin(theta) + hat(omega)^2 (1 - cos(theta))`` (seed, "Exponential
-    Coordinates"; MLS sec. 2.2.2), valid only for ``|omega| = 1``.
+    ``e^{hat(omega) theta} = I + hat(omega) sin(theta) + hat(omega)^2 (1 - cos(theta))`` (MLS sec. 2.2.2),
+    valid only for ``|omega| = 1``.
 
     Args:
         omega: ``(..., 3)``, unit axes.
@@ -85,6 +95,13 @@ def exp(omega, theta, *, check: bool = True) -> np.ndarray:
 
     Raises:
         ScrewError: ``omega`` is not ``(..., 3)``, not finite, or not a unit vector.
+
+    Example:
+        >>> R = so3.exp([0, 0, 1], np.pi / 2)  # a quarter turn about z
+        >>> R.round(12) + 0.0
+        array([[ 0., -1.,  0.],
+               [ 1.,  0.,  0.],
+               [ 0.,  0.,  1.]])
     """
     if check:
         omega = as_array(omega, (3,), "omega")
@@ -120,6 +137,11 @@ def log(R, *, check: bool = True) -> tuple[np.ndarray, np.ndarray]:
 
     Raises:
         ScrewError: ``R`` is not ``(..., 3, 3)`` or not finite.
+
+    Example:
+        >>> omega, theta = so3.log(so3.rot_x(0.5))
+        >>> omega, float(theta)
+        (array([1., 0., 0.]), 0.5)
     """
     if check:
         R = as_array(R, (3, 3), "R")
@@ -154,6 +176,12 @@ def norm(x) -> np.ndarray:
 
     Returns:
         ``(...)``.
+
+    Example:
+        >>> float(so3.norm(np.array([3.0, 4.0, 12.0])))
+        13.0
+        >>> float(so3.norm(np.array([1e-200, 0.0, 0.0])))  # where sqrt(x . x) underflows to 0
+        1e-200
     """
     return np.hypot(np.hypot(x[..., 0], x[..., 1]), x[..., 2])
 
@@ -172,37 +200,55 @@ def _rot(axis: int, angle, name: str) -> np.ndarray:
 
 
 def rot_x(alpha) -> np.ndarray:
-    """Rotation about the x axis: ``R_x(alpha) = e^{hat(x) alpha}`` (seed, "Euler Angles").
+    """Rotation about the x axis: ``R_x(alpha) = e^{hat(x) alpha}`` (MLS sec. 2.2.3).
 
     Args:
         alpha: ``(...)`` angles in radians.
 
     Returns:
         ``(..., 3, 3)``: ``[[1, 0, 0], [0, c, -s], [0, s, c]]``.
+
+    Example:
+        >>> so3.rot_x(np.pi / 2).round(12) + 0.0
+        array([[ 1.,  0.,  0.],
+               [ 0.,  0., -1.],
+               [ 0.,  1.,  0.]])
     """
     return _rot(0, alpha, "alpha")
 
 
 def rot_y(beta) -> np.ndarray:
-    """Rotation about the y axis: ``R_y(beta) = e^{hat(y) beta}`` (seed, "Euler Angles").
+    """Rotation about the y axis: ``R_y(beta) = e^{hat(y) beta}`` (MLS sec. 2.2.3).
 
     Args:
         beta: ``(...)`` angles in radians.
 
     Returns:
         ``(..., 3, 3)``: ``[[c, 0, s], [0, 1, 0], [-s, 0, c]]``.
+
+    Example:
+        >>> so3.rot_y(np.pi / 2).round(12) + 0.0
+        array([[ 0.,  0.,  1.],
+               [ 0.,  1.,  0.],
+               [-1.,  0.,  0.]])
     """
     return _rot(1, beta, "beta")
 
 
 def rot_z(gamma) -> np.ndarray:
-    """Rotation about the z axis: ``R_z(gamma) = e^{hat(z) gamma}`` (seed, "Euler Angles").
+    """Rotation about the z axis: ``R_z(gamma) = e^{hat(z) gamma}`` (MLS sec. 2.2.3).
 
     Args:
         gamma: ``(...)`` angles in radians.
 
     Returns:
         ``(..., 3, 3)``: ``[[c, -s, 0], [s, c, 0], [0, 0, 1]]``.
+
+    Example:
+        >>> so3.rot_z(np.pi).round(12) + 0.0
+        array([[-1.,  0.,  0.],
+               [ 0., -1.,  0.],
+               [ 0.,  0.,  1.]])
     """
     return _rot(2, gamma, "gamma")
 
@@ -223,6 +269,10 @@ def is_rotation(R, tol: float = 1e-9, *, check: bool = True) -> np.ndarray:
 
     Raises:
         ScrewError: ``R`` is not numeric or not ``(..., 3, 3)``.
+
+    Example:
+        >>> so3.is_rotation([np.eye(3), 2 * np.eye(3), np.full((3, 3), np.nan)])
+        array([ True, False, False])
     """
     if check:
         R = as_array(R, (3, 3), "R", finite=False)

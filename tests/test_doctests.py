@@ -1,0 +1,38 @@
+"""The examples in the math modules' docstrings run, and say what they show (``make test`` runs them)."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import inspect
+
+import numpy as np
+import pytest
+
+from screwcli import euler, quaternion, screws, se3, so3, velocity
+
+MODULES = ["so3", "se3", "euler", "quaternion", "screws", "velocity", "kinematics", "parse"]
+# Each example may use numpy and the math modules by their names, as a reader would after the README's imports.
+GLOBS = {"np": np, "so3": so3, "se3": se3, "euler": euler, "quaternion": quaternion, "screws": screws,
+         "velocity": velocity}
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    module = importlib.import_module(f"screwcli.{name}")
+    tests = [t for t in doctest.DocTestFinder().find(module, extraglobs=GLOBS) if t.examples]
+    assert tests, f"screwcli.{name} has no examples"
+    report: list[str] = []
+    runner = doctest.DocTestRunner(optionflags=doctest.NORMALIZE_WHITESPACE)
+    for test in tests:
+        runner.run(test, out=report.append)
+    assert runner.failures == 0, "".join(report)
+
+
+@pytest.mark.parametrize("name", ["so3", "se3", "euler", "quaternion", "screws", "velocity"])
+def test_every_math_function_has_an_example(name):
+    module = importlib.import_module(f"screwcli.{name}")
+    functions = [n for n in module.__all__ if inspect.isfunction(getattr(module, n))]
+    assert functions
+    without = [n for n in functions if ">>>" not in (getattr(module, n).__doc__ or "")]
+    assert not without, f"screwcli.{name}: no example in {without}"
