@@ -29,7 +29,7 @@ import numpy as np
 from ._parallel import for_chunks
 from .constants import CHUNK
 from .errors import ScrewError
-from .extremes import bidiagonal, extremes
+from .extremes import extreme_singular_values
 
 RTOL = 1e-9  # rank: sigma <= RTOL * max(1, sigma_max) counts as zero
 ROWS = {"all": slice(0, 6), "linear": slice(0, 3), "angular": slice(3, 6)}
@@ -170,27 +170,29 @@ def conditioning(J, tol=None, rows: str = "all") -> Conditioning:
     """Rank and the manipulability measures of a batch of Jacobians, from their extreme singular values only.
 
     The same numbers as :func:`rank` and :func:`manipulability` (plus ``sigma_max``), several times faster
-    for a large batch, because the middle singular values are never computed:
+    for a large batch, because the middle singular values are never computed (:mod:`screwcli.extremes`):
 
-    1. Each matrix, turned to be tall (``M x k``, ``k = min(r, n)``), is reduced to an upper bidiagonal ``B``
-       by Householder reflections from both sides (Golub & Kahan), the first step of LAPACK's SVD and as
-       backward stable: the singular values of ``B`` are exactly those of ``J + E``, ``|E| <= c eps |J|``.
+    1. Each matrix, turned to be tall (``M x k``, ``k = min(r, n)``) and scaled by a power of two (exactly, so
+       no square over- or underflows at any scale), is reduced to an upper bidiagonal ``B`` by Householder
+       reflections from both sides (Golub & Kahan), the first step of LAPACK's SVD and as backward stable: the
+       singular values of ``B`` are exactly those of ``J + E``, ``|E| <= c eps |J|``.
     2. ``yoshikawa = prod |B_ii|``; ``sigma_min^2`` and ``sigma_max^2`` are the smallest and largest roots of
-       ``det(B^T B - y I)``, found by Laguerre's iteration, which for a polynomial with real roots converges
-       monotonically from outside them (from ``y = 0`` and from a Gershgorin bound) and cubically near a
-       simple root. The determinant's logarithmic derivatives come from the pivots of ``B^T B - y I = L D
-       L^T``, computed from ``B``'s entries by the stationary qd recurrence ``D_i = d_i^2 + s_i``,
-       ``s_(i+1) = e_i^2 s_i / D_i - y``, which never forms ``B^T B`` (forming it would square the
-       condition number). Iteration stops when a step is below ``4 eps y``, or, in the cubic regime (a step
-       ``a`` below ``1e-5 y`` and ``rho = a / a_previous <= 1e-2``), when the next step, ``a rho^3``, would be
-       below ``eps y``.
-    3. Where ``sigma_min / sigma_max < R_EXACT = 1e-3`` (nearly rank deficient), where ``sigma_min <= 2 tol``
-       (the rank is in doubt), where the iteration did not settle in 60 steps, or where anything is not
-       finite, the values come from ``np.linalg.svd`` instead, so the rank is always LAPACK's.
+       ``det(B^T B - y I)``, found by Laguerre's iteration on the pivots of the stationary qd recurrence, which
+       never forms ``B^T B`` (forming it would square the condition number).
+    3. Each root ``y`` is **certified** by two Sturm counts from the same recurrence: it lies within ``y (1 +-
+       8 eps)``. Where a count disagrees (the iteration stopped early, or inside a cluster of roots, as for a
+       nearly isotropic matrix), bisection on the counts finds the root to that precision instead.
+    4. Where ``sigma_min / sigma_max < R_EXACT = 1e-3`` (nearly rank deficient), where ``sigma_min <= 2 tol``
+       (the rank is in doubt), where a root could not be certified, or where anything is not finite, the
+       values come from ``np.linalg.svd`` instead, so the rank is always LAPACK's.
 
-    Elsewhere ``sigma_max`` agrees with ``np.linalg.svd`` to a few ``eps`` relative and ``sigma_min`` to a
-    few ``eps * sigma_max`` absolute, which is ``< 1e-12`` relative above the ``R_EXACT`` cut-off (tested on
-    random, graded and near-singular matrices against ``scipy.linalg.svdvals``).
+    Accuracy elsewhere: ``sigma_min`` and ``sigma_max`` are within ``8 eps * sigma_max`` of the exact singular
+    values of ``J`` (the error is the reduction's; tests check it with exact rational arithmetic on clustered,
+    graded and scaled spectra, where 3 eps was the most seen), which is ``< 1e-12`` relative above the
+    ``R_EXACT`` cut-off, for ``yoshikawa`` and ``inverse_condition`` too. They agree with LAPACK's values
+    (``scipy.linalg.svdvals``) to ``16 eps * sigma_max``, and to ``64 eps`` on clustered spectra, where
+    LAPACK's own error reaches about 50 eps. No floating-point warning escapes; a product beyond 1e308 is
+    ``inf``, one below 1e-308 is 0.
 
     Args:
         J: ``(..., 6, n)``.
@@ -227,8 +229,7 @@ def conditioning(J, tol=None, rows: str = "all") -> Conditioning:
 
     def fast(s: int, e: int) -> None:
         tall = flat[s:e].transpose(2, 1, 0) if n >= r else flat[s:e].transpose(1, 2, 0)  # (M, k, C)
-        d, sup = bidiagonal(np.array(tall, order="C"))
-        smin[s:e], smax[s:e], prod[s:e], ok[s:e] = extremes(d, sup)
+        smin[s:e], smax[s:e], prod[s:e], ok[s:e] = extreme_singular_values(tall)
 
     for_chunks(fast, total, CHUNK)
     t = check_tol(smax[:, None], tol)
@@ -237,7 +238,9 @@ def conditioning(J, tol=None, rows: str = "all") -> Conditioning:
     slow = np.flatnonzero(~ok)
     if len(slow):
         s = np.linalg.svd(flat[slow], compute_uv=False)
-        smin[slow], smax[slow], prod[slow] = s[:, -1], s[:, 0], np.prod(s, axis=-1)
+        with np.errstate(over="ignore"):  # a product beyond 1e308 is inf
+            prod[slow] = np.prod(s, axis=-1)
+        smin[slow], smax[slow] = s[:, -1], s[:, 0]
         if tol is None:
             t[slow] = default_tol(s)
         rk[slow] = np.sum(s > t[slow, None], axis=-1)

@@ -1,14 +1,15 @@
 """The extreme singular values of a batch of small matrices, without the middle ones (for :mod:`conditioning`).
 
-Two steps, each on the whole batch at once with the batch on the last axis (so every numpy call works on long
-contiguous rows):
+Everything works on the whole batch at once with the batch on the last axis (so every numpy call works on long
+contiguous rows). :func:`extreme_singular_values` scales each matrix by a power of two and then:
 
 1. :func:`bidiagonal`: Golub & Kahan's reduction of each tall matrix to an upper bidiagonal ``B`` by Householder
    reflections from both sides, the first step of LAPACK's SVD and as backward stable: the singular values of
    ``B`` are exactly those of ``A + E``, ``|E| <= c eps |A|``.
 2. :func:`extremes`: ``prod |B_ii|``, and ``sigma_min^2`` and ``sigma_max^2`` as the smallest and largest roots of
    ``det(B^T B - y I)`` by Laguerre's iteration on the pivots of the stationary qd recurrence, which never forms
-   ``B^T B``.
+   ``B^T B``; each root certified by Sturm counts from the same recurrence (:func:`sturm_counts`), or found by
+   bisection on them where Laguerre's iteration failed (clustered roots).
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 EPS = float(np.finfo(np.float64).eps)
+CERTIFY = 8 * EPS  # each fast root y = sigma^2 is certified to lie within y (1 +- CERTIFY)
+PIVMIN = 1e-280  # a zero pivot of a Sturm count becomes -PIVMIN: e^2 d^2 / PIVMIN stays finite for entries <= 1
 
 
 def bidiagonal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -111,12 +114,33 @@ def _log_derivatives(d2, e2d2, e2, y):
 
 
 def extremes(d: np.ndarray, e: np.ndarray, first: int = 3, most: int = 60):
-    """``(sigma_min, sigma_max, prod sigma, settled)`` of upper bidiagonal matrices, batch last (see conditioning).
+    """``(sigma_min, sigma_max, prod sigma, certified)`` of upper bidiagonal matrices, batch last.
+
+    ``sigma_min^2`` and ``sigma_max^2`` are the smallest and largest roots of ``det(B^T B - y I)``, found by
+    Laguerre's iteration, which for a polynomial with real roots converges monotonically from outside them (from
+    ``y = 0`` and from a Gershgorin bound) and cubically near a simple root. The determinant's logarithmic
+    derivatives come from the pivots of ``B^T B - y I = L D L^T`` (:func:`_log_derivatives`). Iteration stops
+    when a step is below ``4 eps y``, or, in the cubic regime (a step ``a`` below ``1e-5 y`` and ``rho = a /
+    a_previous <= 1e-2``), when the next step, ``a rho^3``, would be below ``eps y``.
+
+    Rounding can make the iteration stop early or inside a cluster of roots rather than at its end (a nearly
+    isotropic matrix, a cluster at the top), so each root ``y`` is then **certified** by two Sturm counts from
+    the same recurrence (:func:`sturm_counts`): no eigenvalue of ``B^T B`` below ``y (1 - CERTIFY)`` and at
+    least one below ``y (1 + CERTIFY)`` for ``sigma_min^2``, all ``k`` below ``y (1 + CERTIFY)`` and at most
+    ``k - 1`` below ``y (1 - CERTIFY)`` for ``sigma_max^2``. The counts are exact for a bidiagonal within a few
+    ulps of ``B`` entry by entry (the recurrence is dstqds, mixed relatively stable: Dhillon & Parlett 2004),
+    which moves each singular value by a few ulps of itself, so a certified ``sigma`` is within ``CERTIFY / 2``
+    plus a few ulps of the true one, relatively.
 
     Args:
-        d: ``(k, C)`` diagonals; e: ``(k - 1, C)`` superdiagonals.
+        d: ``(k, C)`` diagonals; e: ``(k - 1, C)`` superdiagonals; entries at most about 1 in size (no square
+            may overflow: :func:`extreme_singular_values` scales them).
         first: Laguerre steps taken by every matrix before any is tested for convergence.
-        most: the most steps; matrices still moving then are reported as not settled.
+        most: the most steps; matrices still moving then are not certified.
+
+    Returns:
+        ``sigma_min``, ``sigma_max``, ``prod |d_i|`` ``(C,)`` each and ``certified`` ``(C,)`` booleans: False
+        where a count disagrees, the iteration did not settle, or anything is not finite.
     """
     k, C = d.shape
     prod = np.prod(np.abs(d), axis=0)
@@ -133,10 +157,46 @@ def extremes(d: np.ndarray, e: np.ndarray, first: int = 3, most: int = 60):
     bound[:-1] += off
     bound[1:] += off
     y = np.concatenate([np.zeros(C), np.max(bound, axis=0) * (1.0 + 8 * EPS)])  # from below, from above
-    d2, e2d2, e2 = np.tile(d2, 2), np.tile(e2d2, 2), np.tile(e2, 2)
-    roots = np.full(2 * C, np.nan)
-    live = np.arange(2 * C)
-    last = np.full(2 * C, np.inf)
+    roots = _laguerre(np.tile(d2, 2), np.tile(e2d2, 2), np.tile(e2, 2), y, first, most)
+    ymin, ymax = roots[:C], roots[C:]
+    with np.errstate(invalid="ignore"):  # nan where the iteration did not settle: not certified
+        n = sturm_counts(d2, e2, np.stack([ymin * (1 - CERTIFY), ymin * (1 + CERTIFY),
+                                           ymax * (1 - CERTIFY), ymax * (1 + CERTIFY)]))
+        good_min = (n[0] == 0) & (n[1] >= 1)
+        good_max = (n[2] >= 0) & (n[2] <= k - 1) & (n[3] == k)
+        for y, good, j in ((ymin, good_min, 1), (ymax, good_max, k)):
+            redo = np.flatnonzero(~good)
+            if len(redo):  # bisection on the counts, from the bracket [0, Gershgorin bound]
+                y[redo], good[redo] = _bisect(d2[:, redo], e2[:, redo], bound.max(axis=0)[redo] * (1.0 + 8 * EPS), j)
+        certified = good_min & good_max & (ymax > 0) & np.isfinite(prod)
+        return np.sqrt(ymin), np.sqrt(ymax), prod, certified
+
+
+def _bisect(d2, e2, top, j: int, most: int = 80):
+    """The smallest ``y`` with ``j`` eigenvalues of ``B^T B`` at or below it, by bisection on the Sturm counts
+    from ``[0, top]``, to ``CERTIFY`` relative: ``(y, found)``, ``found`` False where it could not be bracketed."""
+    lo, hi = np.zeros_like(top), top.copy()
+    found = sturm_counts(d2, e2, hi[None])[0] >= j
+    for _ in range(most):
+        mid = 0.5 * (lo + hi)
+        n = sturm_counts(d2, e2, mid[None])[0]
+        found &= n >= 0
+        up = n >= j
+        hi = np.where(up, mid, hi)
+        lo = np.where(up, lo, mid)
+        if np.all(hi - lo <= CERTIFY * lo):
+            break
+    found &= hi - lo <= CERTIFY * lo
+    return 0.5 * (lo + hi), found
+
+
+def _laguerre(d2, e2d2, e2, y, first: int, most: int) -> np.ndarray:
+    """The root of ``det(B^T B - y I)`` Laguerre's iteration reaches from each start ``y`` (nan: not settled)."""
+    k = d2.shape[0]
+    n = len(y)
+    roots = np.full(n, np.nan)
+    live = np.arange(n)
+    last = np.full(n, np.inf)
     with np.errstate(all="ignore"):  # a pivot is 0 exactly at a root: that step is 0
         for step in range(most):
             G, H = _log_derivatives(d2, e2d2, e2, y)
@@ -157,8 +217,54 @@ def extremes(d: np.ndarray, e: np.ndarray, first: int = 3, most: int = 60):
                 break
             live, y, last = live[more], y[more], size[more]
             d2, e2d2, e2 = d2[:, more], e2d2[:, more], e2[:, more]
-        smin, smax = np.sqrt(roots[:C]), np.sqrt(roots[C:])
-    settled = np.isfinite(smin) & np.isfinite(smax) & np.isfinite(prod) & (smax > 0)
-    return smin, smax, prod, settled
+    return roots
 
 
+def sturm_counts(d2: np.ndarray, e2: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """How many eigenvalues of ``B^T B`` lie below each shift: the negative pivots of ``B^T B - y I = L D L^T``.
+
+    The pivots come from the stationary qd recurrence of :func:`_log_derivatives` (``D_i = d_i^2 + s_i``,
+    ``s_(i+1) = e_i^2 s_i / D_i - y``, ``s_1 = -y``), Sylvester's law of inertia gives the count.
+
+    Args:
+        d2, e2: ``(k, C)`` and ``(k - 1, C)``, the squared diagonal and superdiagonal of ``B``.
+        y: ``(S, C)`` shifts, ``S`` per matrix.
+
+    Returns:
+        ``(S, C)`` counts in ``[0, k]``, or -1 where a pivot is not finite (no count).
+    """
+    k = d2.shape[0]
+    s = -y
+    D = np.empty_like(y)
+    neg = np.zeros(y.shape, dtype=np.intp)
+    with np.errstate(all="ignore"):  # a nan (from a nan shift) runs on to the last pivot, and is flagged there
+        for i in range(k):
+            np.add(d2[i], s, out=D)
+            if not D.all():
+                D[D == 0] = -PIVMIN  # a pivot exactly 0: the count a hair above y (as LAPACK's dlaneg)
+            neg += D < 0
+            if i < k - 1:
+                np.divide(s, D, out=s)
+                s *= e2[i]
+                s -= y
+    return np.where(np.isfinite(D), neg, -1)
+
+
+def extreme_singular_values(A: np.ndarray):
+    """``(sigma_min, sigma_max, prod sigma, certified)`` of ``C`` tall matrices ``A`` ``(M, k, C)`` (any layout).
+
+    Each matrix is scaled by a power of two (exactly) into a batch-last copy, so that its largest entry is in
+    ``[0.5, 1)`` and no square overflows or underflows whatever its scale (1e-300 .. 1e300); then
+    :func:`bidiagonal` and :func:`extremes`, and the results scaled back (an overflowing product is ``inf``, one
+    that underflows 0).
+    """
+    M, k, C = A.shape
+    top = np.maximum(A.max(axis=(0, 1)), -A.min(axis=(0, 1)))
+    shift = np.clip(-np.frexp(top)[1], -1000, 1000)  # |entries| < 1 after; clipped so 2^shift is a float
+    B = np.empty((M, k, C))
+    np.multiply(A, np.ldexp(1.0, shift), out=B)
+    d, e = bidiagonal(B)
+    smin, smax, prod, certified = extremes(d, e)
+    with np.errstate(over="ignore", under="ignore"):  # inf and 0 are the answers there
+        back = -shift
+        return np.ldexp(smin, back), np.ldexp(smax, back), np.ldexp(prod, k * back), certified
