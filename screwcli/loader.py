@@ -606,7 +606,8 @@ def tip_candidates(tree: Tree, base: str) -> tuple[str | None, tuple[tuple[str, 
 
     A conventional flange or TCP name (``tool0``, ``flange``, ``ee_link``, ``*_tcp``, ``*_hand``, ...) wins
     when exactly one link below ``base`` has the best-ranked such name, leaf or not; otherwise the one leaf
-    whose chain has a variable and that is not obviously a sensor.
+    whose chain has a variable and that is not obviously a sensor (a sensor frame fixed to a link stands for
+    that link).
     """
     below = walk(tree, base)
     order = _subtree(tree.children, base)
@@ -617,7 +618,24 @@ def tip_candidates(tree: Tree, base: str) -> tuple[str | None, tuple[tuple[str, 
         if len(top) == 1:
             return top[0], ()
     all_leaves = [x for x in order if not tree.children[x]]
-    useful = [x for x in all_leaves if below[x][0] > 0 and not is_sensor(x)]
+    # a sensor frame fixed to a link stands for that link (a camera at the end of an arm points at its end)
+    # (unless other leaves hang below that link too); links with a leaf that is not a sensor below them:
+    real: set[str] = set()
+    for x in (leaf for leaf in all_leaves if not is_sensor(leaf)):
+        while x not in real:  # each link is added once: linear
+            real.add(x)
+            if x == base:
+                break
+            x = tree.parent_joint[x].parent
+    ends = []
+    for x in all_leaves:
+        if is_sensor(x):
+            while is_sensor(x) and x != base and tree.parent_joint[x].kind == "fixed":
+                x = tree.parent_joint[x].parent
+            if x in real:
+                continue
+        ends.append(x)
+    useful = list(dict.fromkeys(x for x in ends if below[x][0] > 0 and not is_sensor(x)))
     if len(useful) == 1:
         return useful[0], ()
     if not useful and len(all_leaves) == 1:

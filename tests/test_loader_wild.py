@@ -333,3 +333,63 @@ def test_the_cli_names_flags_where_the_library_names_parameters(tmp_path):
     fails("info", path, "--tip", "tol", match="no link named 'tol' (for --tip); did you mean tool")
     out = validate.check(path, tip="tool")
     assert "base=base" in out.errors[0].message  # the library's own words
+
+
+# ---------------------------------------------------------------------------------------------- the default tip
+def _arm(*tail):
+    body = links("base_link", "link_1", "link_2") + joint("j1", "base_link", "link_1")
+    body += joint("j2", "link_1", "link_2", axis="0 1 0")
+    return body + "".join(tail)
+
+
+def test_ros_industrial_fixed_base_leaf_is_not_a_tip(tmp_path):
+    body = _arm(links("base"), joint("base_link-base", "base_link", "base", kind="fixed"))
+    assert load(tmp_path, robot(body)).tip == "link_2"  # the fixed 'base' leaf has no variable
+    body += links("flange", "tool0") + joint("f", "link_2", "flange", kind="fixed")
+    body += joint("t", "flange", "tool0", kind="fixed")
+    assert load(tmp_path, robot(body)).tip == "tool0"
+
+
+def test_a_flange_with_cameras_below_it_is_the_tip(tmp_path):
+    """Kinova Gen3 "vision": its leaves are three camera frames; its flange end_effector_link is their parent."""
+    body = _arm(links("end_effector_link", "camera_link", "camera_depth_frame", "camera_color_frame"),
+                joint("ee", "link_2", "end_effector_link", kind="fixed"),
+                joint("c0", "end_effector_link", "camera_link", kind="fixed"),
+                joint("c1", "camera_link", "camera_depth_frame", kind="fixed"),
+                joint("c2", "camera_link", "camera_color_frame", kind="fixed"))
+    assert load(tmp_path, robot(body)).tip == "end_effector_link"
+
+
+def test_sensor_leaves_are_not_tips(tmp_path):
+    body = _arm(links("imu_link", "lidar"), joint("imu", "base_link", "imu_link", kind="fixed"),
+                joint("lid", "link_1", "lidar", kind="fixed"))
+    assert load(tmp_path, robot(body)).tip == "link_2"
+    body = _arm(links("wrist_camera"), joint("cam", "link_2", "wrist_camera", kind="fixed"))
+    assert load(tmp_path, robot(body)).tip == "link_2"  # a camera at the end stands for the link it is fixed to
+
+
+HUMANOID = links("torso", "l_arm", "left_hand", "r_arm", "right_hand", "head") + "".join([
+    joint("ls", "torso", "l_arm"), joint("lw", "l_arm", "left_hand"), joint("rs", "torso", "r_arm"),
+    joint("rw", "r_arm", "right_hand"), joint("neck", "torso", "head")])
+
+
+def test_candidates_are_listed_best_first(tmp_path):
+    refused(tmp_path, robot(HUMANOID), r"several possible tips: left_hand \(2 joints\), right_hand \(2 joints\), "
+            r"head \(1 joint\); choose one with tip=LINK")
+
+
+def test_info_without_tip_shows_the_tree_and_the_candidates(tmp_path):
+    import json
+
+    from test_cli import run
+
+    path = write(tmp_path, robot(HUMANOID))
+    r = run("info", path)
+    assert r.exit_code == 0, r.stderr
+    assert "3 possible tips below torso; choose one with --tip LINK" in " ".join(r.stdout.split())
+    assert "right_hand *  (rw, revolute)" in r.stdout
+    out = json.loads(run("info", path, "--json").stdout)
+    assert out["tip"] is None and out["candidates"][0] == {"tip": "left_hand", "joints": 2}
+    assert {t["name"] for t in out["tree"]} == {"ls", "lw", "rs", "rw", "neck"}
+    assert run("info", path, "--csv").stdout.splitlines()[:2] == ["tip,joints", "left_hand,2"]
+    assert run("info", path, "--tip", "head").exit_code == 0

@@ -18,6 +18,7 @@ import numpy as np
 from .. import load, validate
 from ..constants import FRAMES
 from ..errors import ScrewError
+from ..loader import URDFError
 from . import configs, render, results
 from .dot import show as tree_dot
 from .messages import warn
@@ -75,6 +76,7 @@ def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug
     Per moving joint: its type, axis omega (v for a prismatic joint) and a point q on it, in base
     coordinates at home; its twist xi = (v, omega) = (-omega x q, omega); the pitch of that screw; and its
     limits. Then the tool pose at home g_st(0), and the URDF's link tree with the chain marked *.
+    Without --tip on a robot whose tip is not obvious, the link tree and the candidate tips.
 
     \b
     Example:
@@ -84,9 +86,14 @@ def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug
     """
     if dot:
         return tree_dot(robot, base, tip)
-    chain = _load(robot, base, tip, no_cache)
+    try:
+        result = results.info(_load(robot, base, tip, no_cache))
+    except URDFError as e:
+        if e.code != "several_tips":
+            raise
+        result = results.tree(robot, base, e)  # no tip given and none obvious: show where to choose from
     r = _renderer(as_json, as_csv, precision, deg)
-    r.render(results.info(chain))
+    r.render(result)
     r.close()
 
 

@@ -90,6 +90,19 @@ class InfoResult(NamedTuple):
     command = "info"
 
 
+class TreeResult(NamedTuple):
+    """The whole link tree and the candidate tips, for ``screw info`` on a file whose tip must be chosen."""
+
+    robot: str
+    source: str
+    base: str
+    root: str
+    tree: tuple  # every joint, as screwcli.chain.TreeJoint
+    candidates: tuple[tuple[str, int], ...]  # (tip, joints from base), best first
+
+    command = "tree"
+
+
 class RobotRow(NamedTuple):
     name: str
     joints: int | None  # the default chain's variables; None when it cannot be built without --tip
@@ -136,6 +149,15 @@ def singular(chain, batch: Batch, tol: float | None) -> SingularResult:
 def info(chain) -> InfoResult:
     pitch = screws.twist_to_screw(chain.twists).pitch if len(chain.joints) else np.zeros(0)
     return InfoResult(chain, np.asarray(pitch, dtype=float).reshape(len(chain.joints)))
+
+
+def tree(robot, base, error) -> TreeResult:
+    """The tree of ``robot`` and the candidates of a "several possible tips" error from loading it."""
+    from ..chain import TreeJoint
+
+    t = loader.read_tree(loader.read_source(robot), with_model=False)
+    joints = tuple(TreeJoint(j.name, j.kind, j.parent, j.child) for j in t.joints.values())
+    return TreeResult(t.robot, t.label, error.link or t.root, t.root, joints, tuple(error.candidates))
 
 
 def check(report, strict: bool = False) -> CheckResult:

@@ -44,6 +44,9 @@ class Renderer:
     def info(self, result) -> None:
         raise NotImplementedError
 
+    def tree(self, result) -> None:
+        raise NotImplementedError
+
     def check(self, result) -> None:
         raise NotImplementedError
 

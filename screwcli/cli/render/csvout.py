@@ -48,6 +48,9 @@ class CsvRenderer(Renderer):
                          *c.twists[i].tolist(), float(result.pitch[i]), lim.lower, lim.upper])
         self._write(header, rows)
 
+    def tree(self, result) -> None:
+        self._write(["tip", "joints"], [[link, n] for link, n in result.candidates])
+
     def check(self, result) -> None:
         self._write(
             ["level", "code", "joint", "link", "message"],

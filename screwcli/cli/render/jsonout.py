@@ -77,6 +77,13 @@ class JsonRenderer(Renderer):
             "links": list(c.links), "tree": tree,
         }])
 
+    def tree(self, result) -> None:
+        self._emit([{
+            "robot": result.robot, "source": result.source, "base": result.base, "root": result.root, "tip": None,
+            "candidates": [{"tip": link, "joints": n} for link, n in result.candidates],
+            "tree": [{"name": t.name, "kind": t.kind, "parent": t.parent, "child": t.child} for t in result.tree],
+        }])
+
     def check(self, result) -> None:
         r = result.report
 

@@ -161,8 +161,20 @@ class TableRenderer(Renderer):
             self._tree(c),
         )
 
-    def _tree(self, c):
-        on_chain = set(c.links)
+    def tree(self, result) -> None:
+        n = len(result.candidates)
+        t = self._table("tip", "joints", numeric_from=1)
+        for link, joints in result.candidates:
+            t.add_row(link, str(joints))
+        source = f" ({result.source})" if result.source != result.robot else ""
+        self.print(
+            f"{result.robot}{source}: {n} possible tips below {result.base}; choose one with --tip LINK", "",
+            "Candidate tips, best first (joints from the base)", t, "",
+            self._tree(result, marked={x for x, _ in result.candidates}, title="Link tree (* a candidate tip)"),
+        )
+
+    def _tree(self, c, marked=None, title="Link tree (* on the chain)"):
+        on_chain = set(c.links) if marked is None else marked
         kids: dict[str, list] = {}
         for tj in c.tree:
             kids.setdefault(tj.parent, []).append(tj)
@@ -175,7 +187,7 @@ class TableRenderer(Renderer):
             for tj in kids.get(link, []):
                 child = node.add(f"{tj.child}{mark[tj.child in on_chain]}  ({tj.name}, {tj.kind})")
                 stack.append((child, tj.child))
-        holder = Tree("Link tree (* on the chain)", guide_style="dim", hide_root=False)
+        holder = Tree(title, guide_style="dim", hide_root=False)
         holder.children.append(root)
         return holder
 
