@@ -4,6 +4,7 @@ forms, and Pinocchio, on every chain of every example-robot-data URDF."""
 from __future__ import annotations
 
 import functools
+import zlib
 
 import numpy as np
 import pytest
@@ -71,7 +72,7 @@ def test_every_leaf_matches_yourdfpy(path):
     """home and fk at random q equal yourdfpy's transform graph to 1e-12, for every leaf of the tree."""
     _, model, chains = _robot(str(path))
     assert chains
-    rng = np.random.default_rng(abs(hash(path.name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(path.name.encode()))  # per file, the same in every run
     for trial in range(3):
         cfg = {j: (0.0 if trial == 0 else rng.uniform(-1.5, 1.5)) for j in model.actuated_joint_names}
         model.update_cfg(cfg)
@@ -126,10 +127,13 @@ def test_jacobians_against_finite_differences(path):
 
 
 # ---------------------------------------------------------------------------------------------- Pinocchio
-pin = pytest.importorskip("pinocchio")
+@pytest.fixture(scope="module")
+def pin():
+    """Pinocchio, for the tests that compare with it (the others run without it)."""
+    return pytest.importorskip("pinocchio")
 
 
-def _pin_q(model, chain, q):
+def _pin_q(pin, model, chain, q):
     """Pinocchio's configuration for our variables q (mimic joints parsed as free joints; continuous as cos/sin)."""
     qp = pin.neutral(model)
 
@@ -176,7 +180,7 @@ PIN_ROBOTS = [
 
 
 @pytest.mark.parametrize("rel", PIN_ROBOTS)
-def test_agrees_with_pinocchio(rel):
+def test_agrees_with_pinocchio(pin, rel):
     """fk and the three Jacobians equal Pinocchio's (WORLD, LOCAL, LOCAL_WORLD_ALIGNED) to 1e-12."""
     path = erd(rel)
     model = pin.buildModelFromUrdf(path)
@@ -193,7 +197,7 @@ def test_agrees_with_pinocchio(rel):
             continue
         for _ in range(2):
             q = rng.uniform(-1.5, 1.5, chain.n)
-            qp = _pin_q(model, chain, q)
+            qp = _pin_q(pin, model, chain, q)
             pin.forwardKinematics(model, data, qp)
             pin.updateFramePlacements(model, data)
             np.testing.assert_allclose(chain.fk(q), data.oMf[fid].homogeneous, atol=1e-12, rtol=0)

@@ -20,6 +20,7 @@ import screwcli
 from screwcli import ScrewError, singularity
 from screwcli.cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, search
 from screwcli.conditioning import R_EXACT, RTOL, conditioning, rank
+from screwcli.kinematics import reference_fk_jacobian
 from screwcli.scan import PERCENTILES, THRESHOLD, Measure, plan, scan
 
 RNG = np.random.default_rng(20240612)
@@ -263,6 +264,7 @@ def test_prefilter_changes_no_answer_near_the_tolerances():
 
 
 def test_chain_cases_match_analyze(ur5):
+    """Wiring, not an oracle: analyze reports what chain_cases finds (the cases' oracles are in test_singularity)."""
     q = RNG.uniform(-np.pi, np.pi, (500, 6))
     q[::3, 4] = 0.0
     q[1::4, 2] = 0.0
@@ -347,11 +349,16 @@ def test_samples_are_numpys_uniform_draws(ur5):
     q = np.random.default_rng(3).uniform(p.lower, p.upper, (2000, ur5.n))
     for w in r.worst:
         np.testing.assert_array_equal(w.q, q[w.sample])
-    # the worst are the lowest inverse_condition of all samples, by an independent computation (LAPACK's SVD)
-    s = np.linalg.svd(ur5.jacobian(q, "hybrid"), compute_uv=False)
+    # The worst are the lowest inverse_condition of all samples. Independently of the code under test: the
+    # Jacobian from the plain reference POE (not the engine), its singular values by scipy's gesvd driver
+    # (scan itself hands values this low to numpy's gesdd).
+    g, Js = reference_fk_jacobian(ur5.twists, ur5.home, ur5.expand(q))
+    Jh = Js.copy()
+    Jh[:, :3] += np.cross(Js[:, 3:], g[:, :3, 3, None], axis=1)  # hybrid: v + omega x p, the tool origin's velocity
+    s = np.array([scipy.linalg.svd(x, compute_uv=False, lapack_driver="gesvd") for x in Jh])
     exact = s[:, -1] / s[:, 0]
     assert [w.sample for w in r.worst] == np.lexsort((np.arange(2000), exact))[:20].tolist()
-    np.testing.assert_allclose([w.value for w in r.worst], np.sort(exact)[:20], rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose([w.value for w in r.worst], np.sort(exact)[:20], rtol=1e-9, atol=1e-18)
 
 
 def test_collinear_robot_scans_as_always_singular(collinear):
