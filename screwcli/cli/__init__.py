@@ -131,5 +131,13 @@ def cli(debug):
     """
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A library warning (an unsafe cache directory, ...) as one line, like every other message."""
+    click.echo(f"screw: warning: {_one_line(message)}", err=True)
+
+
 def main():
+    import warnings
+
+    warnings.showwarning = _show_warning
     cli()
