@@ -18,6 +18,7 @@ import numpy as np
 
 EPS = float(np.finfo(np.float64).eps)
 CERTIFY = 8 * EPS  # each fast root y = sigma^2 is certified to lie within y (1 +- CERTIFY)
+_WINDOW = (2.0**-100, 2.0**100)  # sigma_max in here: no need to scale (extreme_singular_values)
 PIVMIN = 1e-280  # a zero pivot of a Sturm count becomes -PIVMIN: e^2 d^2 / PIVMIN stays finite for entries <= 1
 
 
@@ -85,13 +86,23 @@ def _log_derivatives(d2, e2d2, e2, y):
     ``s' <- e_i^2 d_i^2 (D_i'/D_i) / D_i - 1`` and ``s'' <- e_i^2 d_i^2 (D_i''/D_i - 2 (D_i'/D_i)^2) / D_i``.
     """
     k = d2.shape[0]
-    s = -y
-    s1 = np.full_like(y, -1.0)  # ds/dy
-    s2 = np.zeros_like(y)  # d2s/dy2
-    G = np.zeros_like(y)
-    H = np.zeros_like(y)
-    iD, t, u, tt = (np.empty_like(y) for _ in range(4))
-    for i in range(k):
+    iD, t, u, tt, w, s, s1, s2, G, H = (np.empty_like(y) for _ in range(10))
+    # i = 0, where s = -y, s' = -1 and s'' = 0: D'/D = -1/D and D''/D = 0
+    np.subtract(d2[0], y, out=iD)
+    np.divide(1.0, iD, out=iD)
+    np.negative(iD, out=G)
+    np.multiply(iD, iD, out=H)
+    if k > 1:
+        np.multiply(e2d2[0], iD, out=w)
+        np.multiply(H, -2.0, out=s2)
+        s2 *= w
+        np.multiply(G, w, out=s1)
+        s1 -= 1.0
+        np.negative(y, out=s)  # s_1 = e_0^2 (-y) / D_0 - y
+        s *= iD
+        s *= e2[0]
+        s -= y
+    for i in range(1, k):
         np.add(d2[i], s, out=iD)
         np.divide(1.0, iD, out=iD)
         np.multiply(s1, iD, out=t)  # D'/D
@@ -101,7 +112,7 @@ def _log_derivatives(d2, e2d2, e2, y):
         H += tt
         H -= u
         if i < k - 1:
-            w = e2d2[i] * iD
+            np.multiply(e2d2[i], iD, out=w)
             tt *= 2.0
             np.subtract(u, tt, out=s2)
             s2 *= w
@@ -161,7 +172,7 @@ def extremes(d: np.ndarray, e: np.ndarray, first: int = 3, most: int = 60):
     ymin, ymax = roots[:C], roots[C:]
     with np.errstate(invalid="ignore"):  # nan where the iteration did not settle: not certified
         n = sturm_counts(d2, e2, np.stack([ymin * (1 - CERTIFY), ymin * (1 + CERTIFY),
-                                           ymax * (1 - CERTIFY), ymax * (1 + CERTIFY)]))
+                                           ymax * (1 - CERTIFY), ymax * (1 + CERTIFY)]), zeros=False)
         good_min = (n[0] == 0) & (n[1] >= 1)
         good_max = (n[2] >= 0) & (n[2] <= k - 1) & (n[3] == k)
         for y, good, j in ((ymin, good_min, 1), (ymax, good_max, k)):
@@ -220,7 +231,7 @@ def _laguerre(d2, e2d2, e2, y, first: int, most: int) -> np.ndarray:
     return roots
 
 
-def sturm_counts(d2: np.ndarray, e2: np.ndarray, y: np.ndarray) -> np.ndarray:
+def sturm_counts(d2: np.ndarray, e2: np.ndarray, y: np.ndarray, zeros: bool = True) -> np.ndarray:
     """How many eigenvalues of ``B^T B`` lie below each shift: the negative pivots of ``B^T B - y I = L D L^T``.
 
     The pivots come from the stationary qd recurrence of :func:`_log_derivatives` (``D_i = d_i^2 + s_i``,
@@ -229,9 +240,12 @@ def sturm_counts(d2: np.ndarray, e2: np.ndarray, y: np.ndarray) -> np.ndarray:
     Args:
         d2, e2: ``(k, C)`` and ``(k - 1, C)``, the squared diagonal and superdiagonal of ``B``.
         y: ``(S, C)`` shifts, ``S`` per matrix.
+        zeros: count a pivot that is exactly 0 as a hair below 0 (the count a hair above ``y``, as LAPACK's
+            dlaneg); without, it gives no count (-1), which is cheaper where a caller has another way.
 
     Returns:
-        ``(S, C)`` counts in ``[0, k]``, or -1 where a pivot is not finite (no count).
+        ``(S, C)`` counts in ``[0, k]``, or -1 where a pivot is not finite (no count): a nan shift, or a zero
+        pivot without ``zeros`` (its inf runs on to a nan in the last pivot).
     """
     k = d2.shape[0]
     s = -y
@@ -240,7 +254,7 @@ def sturm_counts(d2: np.ndarray, e2: np.ndarray, y: np.ndarray) -> np.ndarray:
     with np.errstate(all="ignore"):  # a nan (from a nan shift) runs on to the last pivot, and is flagged there
         for i in range(k):
             np.add(d2[i], s, out=D)
-            if not D.all():
+            if zeros and not D.all():
                 D[D == 0] = -PIVMIN  # a pivot exactly 0: the count a hair above y (as LAPACK's dlaneg)
             neg += D < 0
             if i < k - 1:
@@ -253,18 +267,25 @@ def sturm_counts(d2: np.ndarray, e2: np.ndarray, y: np.ndarray) -> np.ndarray:
 def extreme_singular_values(A: np.ndarray):
     """``(sigma_min, sigma_max, prod sigma, certified)`` of ``C`` tall matrices ``A`` ``(M, k, C)`` (any layout).
 
-    Each matrix is scaled by a power of two (exactly) into a batch-last copy, so that its largest entry is in
-    ``[0.5, 1)`` and no square overflows or underflows whatever its scale (1e-300 .. 1e300); then
-    :func:`bidiagonal` and :func:`extremes`, and the results scaled back (an overflowing product is ``inf``, one
-    that underflows 0).
+    :func:`bidiagonal` and :func:`extremes` on a batch-last copy. Where ``sigma_max`` is outside ``[2^-100,
+    2^100]`` (about 1e-30 .. 1e30), or anything was not certified, they run again on the matrix scaled by a
+    power of two (exactly) so that its largest entry is in ``[0.5, 1)``: no square then overflows or underflows
+    whatever the scale (1e-300 .. 1e300), and the results are scaled back (a product beyond the float range is
+    ``inf`` or 0). Inside that window no square of an entry near the largest, and no product of the ``k <= 6``
+    singular values, leaves the normal range, so scaling would change no bit: it is skipped.
     """
     M, k, C = A.shape
-    top = np.maximum(A.max(axis=(0, 1)), -A.min(axis=(0, 1)))
-    shift = np.clip(-np.frexp(top)[1], -1000, 1000)  # |entries| < 1 after; clipped so 2^shift is a float
-    B = np.empty((M, k, C))
-    np.multiply(A, np.ldexp(1.0, shift), out=B)
-    d, e = bidiagonal(B)
-    smin, smax, prod, certified = extremes(d, e)
-    with np.errstate(over="ignore", under="ignore"):  # inf and 0 are the answers there
-        back = -shift
-        return np.ldexp(smin, back), np.ldexp(smax, back), np.ldexp(prod, k * back), certified
+    with np.errstate(all="ignore"):  # an overflow here (entries beyond ~1e150) is caught below and redone
+        d, e = bidiagonal(np.array(A, order="C"))
+        smin, smax, prod, certified = extremes(d, e)
+        redo = np.flatnonzero(~(certified & (smax >= _WINDOW[0]) & (smax <= _WINDOW[1])))
+    if len(redo):
+        B = A[..., redo]
+        top = np.maximum(B.max(axis=(0, 1)), -B.min(axis=(0, 1)))
+        shift = np.clip(-np.frexp(top)[1], -1000, 1000)  # |entries| < 1 after; clipped so 2^shift is a float
+        d, e = bidiagonal(B * np.ldexp(1.0, shift))
+        lo, hi, p, ok = extremes(d, e)
+        with np.errstate(over="ignore", under="ignore"):  # inf and 0 are the answers there
+            smin[redo], smax[redo] = np.ldexp(lo, -shift), np.ldexp(hi, -shift)
+            prod[redo], certified[redo] = np.ldexp(p, -k * shift), ok
+    return smin, smax, prod, certified
