@@ -141,13 +141,14 @@ def extremes(d: np.ndarray, e: np.ndarray, first: int = 3, most: int = 60):
     ``k - 1`` below ``y (1 - CERTIFY)`` for ``sigma_max^2``. The counts are exact for a bidiagonal within a few
     ulps of ``B`` entry by entry (the recurrence is dstqds, mixed relatively stable: Dhillon & Parlett 2004),
     which moves each singular value by a few ulps of itself, so a certified ``sigma`` is within ``CERTIFY / 2``
-    plus a few ulps of the true one, relatively.
+    plus a few ulps of ``B``'s, relatively. Where a check fails, bisection on the same counts from ``[0,
+    Gershgorin bound]`` finds the root to ``CERTIFY`` instead (:func:`_bisect`; rare: clusters).
 
     Args:
         d: ``(k, C)`` diagonals; e: ``(k - 1, C)`` superdiagonals; entries at most about 1 in size (no square
             may overflow: :func:`extreme_singular_values` scales them).
         first: Laguerre steps taken by every matrix before any is tested for convergence.
-        most: the most steps; matrices still moving then are not certified.
+        most: the most steps; matrices still moving then are bisected.
 
     Returns:
         ``sigma_min``, ``sigma_max``, ``prod |d_i|`` ``(C,)`` each and ``certified`` ``(C,)`` booleans: False
