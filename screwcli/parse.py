@@ -65,3 +65,55 @@ def numbers(text: str, what: str = "value", *, count: int | None = None) -> tupl
     if count is not None and len(fields) != count:
         raise ScrewError(f"{what} = {text!r} must have {count} numbers, has {len(fields)}")
     return tuple(number(f, what) for f in fields)
+
+
+# ---------------------------------------------------------------------------------------------- pi expressions
+_DEC = r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_FACTOR = rf"(?:{_DEC}[ \t]*(?:pi)?|pi)"
+EXPRESSION = re.compile(rf"[ \t]*([+-]?)[ \t]*({_FACTOR}(?:[ \t]*[*/][ \t]*{_FACTOR})*)[ \t]*\Z", re.ASCII)
+_STEP = re.compile(rf"[ \t]*([*/]?)[ \t]*({_DEC})?[ \t]*(pi)?", re.ASCII)
+
+
+def is_expression(text: str) -> bool:
+    """Whether ``text`` is a number or a product of numbers and ``pi`` (see :func:`expression`)."""
+    return isinstance(text, str) and bool(EXPRESSION.match(text))
+
+
+def expression(text: str, what: str = "value") -> float:
+    """A joint value: a strict number, or numbers and ``pi`` multiplied and divided, read without ``eval``.
+
+    The grammar is ``[+-] factor ((* | /) factor)*`` with ``factor = number [pi] | pi``, evaluated left to right:
+    ``-pi/2``, ``pi/4``, ``2*pi/3``, ``3pi/4``, ``0.5``. Nothing else (no ``+`` between terms, no parentheses,
+    no names but ``pi``).
+
+    >>> expression("-pi/2") == -math.pi / 2
+    True
+    >>> expression("3pi/4") == 3 * math.pi / 4
+    True
+
+    Raises:
+        ScrewError: naming ``what`` and the text, if it is not of that form, divides by zero or is not finite.
+    """
+    m = EXPRESSION.match(text) if isinstance(text, str) else None
+    if m is None:
+        if isinstance(text, str) and "pi" in text:
+            raise ScrewError(f"{what}: {text!r} is not a number or a pi expression (such as -pi/2, 2*pi/3, 3pi/4)")
+        return number(text, what)  # the strict parser's own message
+    x = None
+    for step in _STEP.finditer(m.group(2)):
+        op, digits, pi = step.groups()
+        if not digits and not pi:
+            continue
+        f = (float(digits) if digits else 1.0) * (math.pi if pi else 1.0)
+        if x is None:
+            x = f
+        elif op == "/":
+            if f == 0.0:
+                raise ScrewError(f"{what}: {text!r} divides by zero")
+            x /= f
+        else:
+            x *= f
+    x = -x if m.group(1) == "-" else x
+    if not math.isfinite(x):
+        raise ScrewError(f"{what}: {text} is not a finite number")
+    return x

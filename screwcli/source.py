@@ -1,18 +1,24 @@
 """Where a URDF's bytes come from: a path, a robot name from ``screw robots``, or standard input.
 
-The only module that reads a URDF source; everything after it works on the bytes in a :class:`Source`.
+The only module that reads a URDF source; everything after it works on the bytes in a :class:`Source`. Every
+read is bounded: at most :data:`MAX_BYTES` plus one byte is read, and more is refused, so ``/dev/zero`` or an
+endless pipe on standard input ends at once. A path must name a regular file: devices, FIFOs and sockets are
+refused before they are opened for reading (a FIFO would block, a device never end); pipe them in as standard
+input instead (``screw info - < fifo``), where the bound applies.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import stat
 import sys
 from dataclasses import dataclass
 
 from .errors import ScrewError
 
 MAX_BYTES = 64 * 1024 * 1024  # the largest URDF we read; real ones are well under 1 MB
+_MIB = MAX_BYTES // (1024 * 1024)
 
 
 @dataclass(frozen=True)
@@ -30,40 +36,102 @@ class Source:
         return hashlib.sha256(self.data).hexdigest()
 
 
+def file_kind(mode: int) -> str:
+    """What a file that is not a regular file is, for messages: ``"a FIFO (named pipe)"``, ``"a socket"``, ..."""
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def read_bounded(read, label: str, limit: int = MAX_BYTES) -> bytes:
+    """Read with ``read(size)`` until end of file, at most ``limit`` bytes; more is a ScrewError."""
+    chunks, size = [], 0
+    while size <= limit:
+        b = read(min(1 << 20, limit + 1 - size))
+        if not b:
+            break
+        chunks.append(b)
+        size += len(b)
+    if size > limit:
+        raise ScrewError(f"{label}: larger than {limit // (1024 * 1024)} MiB; not a URDF this tool reads")
+    return b"".join(chunks)
+
+
+def _stdin() -> bytes:
+    stdin = sys.stdin
+    if stdin is None:
+        raise ScrewError("standard input is closed; pipe a URDF in, e.g. xacro robot.xacro | screw fk - ...")
+    binary = getattr(stdin, "buffer", None)
+    try:
+        if binary is not None:
+            return read_bounded(binary.read, "<stdin>")
+        return read_bounded(lambda n: stdin.read(n).encode("utf-8", "surrogateescape"), "<stdin>")
+    except (OSError, ValueError) as e:  # a closed or unreadable descriptor
+        if isinstance(e, ScrewError):
+            raise
+        raise ScrewError(f"<stdin>: cannot read standard input: {getattr(e, 'strerror', None) or e}") from None
+
+
+def _file(path, label: str) -> bytes:
+    try:
+        st = os.stat(path)
+        if not stat.S_ISREG(st.st_mode):
+            raise ScrewError(_not_regular(label, st.st_mode))
+        if st.st_size > MAX_BYTES:
+            raise ScrewError(f"{label}: {st.st_size} bytes is larger than {_MIB} MiB; not a URDF")
+        flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
+        fd = os.open(path, flags | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise ScrewError(f"{label}: no such file") from None
+    except PermissionError:
+        raise ScrewError(f"{label}: permission denied") from None
+    except OSError as e:
+        raise ScrewError(f"{label}: cannot read: {e.strerror or e}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):  # replaced between the stat and the open
+            raise ScrewError(_not_regular(label, mode))
+        return read_bounded(lambda n: os.read(fd, n), label)
+    except OSError as e:
+        raise ScrewError(f"{label}: cannot read: {e.strerror or e}") from None
+    finally:
+        os.close(fd)
+
+
+def _not_regular(label: str, mode: int) -> str:
+    kind = file_kind(mode)
+    if kind == "a directory":
+        return f"{label} is a directory, not a URDF file"
+    return f"{label} is {kind}, not a regular file; pipe it in as standard input instead: screw ... - < {label}"
+
+
 def read_source(robot) -> Source:
-    """Read a URDF given as a path, a robot name or ``"-"`` (standard input)."""
+    """Read a URDF given as a path, a robot name or ``"-"`` (standard input), at most :data:`MAX_BYTES`."""
     if robot is None or (isinstance(robot, str) and not robot.strip()):
         raise ScrewError("no robot given: pass a URDF path, a robot name (screw robots lists them) or - for stdin")
     robot = os.fspath(robot)
     if robot == "-":
-        data = sys.stdin.buffer.read(MAX_BYTES + 1)
-        if len(data) > MAX_BYTES:
-            raise ScrewError(f"<stdin>: larger than {MAX_BYTES // (1024 * 1024)} MiB; not a URDF this tool reads")
+        data = _stdin()
         if not data.strip():
             raise ScrewError("<stdin>: empty input; pipe a URDF in, e.g. xacro robot.xacro | screw fk - ...")
         return Source(data, "<stdin>", None, None, None)
     if os.path.exists(robot):
         path, entry = robot, None
-        if os.path.isdir(robot):
-            raise ScrewError(f"{robot} is a directory, not a URDF file")
     else:
         from .robots import resolve
 
         path, entry = resolve(robot)
     # A name says more than its site-packages path; a path the user typed is shown as typed.
     label = entry.name if entry is not None and robot == entry.name else str(path)
-    try:
-        size = os.path.getsize(path)
-        if size > MAX_BYTES:
-            raise ScrewError(f"{label}: {size} bytes is larger than {MAX_BYTES // (1024 * 1024)} MiB; not a URDF")
-        with open(path, "rb") as f:
-            data = f.read()
-    except IsADirectoryError:
-        raise ScrewError(f"{label} is a directory, not a URDF file") from None
-    except PermissionError:
-        raise ScrewError(f"{label}: permission denied") from None
-    except OSError as e:
-        raise ScrewError(f"{label}: cannot read: {e.strerror or e}") from None
+    data = _file(path, label)
     if not data.strip():
         raise ScrewError(f"{label}: the file is empty")
     return Source(data, label, entry.name if entry else None, entry.tip if entry else None, str(path))

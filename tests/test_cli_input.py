@@ -132,7 +132,13 @@ def test_batch_limit_warnings_are_capped():
     ],
 )
 def test_bad_input_names_the_line(data, match):
-    fails("fk", "planar_2r", "--input", "-", "--json", input=data, match=match)
+    """One line on stderr naming the line, exit 2; the rows above the bad line were printed, nothing else."""
+    r = run("fk", "planar_2r", "--input", "-", "--json", input=data)
+    assert r.exit_code == 2, (r.stdout, r.stderr)
+    (line,) = r.stderr.strip().splitlines()
+    assert line.startswith("screw: error: ") and match in line, line
+    rows = [json.loads(x)["q"] for x in r.stdout.splitlines()]
+    assert rows == ([[0.0, 0.0]] if data.startswith("0 0\n") else [])
 
 
 def test_input_file_errors(tmp_path):

@@ -129,22 +129,34 @@ def check(robot, base, tip, strict, as_json, as_csv, precision, debug):
 # ---------------------------------------------------------------------------------------------- fk, jacobian, singular
 @contextmanager
 def _open_input(name: str):
-    """``(stream, label, size)`` for ``--input``: a file, or standard input for ``-``."""
+    """``(stream, label, size)`` for ``--input``: a binary stream of a file, or of standard input for ``-``.
+
+    Any file that can be read in order will do (a FIFO or ``<(...)`` streams); lines are bounded by
+    :data:`configs.MAX_LINE`, so a device that never ends a line ends with an error.
+    """
+    import stat
+
     from ..errors import ScrewError
 
     if name == "-":
-        yield sys.stdin, "<stdin>", None
+        stdin = sys.stdin
+        if stdin is None:  # started with standard input closed (<&-)
+            raise ScrewError("--input -: standard input is closed; pipe the joint values in, or give a file")
+        yield getattr(stdin, "buffer", stdin), "<stdin>", None
         return
-    if os.path.isdir(name):
-        raise ScrewError(f"--input {name} is a directory, not a file of joint values")
     try:
-        f = open(name, encoding="utf-8")  # noqa: SIM115 - closed by the with below
+        f = open(name, "rb")  # noqa: SIM115 - closed by the with below
+        mode = os.fstat(f.fileno()).st_mode
     except FileNotFoundError:
         raise ScrewError(f"--input {name}: no such file") from None
+    except IsADirectoryError:
+        raise ScrewError(f"--input {name} is a directory, not a file of joint values") from None
     except OSError as e:
         raise ScrewError(f"--input {name}: cannot read: {e.strerror or e}") from None
     with f:
-        yield f, name, os.path.getsize(name)
+        if stat.S_ISDIR(mode):
+            raise ScrewError(f"--input {name} is a directory, not a file of joint values")
+        yield f, name, os.fstat(f.fileno()).st_size if stat.S_ISREG(mode) else None
 
 
 class _Limits:

@@ -2,6 +2,12 @@
 
 Text in, arrays of variables in radians and metres out (degrees are converted here, at the boundary); every
 failure is a :class:`~screwcli.ScrewError` naming the value, the joint and, for files, the line.
+
+A value is a strict number (ASCII decimal, :func:`screwcli.parse.number`: no ``1_0``, no other scripts' digits,
+nothing non-finite) or a ``pi`` expression (:func:`screwcli.parse.expression`: ``-pi/2``, ``2*pi/3``, ``3pi/4``),
+in radians; with ``--deg`` a revolute value is in degrees and a ``pi`` expression is refused there. ``--input``
+files are UTF-8 (a byte-order mark is skipped), read a line at a time with lines of at most :data:`MAX_LINE`
+bytes, so ``--input /dev/zero`` ends with an error at line 1 instead of filling memory.
 """
 
 from __future__ import annotations
@@ -15,16 +21,29 @@ import numpy as np
 
 from ..constants import CHUNK
 from ..errors import ScrewError
+from ..parse import expression, is_expression
+
+MAX_LINE = 1024 * 1024  # bytes per --input line (a row of 1,000 joint values is about 25 kB)
+BOM = b"\xef\xbb\xbf"
 
 
-def _number(text: str, what: str) -> float:
+def _value(text: str, what: str, radians: bool = True) -> float:
+    """One joint value: a strict number or, where the value is in radians (or metres), a pi expression."""
+    if not radians and "pi" in text:
+        raise ScrewError(f"{what}: {text!r} is in radians, but --deg reads degrees: write {_in_degrees(text)}")
+    return expression(text, what)
+
+
+def _in_degrees(text: str) -> str:
     try:
-        x = float(text)
-    except ValueError:
-        raise ScrewError(f"{what}: {text!r} is not a number") from None
-    if not math.isfinite(x):
-        raise ScrewError(f"{what}: {text} is not a finite number")
-    return x
+        return f"{math.degrees(expression(text)):.10g}"
+    except ScrewError:
+        return "a number of degrees"
+
+
+def _radians(chain, deg: bool) -> list[bool]:
+    """Per variable, whether its values are read in radians or metres (so a pi expression may be used)."""
+    return [not deg or k == "prismatic" for k in chain.variable_kinds]
 
 
 def _close(name: str, options) -> str:
@@ -57,9 +76,11 @@ def variable_index(chain, name: str, what: str) -> int:
     )
 
 
-def assignments_by_name(chain, assignments) -> dict[str, float]:
+def assignments_by_name(chain, assignments, deg: bool = False) -> dict[str, float]:
     """``--set NAME=VALUE`` options as ``{variable: value}`` in input units, checked: known names (close matches
-    and the master of a mimic joint otherwise), each set once, finite numbers."""
+    and the master of a mimic joint otherwise), each set once, finite numbers or pi expressions (not with
+    ``deg`` for a revolute joint)."""
+    radians = dict(zip(chain.joint_names, _radians(chain, deg), strict=True))
     out: dict[str, float] = {}
     for a in assignments:
         name, sep, text = a.partition("=")
@@ -70,7 +91,7 @@ def assignments_by_name(chain, assignments) -> dict[str, float]:
         name = chain.joint_names[variable_index(chain, name, f"--set {a}")]
         if name in out:
             raise ScrewError(f"--set: joint {name!r} is set twice")
-        out[name] = _number(text.strip(), f"--set {name}")
+        out[name] = _value(text.strip(), f"--set {name}", radians[name])
     return out
 
 
@@ -86,8 +107,9 @@ def from_arguments(chain, values, assignments, home: bool, deg: bool) -> np.ndar
     if values:
         if len(values) != chain.n:
             raise ScrewError(f"expected {_expected(chain)}, got {len(values)}")
+        radians = _radians(chain, deg)
         for i, (name, text) in enumerate(zip(chain.joint_names, values, strict=True)):
-            q[i] = _number(text, f"value {i + 1} for {name}")
+            q[i] = _value(text, f"value {i + 1} for {name}", radians[i])
     elif home or chain.n == 0:
         q[:] = 0.0
     elif not assignments:
@@ -95,7 +117,7 @@ def from_arguments(chain, values, assignments, home: bool, deg: bool) -> np.ndar
             f"no joint values: give {_expected(chain)}, or --home for the home configuration, "
             "or --set NAME=VALUE, or --input FILE"
         )
-    for name, x in assignments_by_name(chain, assignments).items():
+    for name, x in assignments_by_name(chain, assignments, deg).items():
         q[chain.joint_names.index(name)] = x
     missing = [n for n, x in zip(chain.joint_names, q, strict=True) if np.isnan(x)]
     if missing:
@@ -115,72 +137,128 @@ class Rows(NamedTuple):
 
 
 def read_rows(stream, label: str, chain, deg: bool, chunk: int | None = None, progress=None) -> Iterator[Rows]:
-    """Configurations from a text stream, ``chunk`` at a time.
+    """Configurations from a stream, ``chunk`` at a time.
 
     One configuration per line, values separated by commas or whitespace; blank lines and lines starting
     with ``#`` are skipped. An optional first row of joint names (in any order) says which column is which.
+    A binary stream is read as UTF-8, with a byte-order mark skipped; a line longer than :data:`MAX_LINE`
+    bytes, bytes that are not UTF-8 and values that are not numbers are errors naming their line. The rows
+    read before an error are yielded first, so a caller prints every row above the bad line.
 
     Args:
-        stream: a text stream.
+        stream: a binary stream (or a text stream), read with ``readline``.
         label: the file's name, for messages.
         chain: the chain whose variables the rows hold.
         deg: revolute values are in degrees.
         chunk: rows per yielded chunk (default ``CHUNK``).
-        progress: optional callable, given the number of characters consumed after each chunk.
+        progress: optional callable, given the number of bytes (characters, for text) consumed after each chunk.
     """
     chunk = CHUNK if chunk is None else chunk
     scale = unit_scale(chain, deg)
-    names = chain.joint_names
-    order = None  # column -> variable permutation, from a header
-    sep: str | None = None
-    decided = False
     width = chain.n
+    state = _Reading(chain, deg, label)
     buf: list[list[float]] = []
     lines: list[int] = []
     total = 0
     consumed = 0
-    for lineno, raw in enumerate(stream, start=1):
+    failure = None
+    readline = stream.readline
+    lineno = 0
+    while True:
+        try:
+            raw = readline(MAX_LINE + 1)
+        except UnicodeDecodeError:  # a text stream
+            failure = ScrewError(f"{label}, line {lineno + 1}: not UTF-8 text; expected joint values, one per line")
+            break
+        except (OSError, ValueError) as e:  # an I/O error, or a stream closed under us
+            failure = ScrewError(f"{label}, line {lineno + 1}: cannot read: {getattr(e, 'strerror', None) or e}")
+            break
+        if not raw:
+            break
+        lineno += 1
         consumed += len(raw)
-        text = raw.strip()
-        if not text or text.startswith("#"):
-            continue
-        if not decided:
-            sep = "," if "," in text else None
-        fields = [f.strip().strip('"').strip("'") for f in text.split(sep)] if sep else text.split()
-        if not decided:
-            decided = True
-            if not all(_is_number(f) for f in fields):
-                order = _header(fields, chain, label, lineno)
+        try:
+            text = _decode(raw, lineno, label)
+            if not text or text[0] == "#":
                 continue
-        if len(fields) != width:
-            raise ScrewError(f"{label}, line {lineno}: expected {_expected(chain)}, got {len(fields)}")
-        row = []
-        for c, f in enumerate(fields):
-            joint = names[order[c]] if order is not None else names[c]
-            row.append(_number(f, f"{label}, line {lineno}, column {c + 1} ({joint})"))
+            if state.sep is False:
+                state.start(text, lineno)
+                if state.order is not None:
+                    continue
+            fields = state.split(text)
+            if len(fields) != width:
+                raise ScrewError(f"{label}, line {lineno}: expected {_expected(chain)}, got {len(fields)}")
+            try:
+                row = [float(f) for f in fields]
+                fast = text.isascii() and "_" not in text and math.isfinite(sum(row))
+            except ValueError:
+                fast = False
+            if not fast:  # the strict parser decides, and names the column
+                row = [state.value(f, c, lineno) for c, f in enumerate(fields)]
+        except ScrewError as e:
+            failure = e
+            break
         buf.append(row)
         lines.append(lineno)
         if len(buf) >= chunk:
-            yield _rows(buf, lines, order, scale, total, chain.n)
+            yield _rows(buf, lines, state.order, scale, total, width)
             total += len(buf)
             buf, lines = [], []
             if progress is not None:
                 progress(consumed)
     if buf:
-        yield _rows(buf, lines, order, scale, total, chain.n)
+        yield _rows(buf, lines, state.order, scale, total, width)
         total += len(buf)
+    if failure is not None:
+        raise failure
     if progress is not None:
         progress(consumed)
     if total == 0:
         raise ScrewError(f"{label}: no configurations found; write one per line, e.g. {' '.join(['0'] * chain.n)}")
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+def _decode(raw, lineno: int, label: str) -> str:
+    """One line as text, stripped; a line longer than MAX_LINE, or not UTF-8, is an error naming it."""
+    if len(raw) > MAX_LINE and raw[-1:] not in (b"\n", "\n"):
+        raise ScrewError(f"{label}, line {lineno}: longer than {MAX_LINE} bytes; expected joint values, one "
+                         "configuration per line")
+    if isinstance(raw, bytes):
+        if lineno == 1 and raw.startswith(BOM):
+            raw = raw[len(BOM):]
+        try:
+            raw = raw.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise ScrewError(f"{label}, line {lineno}: not UTF-8 text (byte 0x{raw[e.start]:02x} at column "
+                             f"{e.start + 1}); expected joint values, one per line") from None
+    elif lineno == 1 and raw.startswith("\ufeff"):
+        raw = raw[1:]
+    return raw.strip()
+
+
+class _Reading:
+    """What the first row of an --input file decides: the separator and, with a header, the column order."""
+
+    def __init__(self, chain, deg: bool, label: str):
+        self.chain, self.label = chain, label
+        self.radians = _radians(chain, deg)
+        self.sep: str | None | bool = False  # False: not decided yet
+        self.order: list[int] | None = None  # column -> variable, from a header
+
+    def start(self, text: str, lineno: int) -> None:
+        self.sep = "," if "," in text else None
+        fields = self.split(text)
+        if not all(is_expression(f) for f in fields):
+            self.order = _header(fields, self.chain, self.label, lineno)
+
+    def split(self, text: str) -> list[str]:
+        if self.sep:
+            return [f.strip().strip('"').strip("'").strip() for f in text.split(self.sep)]
+        return text.split()
+
+    def value(self, text: str, column: int, lineno: int) -> float:
+        var = self.order[column] if self.order is not None else column
+        what = f"{self.label}, line {lineno}, column {column + 1} ({self.chain.joint_names[var]})"
+        return _value(text, what, self.radians[var])
 
 
 def _header(fields, chain, label: str, lineno: int) -> list[int]:

@@ -8,9 +8,10 @@ import click
 from click.shell_completion import CompletionItem
 
 from ..loader import read_source, read_tree
+from ..parse import is_expression
 from ..robots import entries
 
-# A token that is a negative number (Q values such as -1.57, -.5, -1e-3, -inf), not an option.
+# A token that is a negative number (Q values such as -1.57, -.5, -1e-3, -inf, or -pi/2), not an option.
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
 
 FORMATS = ("table", "json", "csv")
@@ -43,7 +44,7 @@ class ScrewCommand(click.Command):
             if tok == "--":
                 positionals.extend(args[i + 1 :])
                 break
-            if tok.startswith("-") and tok != "-" and not NEGATIVE_NUMBER.match(tok):
+            if tok.startswith("-") and tok != "-" and not NEGATIVE_NUMBER.match(tok) and not is_expression(tok):
                 options.append(tok)
                 if "=" not in tok and takes_value.get(tok, False) and i + 1 < len(args):
                     options.append(args[i + 1])
