@@ -1,6 +1,6 @@
 """Robot names: what ``ROBOT`` may be besides a path, and the default tip link of each name.
 
-The names live in one table, ``screwcli/robots_data/robots.toml`` (package data). Each
+The names live in one table, ``robots/robots.toml`` (installed as the package data ``screwcli.robots_data``). Each
 names a URDF that is either bundled with screw (the textbook robots of MLS chapter 3) or installed by the
 PyPI package example-robot-data, which has no Python module: its wheel puts the files under
 ``<site-packages>/cmeel.prefix/share/example-robot-data/robots``, found here by scanning ``sys.path``.
@@ -77,12 +77,14 @@ def robots_dir() -> Path:
     """Return the directory of bundled URDFs and the names table.
 
     Returns:
-        The package ``screwcli.robots_data`` (package data of a wheel, and the same directory in a checkout).
+        The installed package ``screwcli.robots_data`` (a wheel maps the checkout's top-level ``robots/`` to it),
+        else ``robots/`` beside the ``screwcli`` source tree (a checkout, an editable install).
     """
     # Look where the files are first: importing importlib.resources costs ~5 ms of every warm CLI call.
     here = Path(__file__).resolve().parent
-    if (here / "robots_data" / TABLE).is_file():
-        return here / "robots_data"
+    for path in (here / "robots_data", here.parent / "robots"):  # an installed wheel; a checkout
+        if (path / TABLE).is_file():
+            return path
     try:
         from importlib.resources import files
 
@@ -92,7 +94,7 @@ def robots_dir() -> Path:
     except (ImportError, TypeError):
         # Installed somewhere that is not a directory (a zip).
         pass
-    return here / "robots_data"
+    return here.parent / "robots"
 
 
 def example_robot_data_dir() -> Path | None:

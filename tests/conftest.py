@@ -20,7 +20,7 @@ def erd_dir() -> Path:
 ERD = erd_dir()
 ERD_URDFS = sorted(ERD.rglob("*.urdf"))
 REPO = Path(__file__).resolve().parent.parent
-BUNDLED = REPO / "screwcli" / "robots_data"
+BUNDLED = REPO / "robots"
 
 
 def erd(rel: str) -> str:

@@ -160,7 +160,7 @@ def test_corrupt_entry_is_rebuilt_not_an_error(garbage):
 def test_entry_records_what_it_was_built_from():
     screwcli.load("planar_2r", tip="link2")
     d = json.loads(_one_entry().read_text())
-    urdf = (ROOT / "screwcli" / "robots_data" / "planar_2r.urdf").read_bytes()
+    urdf = (ROOT / "robots" / "planar_2r.urdf").read_bytes()
     assert d["urdf"] == hashlib.sha256(urdf).hexdigest()
     assert d["request"][:2] == [None, "link2"]
     assert d["payload"] == _digest(d["chain"])

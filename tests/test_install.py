@@ -36,7 +36,8 @@ def installed(tmp_path_factory):
     src = tmp / "src"
     src.mkdir()
     shutil.copytree(REPO / "screwcli", src / "screwcli", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
-    for name in ("pyproject.toml", "README.md"):
+    shutil.copytree(REPO / "robots", src / "robots", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    for name in ("pyproject.toml", "setup.py", "README.md"):
         shutil.copy(REPO / name, src / name)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
     env |= {"SCREW_CACHE_DIR": str(tmp / "cache"), "PIP_DISABLE_PIP_VERSION_CHECK": "1", "NO_COLOR": "1"}
@@ -60,8 +61,7 @@ def test_the_wheel_holds_every_module_and_the_bundled_robots(installed):
     names = set(zipfile.ZipFile(installed["wheel"]).namelist())
     sources = {p.relative_to(REPO).as_posix() for p in (REPO / "screwcli").rglob("*.py")}
     assert sources - names == set(), "modules missing from the wheel"
-    data = {p.relative_to(REPO).as_posix() for p in (REPO / "screwcli" / "robots_data").iterdir()
-            if p.suffix in (".urdf", ".toml")}
+    data = {f"screwcli/robots_data/{p.name}" for p in (REPO / "robots").iterdir() if p.suffix in (".urdf", ".toml")}
     assert data and data - names == set(), "bundled robots missing from the wheel"
 
 

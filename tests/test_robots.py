@@ -1,4 +1,4 @@
-"""Robot names: the table in screwcli/robots_data/robots.toml, its files and tips, and how ROBOT resolves."""
+"""Robot names: the table in robots/robots.toml, its files and tips, and how ROBOT resolves."""
 
 from __future__ import annotations
 
@@ -77,7 +77,7 @@ def test_every_example_robot_data_urdf_has_exactly_one_name():
     named = [r.relpath for r in _table_rows() if r.source == robots.EXAMPLE_ROBOT_DATA]
     skipped = set(robots.ignored())
     assert not (set(named) & skipped), "a file is both named and ignored"
-    assert sorted(on_disk - set(named) - skipped) == [], "URDFs without a name: add them to robots_data/robots.toml"
+    assert sorted(on_disk - set(named) - skipped) == [], "URDFs without a name: add them to robots/robots.toml"
     assert sorted(set(named) - on_disk) == []
     assert len(named) == len(set(named))
 

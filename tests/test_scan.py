@@ -25,7 +25,7 @@ from screwcli.scan import PERCENTILES, THRESHOLD, Measure, plan, scan
 
 RNG = np.random.default_rng(20240612)
 EPS = np.finfo(float).eps
-L1, L2 = 0.5, 0.3  # screwcli/robots_data/planar_2r.urdf
+L1, L2 = 0.5, 0.3  # robots/planar_2r.urdf
 
 
 @pytest.fixture(scope="module")

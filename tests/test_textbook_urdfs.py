@@ -14,7 +14,7 @@ import pytest
 import yourdfpy
 from textbook import ROBOTS, Textbook
 
-ROBOTS_DIR = Path(__file__).resolve().parent.parent / "screwcli" / "robots_data"
+ROBOTS_DIR = Path(__file__).resolve().parent.parent / "robots"
 NAMES = sorted(ROBOTS)
 
 

@@ -3,7 +3,7 @@
 Nothing here imports ``screwcli``: every pose and Jacobian is spelled out with explicit sines and cosines,
 the way Murray, Li & Sastry (MLS) write them, so a test that compares the project's product of exponentials
 with these functions compares two independent derivations. ``tests/test_textbook_urdfs.py`` checks these
-closed forms against yourdfpy's transform graph of the URDF files in ``screwcli/robots_data/`` and against finite
+closed forms against yourdfpy's transform graph of the URDF files in ``robots/`` and against finite
 differences, so the URDFs, the closed forms and the project's code are three separate witnesses.
 
 Conventions (as ``CONVENTIONS.md``): twists are ``(v, omega)``, revolute ``xi = (-omega x q, omega)``,
@@ -345,8 +345,8 @@ class Textbook:
     """One bundled textbook robot: where its URDF is, and its closed forms.
 
     Attributes:
-        name: its name in ``screwcli/robots_data/robots.toml``.
-        urdf: the file name inside ``screwcli/robots_data/``.
+        name: its name in ``robots/robots.toml``.
+        urdf: the file name inside ``robots/``.
         base, tip: the chain's end links.
         joints: the chain's variables, base to tip.
         kinds: ``"revolute"`` or ``"prismatic"``, one per joint.
