@@ -39,6 +39,8 @@ import warnings
 from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
+
 from . import __version__
 from .chain import Chain
 
@@ -332,7 +334,6 @@ def check_payload(d: dict) -> None:
     and each variable is driven by a joint of its own kind, continuous variables have no position limits, and each
     joint and variable is the one of that name in the URDF's tree (kind, parent, child).
     """
-    import numpy as np
 
     def strings(x, what, count=None):
         if not isinstance(x, list) or not all(isinstance(s, str) for s in x) or (count is not None and len(x) != count):

@@ -30,10 +30,17 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import cache as model_cache
+from ._deferred import deferred
 from .chain import Chain, Joint, Limits, TreeJoint
 from .errors import ScrewError
 from .parse import number, numbers
 from .source import MAX_BYTES, Source, read_source  # noqa: F401  (re-exported: loader.read_source)
+
+# Deferred (screwcli/_deferred.py): a warm call, served by the model cache, needs none of these.
+etree = deferred("lxml.etree")  # ~5 ms
+saxutils = deferred("xml.sax.saxutils")  # imports urllib.request: ~20 ms
+yourdfpy = deferred("yourdfpy")  # ~1 s
 
 MOVING = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar", "spherical")  # joints with no single twist: chains through them are refused
@@ -92,8 +99,6 @@ _LEADING_SPACE = re.compile(rb"(\xef\xbb\xbf)?([ \t\r\n]+)(<\?xml[^>]{0,200}\?>)
 
 def _fromstring(data: bytes, recover: bool):
     """``(root, error, log)``: the parsed root or None, the syntax error or None, and the parser's own log."""
-    from lxml import etree
-
     parser = etree.XMLParser(
         resolve_entities=False,
         no_network=True,
@@ -118,8 +123,6 @@ def parse_xml(data: bytes, label: str):
     roots other than ``<robot>``; tolerates what urdfdom tolerates (any XML version, white space before the
     declaration, undeclared namespace prefixes).
     """
-    from lxml import etree
-
     m = _LEADING_SPACE.match(data)
     if m:  # white space before the declaration: move it after, so that line numbers stay right
         data = (m.group(1) or b"") + m.group(3) + m.group(2) + data[m.end():]
@@ -813,8 +816,7 @@ def _origin_matrix(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
 
 def stripped_urdf(tree: Tree) -> bytes:
     """A URDF holding only what kinematics reads: the links, and each sound joint's kind, links, origin, axis."""
-    from xml.sax.saxutils import quoteattr
-
+    quoteattr = saxutils.quoteattr
     out = [f"<robot name={quoteattr(tree.robot)}>"]
     out.extend(f"<link name={quoteattr(x)}/>" for x in tree.links)
     for rj in tree.joints.values():
@@ -832,8 +834,6 @@ def stripped_urdf(tree: Tree) -> bytes:
 
 def yourdfpy_model(tree: Tree):
     """The yourdfpy model of a checked tree, from its stripped copy; its failures are :class:`URDFError`."""
-    import yourdfpy
-
     try:
         return yourdfpy.URDF.load(
             io.BytesIO(stripped_urdf(tree)),
@@ -851,8 +851,6 @@ def yourdfpy_model(tree: Tree):
 def load(robot, base: str | None = None, tip: str | None = None, *, cache: bool | None = None) -> Chain:
     """Load a chain; see :func:`screwcli.load`."""
     src = read_source(robot)
-    from . import cache as model_cache
-
     use_cache = model_cache.enabled(cache)
     key = model_cache.key(src.digest, base, tip, src.default_tip, src.name or src.label) if use_cache else None
     if use_cache:

@@ -19,7 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NoReturn
 
+from ._deferred import deferred
 from .errors import ScrewError
+
+resources = deferred("importlib.resources")  # deferred (screwcli/_deferred.py): ~5 ms of every warm call
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -86,9 +89,7 @@ def robots_dir() -> Path:
         if (path / TABLE).is_file():
             return path
     try:
-        from importlib.resources import files
-
-        path = Path(os.fspath(files("screwcli.robots_data")))
+        path = Path(os.fspath(resources.files("screwcli.robots_data")))
         if (path / TABLE).is_file():
             return path
     except (ImportError, TypeError):

@@ -15,7 +15,10 @@ import stat
 import sys
 from dataclasses import dataclass
 
+from ._deferred import deferred
 from .errors import ScrewError
+
+robots = deferred("screwcli.robots")  # deferred (screwcli/_deferred.py): a path needs no names table, ~5 ms
 
 MAX_BYTES = 64 * 1024 * 1024  # the largest URDF we read; real ones are well under 1 MB
 _MIB = MAX_BYTES // (1024 * 1024)
@@ -126,9 +129,7 @@ def read_source(robot) -> Source:
     if os.path.exists(robot):
         path, entry = robot, None
     else:
-        from .robots import resolve
-
-        path, entry = resolve(robot)
+        path, entry = robots.resolve(robot)
     # A name says more than its site-packages path; a path the user typed is shown as typed.
     label = entry.name if entry is not None and robot == entry.name else str(path)
     data = _file(path, label)

@@ -23,7 +23,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .loader import Finding, URDFError  # noqa: F401  (Finding is part of this module's API)
+from . import loader
+from .loader import Finding, URDFError, build_chain, leaves, walk  # noqa: F401  (Finding is part of this module's API)
 
 UNIT_TOL = 1e-6  # |axis| may differ from 1 by this much before we warn
 NEAR_AXIS_DEG = 1.0  # axes closer than this to a coordinate axis, but not on it, are suspicious
@@ -66,8 +67,6 @@ def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport
         ScrewError: when the source cannot be read at all (missing file, a directory, unknown name), or
             ``base`` or ``tip`` is not a link of a URDF that parses.
     """
-    from . import loader
-
     src = loader.read_source(robot)
     try:
         tree = loader.read_tree(src)
@@ -210,8 +209,6 @@ def _chain_errors(tree, src, base, tip) -> tuple[list[Finding], list[tuple[str, 
     walk of the tree; chains blocked by a floating, planar or spherical joint are then skipped (already a
     warning), and those blocked by a defective joint are that joint's error.
     """
-    from .loader import build_chain, leaves, walk
-
     if base is not None or tip is not None or (src.default_tip is not None and src.default_tip in tree.children):
         try:
             chain = build_chain(tree, base, tip, source=src.label, default_tip=src.default_tip)

@@ -11,7 +11,7 @@ import pytest
 
 from screwcli import euler, quaternion, screws, se3, so3, velocity
 
-MODULES = ["so3", "se3", "euler", "quaternion", "screws", "velocity", "kinematics", "parse"]
+MODULES = ["so3", "se3", "euler", "quaternion", "screws", "velocity", "kinematics", "parse", "_deferred"]
 # Each example may use numpy and the math modules by their names, as a reader would after the README's imports.
 GLOBS = {"np": np, "so3": so3, "se3": se3, "euler": euler, "quaternion": quaternion, "screws": screws,
          "velocity": velocity}

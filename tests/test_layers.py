@@ -13,7 +13,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "screwcli"
 
 # Lower number = lower layer. The engine (kinematics) works on arrays only, so it sits with the mathematics.
 LAYERS = {
-    "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "parse": 0,
+    "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "_deferred": 0, "parse": 0,
     "so3": 1, "quaternion": 1, "euler": 1, "se3": 1, "screws": 1, "velocity": 1, "kinematics": 1,
     "robots": 2, "chain": 2, "loader": 2, "cache": 2, "source": 2,
     "singularity": 3, "validate": 3, "scan": 3,
