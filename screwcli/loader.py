@@ -239,6 +239,7 @@ class _Reader:
         self.root, self.label = root, label
         self.notes: list[Finding] = []
         self.defects: dict[str, URDFError] = {}
+        self._parsed: dict = {}  # text -> its number(s)
 
     def note(self, code: str, message: str, joint: str | None = None, link: str | None = None) -> None:
         self.notes.append(Finding("warning", code, message, joint, link))
@@ -314,15 +315,20 @@ class _Reader:
         text = self._attr(el, attr, joint) if el is not None else None
         if text is None:
             return default
-        what = f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline}"
-        try:
-            vals = numbers(text, what, count=3)
-        except ScrewError as e:
-            self.defect(joint, "bad_number", str(e))
-            return default
-        if bound and max(abs(v) for v in vals) > MAX_MAGNITUDE:
-            self.defect(joint, "too_large", f"{what} = {text!r} is beyond ±{MAX_MAGNITUDE:g}; no robot is that "
-                        "large")
+        vals = self._parsed.get(text)
+        if vals is None:  # real files repeat "0 0 0" and "0 0 1" thousands of times: parse each text once
+            try:
+                vals = numbers(text, "", count=3)
+            except ScrewError:
+                try:  # again, for the message naming joint, attribute and line
+                    numbers(text, f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline}", count=3)
+                except ScrewError as e:
+                    self.defect(joint, "bad_number", str(e))
+                return default
+            self._parsed[text] = vals
+        if bound and max(abs(vals[0]), abs(vals[1]), abs(vals[2])) > MAX_MAGNITUDE:
+            self.defect(joint, "too_large", f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline} = {text!r} "
+                        f"is beyond ±{MAX_MAGNITUDE:g}; no robot is that large")
             return default
         return vals
 
@@ -330,28 +336,32 @@ class _Reader:
         text = self._attr(el, attr, joint)
         if text is None:
             return None
-        what = f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline}"
-        try:
-            x = number(text.strip(" \t\r\n"), what)
-        except ScrewError as e:
-            self.defect(joint, "bad_number", str(e))
-            return None
+        x = self._parsed.get(text)
+        if x is None:
+            what = f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline}"
+            try:
+                x = number(text.strip(" \t\r\n"), what)
+            except ScrewError as e:
+                self.defect(joint, "bad_number", str(e))
+                return None
+            self._parsed[text] = x
         if abs(x) > MAX_MAGNITUDE:
-            self.defect(joint, "too_large", f"{what} = {text} is beyond ±{MAX_MAGNITUDE:g}, more than sampling can "
-                        "represent (leave the limit out for an unlimited joint)")
+            self.defect(joint, "too_large", f"joint {joint!r} <{el.tag} {attr}> at line {el.sourceline} = {text} is "
+                        f"beyond ±{MAX_MAGNITUDE:g}, more than sampling can represent (leave the limit out for an "
+                        "unlimited joint)")
             return None
         return x
 
-    def _unknown_attributes(self, el, joint: str) -> None:
-        for sub in [el, *el]:
-            if not isinstance(sub.tag, str) or sub.tag not in KNOWN_ATTRIBUTES:
+    def _unknown_attributes(self, elements, joint: str) -> None:
+        for sub in elements:
+            known = KNOWN_ATTRIBUTES.get(sub.tag)
+            if known is None:
                 continue
             for attr in sub.attrib:
-                if ":" in attr or "{" in attr or attr in KNOWN_ATTRIBUTES[sub.tag]:
+                if attr in known or ":" in attr or "{" in attr:  # namespaced attributes are someone else's
                     continue
-                known = sorted(KNOWN_ATTRIBUTES[sub.tag])
                 self.note("unknown_attribute", f"joint {joint!r} <{sub.tag}> at line {sub.sourceline} has an unknown "
-                          f"attribute {attr!r} (ignored){_close(attr, known)}", joint=joint)
+                          f"attribute {attr!r} (ignored){_close(attr, sorted(known))}", joint=joint)
 
     def joint(self, el, seen_links: set, joints: dict, parent_joint: dict) -> RawJoint:
         label = self.label
@@ -362,7 +372,11 @@ class _Reader:
         if name in joints:
             raise URDFError(f"{label}: two joints are named {name!r}; joint names must be unique",
                             code="duplicate_joint", joint=name)
-        p, c = el.find("parent"), el.find("child")
+        first: dict = {}  # the first child element of each tag (what el.find would give), in one pass
+        for sub in el:
+            if isinstance(sub.tag, str) and sub.tag not in first:
+                first[sub.tag] = sub
+        p, c = first.get("parent"), first.get("child")
         parent = p.get("link") if p is not None else None
         child = c.get("link") if c is not None else None
         if not parent or not child:
@@ -381,15 +395,15 @@ class _Reader:
         kind = el.get("type")
         if kind not in JOINT_TYPES:
             self.defect(name, "bad_joint_type", f"{where} has type {kind!r}; expected one of {', '.join(JOINT_TYPES)}")
-        self._unknown_attributes(el, name)
-        o = el.find("origin")
+        self._unknown_attributes([el, *first.values()], name)
+        o = first.get("origin")
         xyz = self._numbers(o, "xyz", name, (0.0, 0.0, 0.0))
         rpy = self._numbers(o, "rpy", name, (0.0, 0.0, 0.0))
-        if max(abs(v) for v in rpy) > 2 * math.pi:
+        if max(abs(rpy[0]), abs(rpy[1]), abs(rpy[2])) > 2 * math.pi:
             self.note("large_rpy", f"{where} <origin rpy=\"{o.get('rpy')}\"> at line {o.sourceline} has an angle "
                       "beyond 2 pi: degrees where radians are meant?", joint=name)
-        a = el.find("axis")
-        axis = np.array([1.0, 0.0, 0.0])
+        a = first.get("axis")
+        axis = (1.0, 0.0, 0.0)
         moving = kind in MOVING
         if a is not None:
             if a.get("xyz") is None:
@@ -397,15 +411,15 @@ class _Reader:
                     self.defect(name, "axis_without_xyz", f"{where} has <axis> without xyz at line {a.sourceline}; "
                                 "write its direction, e.g. <axis xyz=\"0 0 1\"/>")
             else:
-                axis = np.array(self._numbers(a, "xyz", name, (1.0, 0.0, 0.0), bound=False))  # a direction
-                if moving and float(np.max(np.abs(axis))) < 1e-12:
+                axis = self._numbers(a, "xyz", name, (1.0, 0.0, 0.0), bound=False)  # a direction
+                if moving and max(abs(axis[0]), abs(axis[1]), abs(axis[2])) < 1e-12:
                     self.defect(name, "zero_axis", f"{where} has a zero axis; give it a direction, e.g. "
                                 "<axis xyz=\"0 0 1\"/>")
         elif moving:
             self.note("no_axis", f"{kind} {where} has no <axis>: URDF's default x axis (1 0 0) is used; write it "
                       "out if it is meant", joint=name)
         limits = None
-        lim = el.find("limit")
+        lim = first.get("limit")
         if lim is not None:
             limits = Limits(*(self._number(lim, k, name) for k in ("lower", "upper", "velocity", "effort")))
             if moving and kind != "continuous" and limits.lower is not None and limits.upper is not None and (
@@ -413,7 +427,7 @@ class _Reader:
                 self.note("reversed_limits", f"{where} has limit lower {limits.lower:g} above upper {limits.upper:g} "
                           "(pybullet's way of saying none); it is treated as unlimited", joint=name)
         mimic = None
-        mim = el.find("mimic")
+        mim = first.get("mimic")
         if mim is not None and moving:
             master = self._attr(mim, "joint", name)
             mult = self._number(mim, "multiplier", name)
@@ -423,8 +437,8 @@ class _Reader:
                             "attribute")
             else:
                 mimic = (master, 1.0 if mult is None else mult, 0.0 if off is None else off)
-        origin = _origin_matrix(np.array(xyz), np.array(rpy))
-        return RawJoint(name, kind or "", parent, child, origin, axis, limits, mimic, el.sourceline or 0,
+        origin = _origin_matrix(xyz, rpy)
+        return RawJoint(name, kind or "", parent, child, origin, np.array(axis), limits, mimic, el.sourceline or 0,
                         a is not None, tuple(rpy), tuple(xyz))
 
 
@@ -715,35 +729,42 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
         block = joint_block(tree, rj)
         if block is not None:
             raise block
+    # poses of the links at home, base to tip
+    homes = np.empty((len(path) + 1, 4, 4))
+    homes[0] = np.eye(4)
+    for i, rj in enumerate(path):
+        homes[i + 1] = homes[i] @ rj.origin
+    if not np.all(np.isfinite(homes)):
+        bad = path[int(np.argmax(~np.isfinite(homes[1:]).all(axis=(1, 2))))]
+        raise URDFError(f"{label}: joint {bad.name!r}: g_st(0) is not finite there (origins too large?)",
+                        code="non_finite", joint=bad.name)
+    # each moving joint's axis in the base frame (scaled first: no overflow for 1e200, no underflow for 1e-200)
+    moving = [i for i, rj in enumerate(path) if rj.kind in MOVING]
+    axes = np.array([path[i].axis for i in moving], dtype=float).reshape(len(moving), 3)
+    if len(moving):
+        axes = axes / np.max(np.abs(axes), axis=1, keepdims=True)
+        axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+        axes = np.einsum("kij,kj->ki", homes[np.array(moving) + 1, :3, :3], axes)
+        axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    points = homes[np.array(moving, dtype=int) + 1, :3, 3]
     # variables: chain joints that mimic nothing, and the joints that chain joints mimic, base to tip
     var_index: dict[str, int] = {}
     var_joints: list[RawJoint] = []
-    T = np.eye(4)
     joints: list[Joint] = []
-    links = [base]
-    homes = [np.eye(4)]
     depths = [0]
+    k = 0
     for rj in path:
-        T = T @ rj.origin
         if rj.kind in MOVING:
             master, mult, off = tree.mimics.get(rj.name, (rj.name, 1.0, 0.0)) if rj.mimic else (rj.name, 1.0, 0.0)
             if master not in var_index:
                 var_index[master] = len(var_joints)
                 var_joints.append(tree.joints[master])
-            a = rj.axis / np.max(np.abs(rj.axis))  # scaled first: no overflow for 1e200, no underflow for 1e-200
-            axis = T[:3, :3] @ (a / np.linalg.norm(a))
-            axis = axis / np.linalg.norm(axis)
-            point = T[:3, 3]
-            if not (np.all(np.isfinite(axis)) and np.all(np.isfinite(point)) and np.all(np.isfinite(np.cross(
-                    axis, point)))):
-                raise URDFError(f"{label}: joint {rj.name!r}: its twist is not finite (origins too large?)",
-                                code="non_finite", joint=rj.name)
             joints.append(
                 Joint(
                     name=rj.name,
                     kind=rj.kind,
-                    axis=tuple(float(x) for x in axis),
-                    point=tuple(float(x) for x in point),
+                    axis=tuple(axes[k].tolist()),
+                    point=tuple(points[k].tolist()),
                     parent=rj.parent,
                     child=rj.child,
                     variable=var_index[master],
@@ -752,12 +773,10 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
                     mimic=rj.mimic[0] if rj.mimic else None,
                 )
             )
-        elif not np.all(np.isfinite(T)):
-            raise URDFError(f"{label}: joint {rj.name!r}: g_st(0) is not finite there (origins too large?)",
-                            code="non_finite", joint=rj.name)
-        links.append(rj.child)
-        homes.append(T.copy())
+            k += 1
         depths.append(len(joints))
+    links = [base] + [rj.child for rj in path]
+    T = homes[-1]
     limits = []
     for vj in var_joints:
         lim = vj.limits or Limits()
@@ -775,7 +794,7 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
         joints=tuple(joints),
         home=T.copy(),
         links=tuple(links),
-        link_homes=np.array(homes),
+        link_homes=homes,
         link_depths=tuple(depths),
         tree=tuple(TreeJoint(j.name, j.kind, j.parent, j.child) for j in tree.joints.values()),
         root=tree.root,
@@ -800,18 +819,17 @@ def read_tree(src: Source, *, with_model: bool = True) -> Tree:
     return replace(tree, joints=joints, parent_joint={rj.child: rj for rj in joints.values()})
 
 
-def _origin_matrix(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
+def _origin_matrix(xyz, rpy) -> np.ndarray:
     """URDF's origin: translation ``xyz`` and fixed-axis roll-pitch-yaw ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    T = np.eye(4)
-    T[:3, :3] = [
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ]
-    T[:3, 3] = xyz
-    return T
+    r, p, y = (float(v) for v in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    x0, x1, x2 = (float(v) for v in xyz)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr, x0],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr, x1],
+        [-sp, cp * sr, cp * cr, x2],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
 
 
 def stripped_urdf(tree: Tree) -> bytes:

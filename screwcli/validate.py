@@ -102,9 +102,9 @@ def _tree_warnings(tree) -> list[Finding]:
             continue
         if rj.kind == "fixed":
             continue
-        axis = np.asarray(rj.axis, dtype=float)
-        scale = float(np.max(np.abs(axis)))
-        norm = scale * float(np.linalg.norm(axis / scale))
+        axis = rj.axis
+        scale = max(abs(float(x)) for x in axis)
+        norm = scale * math.hypot(*(float(x) / scale for x in axis))
         if abs(norm - 1.0) > UNIT_TOL:
             out.append(
                 Finding(
@@ -163,13 +163,14 @@ def _tree_warnings(tree) -> list[Finding]:
 
 def axis_offset_deg(axis) -> float:
     """The angle in degrees between ``axis`` ``(3,)`` and the nearest coordinate axis (``±x``, ``±y``, ``±z``)."""
-    a = np.abs(np.asarray(axis, dtype=float))
-    if not a.any():
+    a = [abs(float(x)) for x in axis]
+    scale = max(a)
+    if scale == 0.0:
         return 0.0
-    a = a / a.max()  # scaled first: no overflow for 1e200
+    a = [x / scale for x in a]  # scaled first: no overflow for 1e200
     # the angle to the nearest axis from its cosine, computed via the sine for accuracy near 0
-    k = int(np.argmax(a))
-    others = float(np.linalg.norm(np.delete(a, k)))
+    k = a.index(1.0)
+    others = math.hypot(*(x for i, x in enumerate(a) if i != k))
     return math.degrees(math.atan2(others, a[k]))
 
 

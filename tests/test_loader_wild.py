@@ -393,3 +393,18 @@ def test_info_without_tip_shows_the_tree_and_the_candidates(tmp_path):
     assert {t["name"] for t in out["tree"]} == {"ls", "lw", "rs", "rw", "neck"}
     assert run("info", path, "--csv").stdout.splitlines()[:2] == ["tip,joints", "left_hand,2"]
     assert run("info", path, "--tip", "head").exit_code == 0
+
+
+# ---------------------------------------------------------------------------------------------- large files
+def test_large_structures_resolve_right(tmp_path):
+    """The linear-time paths give the right answers (tests/benchmarks/bench_loader.py times them)."""
+    import synthetic
+
+    chain = load(tmp_path, synthetic.mimics(600))
+    assert chain.joint_names == ("j1",) and len(chain.joints) == 600
+    assert {j.multiplier for j in chain.joints} == {1.0} and chain.joints[-1].mimic == "j599"
+    rep = validate.check(write(tmp_path, synthetic.comb(300)))
+    assert rep.ok and len(rep.chains_checked) == 300 and rep.chains_checked[0] == ("s0", "t1")
+    rep = validate.check(write(tmp_path, synthetic.star(2000)))
+    assert rep.ok and len(rep.chains_checked) == 2000
+    assert load(tmp_path, synthetic.star(2000), tip="l1999").joint_names == ("j1999",)
