@@ -1,4 +1,4 @@
-"""The seed's four geometric singularity cases among joint twists, found for whole batches at once.
+"""The four geometric singularity cases of MLS sec. 3.4.3 among joint twists, found for whole batches at once.
 
 The cases are tested on the current twists ``xi_i'`` of the physical joints (MLS eq. 3.54): a revolute joint's
 axis is the line through ``q_i = omega_i x v_i`` (the point of the axis nearest the base origin, since ``v =
@@ -40,7 +40,7 @@ _BUDGET = 1 << 21  # floats per temporary array in the case search: bounds memor
 
 @dataclass(frozen=True)
 class Case:
-    """One of the seed's four singularity cases, holding for a set of physical joints (named base to tip)."""
+    """One of the four singularity cases of MLS sec. 3.4.3, holding for a set of physical joints (named base to tip)."""
 
     case: str  # one of CASES
     joints: tuple[str, ...]
@@ -284,7 +284,7 @@ def as_objects(items) -> np.ndarray:
 
 
 def geometric_cases(twists, revolute=None, *, angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL):
-    """The seed's four singularity cases among a set of joint twists, each as its maximal groups of joints.
+    """The four singularity cases of MLS sec. 3.4.3 among a set of joint twists, each as its maximal groups of joints.
 
     The cases, each reported as every maximal set of joints meeting it (five parallel axes are one set of five,
     not five sets of four), in the order of ``CASES`` and then of the joints:
@@ -328,7 +328,7 @@ def _one_case(name, twists, revolute, angle_tol, length_tol):
 
 
 def collinear_revolute(twists, revolute=None, *, angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL):
-    """Seed case 1, two (or more) collinear revolute joints: every maximal set, as joint index tuples.
+    """MLS case 1, two (or more) collinear revolute joints: every maximal set, as joint index tuples.
 
     Args and Returns as :func:`geometric_cases`, with index tuples in place of ``(case, indices)`` pairs.
     """
@@ -337,7 +337,7 @@ def collinear_revolute(twists, revolute=None, *, angle_tol: float = ANGLE_TOL, l
 
 def parallel_coplanar_revolute(twists, revolute=None, *, angle_tol: float = ANGLE_TOL,
                                length_tol: float = LENGTH_TOL):
-    """Seed case 2, three (or more) parallel coplanar revolute axes: every maximal set, as joint index tuples.
+    """MLS case 2, three (or more) parallel coplanar revolute axes: every maximal set, as joint index tuples.
 
     Args and Returns as :func:`geometric_cases`, with index tuples in place of ``(case, indices)`` pairs.
     """
@@ -345,7 +345,7 @@ def parallel_coplanar_revolute(twists, revolute=None, *, angle_tol: float = ANGL
 
 
 def intersecting_revolute(twists, revolute=None, *, angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL):
-    """Seed case 3, four (or more) revolute axes through one point: every maximal set, as joint index tuples.
+    """MLS case 3, four (or more) revolute axes through one point: every maximal set, as joint index tuples.
 
     Args and Returns as :func:`geometric_cases`, with index tuples in place of ``(case, indices)`` pairs.
     """
@@ -353,7 +353,7 @@ def intersecting_revolute(twists, revolute=None, *, angle_tol: float = ANGLE_TOL
 
 
 def parallel_axes(twists, revolute=None, *, angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL):
-    """Seed case 4, four (or more) parallel revolute axes: every maximal set, as joint index tuples.
+    """MLS case 4, four (or more) parallel revolute axes: every maximal set, as joint index tuples.
 
     Args and Returns as :func:`geometric_cases`, with index tuples in place of ``(case, indices)`` pairs.
     """

@@ -1,4 +1,4 @@
-"""Rank and the manipulability measures of batches of Jacobians (seed, "Manipulability"; MLS 3.4).
+"""Rank and the manipulability measures of batches of Jacobians (MLS sec. 3.4.3-3.4.4).
 
 :func:`conditioning` is the one source of the rank and of every measure (``sigma_min``, ``sigma_max``, the
 inverse condition ``sigma_min / sigma_max`` and Yoshikawa's ``prod sigma``) on all rows, the linear rows or the
@@ -116,7 +116,7 @@ def inverse_condition(sigma_min, sigma_max) -> np.ndarray:
 
 
 class Manipulability(NamedTuple):
-    """The seed's manipulability measures, each ``(...)``."""
+    """The manipulability measures of MLS sec. 3.4.4, each ``(...)``."""
 
     sigma_min: np.ndarray
     inverse_condition: np.ndarray
@@ -124,7 +124,7 @@ class Manipulability(NamedTuple):
 
 
 def manipulability(J, rows: str = "all") -> Manipulability:
-    """Manipulability measures of a batch of Jacobians (seed, "Manipulability").
+    """Manipulability measures of a batch of Jacobians (MLS sec. 3.4.4).
 
     - ``sigma_min``: the smallest of the ``k = min(r, n)`` singular values, ``r`` the rows used;
     - ``inverse_condition``: ``sigma_min / sigma_max`` in ``[0, 1]`` (0 when ``sigma_max = 0``);

@@ -11,7 +11,7 @@ whose size does not depend on ``N``:
   the joints' current twists in one sweep (:meth:`~screwcli.chain.Chain.fk_jacobian_twists`); the hybrid
   Jacobian (tool-origin velocity and angular velocity, base axes); its rank and manipulability measures
   (:func:`screwcli.conditioning.conditioning`, without the middle singular values), for all rows and for the
-  rows of the chosen measure; the seed's four geometric cases (:func:`screwcli.cases.chain_cases`).
+  rows of the chosen measure; the four geometric cases of MLS sec. 3.4.3 (:func:`screwcli.cases.chain_cases`).
 - **Statistics.** Exact counts (singular, near-singular, each case and each set of joints); exact minimum,
   maximum and mean of every measure; percentiles from a uniform random subsample of at most ``reservoir``
   configurations (every configuration when ``N <= reservoir``, then they are exact); an exact histogram of

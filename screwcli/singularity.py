@@ -1,4 +1,4 @@
-"""Is a chain singular at a configuration, and why: the analysis and its report (seed "Singularities"; MLS 3.4).
+"""Is a chain singular at a configuration, and why: the analysis and its report (MLS sec. 3.4.3).
 
 A configuration is **singular** when the manipulator Jacobian drops rank: ``rank J(q) < min(6, n)``. The rank
 is the same in every frame (``J^b = Ad_g^-1 J^s``, ``Ad`` invertible); singular values are not, and are taken
@@ -6,8 +6,8 @@ here from the ``hybrid`` Jacobian by default (tool-origin velocity and angular v
 not depend on where the base frame is put.
 
 :func:`analyze` puts together the rank and manipulability (:mod:`screwcli.conditioning`, with its tolerance
-``RTOL``) and the seed's four geometric cases (:mod:`screwcli.cases`, with ``ANGLE_TOL`` and ``LENGTH_TOL``) in
-one :class:`SingularityReport`. The names of those two modules are importable from here as well.
+``RTOL``) and the four geometric cases of MLS sec. 3.4.3 (:mod:`screwcli.cases`, with ``ANGLE_TOL`` and
+``LENGTH_TOL``) in one :class:`SingularityReport`. The names of those two modules are importable from here as well.
 
 Shapes: configurations ``(..., n)``, singular values ``(..., k)`` with ``k = min(6, n)``, current joint twists
 ``(..., m, 6)`` in ``(v, omega)`` order.
@@ -133,7 +133,7 @@ class SingularityReport:
         return r
 
     def to_dict(self) -> dict:
-        """One configuration as plain Python, with the contract's JSON keys for ``screw singular``.
+        """One configuration as plain Python, with the JSON keys of ``screw singular`` (docs/conventions.md).
 
         Returns:
             ``{"singular", "rank", "full_rank", "singular_values", "manipulability": {"sigma_min",
@@ -157,9 +157,9 @@ class SingularityReport:
 
 def analyze(chain, q, tol=None, *, frame: str = "hybrid", angle_tol: float = ANGLE_TOL,
             length_tol: float = LENGTH_TOL) -> SingularityReport:
-    """Is the chain singular at ``q``: rank, singular values, manipulability and the seed's geometric cases.
+    """Is the chain singular at ``q``: rank, singular values, manipulability and MLS's geometric cases.
 
-    ``singular = rank J(q) < min(6, n)`` (seed, "Singularities"). The cases (:func:`geometric_cases`) are looked
+    ``singular = rank J(q) < min(6, n)`` (MLS sec. 3.4.3). The cases (:func:`geometric_cases`) are looked
     for among the physical joints that alone drive their variable, on their current twists ``xi_i'``
     (MLS eq. 3.54); they are sufficient, not necessary, conditions, and never decide the verdict. A chain with
     no variables has rank 0 = full rank and is not singular.

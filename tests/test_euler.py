@@ -36,7 +36,7 @@ def test_to_matrix_matches_scipy_intrinsic(seq, shape, data):
 
 
 def test_zyz_is_the_seed_product():
-    """R_ab = R_z(alpha) R_y(beta) R_z(gamma), with the seed's elementary matrices written out."""
+    """R_ab = R_z(alpha) R_y(beta) R_z(gamma), with MLS's elementary matrices written out."""
     a, b, c = 0.3, -1.2, 2.5
 
     def Rz(t):

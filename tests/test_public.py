@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +13,7 @@ import pytest
 import screwcli
 
 PACKAGE = Path(screwcli.__file__).resolve().parent
+REPO = PACKAGE.parent
 
 
 def _fresh(code: str) -> str:
@@ -69,3 +71,28 @@ def test_all_is_the_two_tables():
     from screwcli import _FUNCTIONS, _MODULES
 
     assert sorted(screwcli.__all__) == sorted(["ScrewError", "__version__", "load", *_FUNCTIONS, *_MODULES])
+
+
+_OUTSIDE = [
+    (re.compile(r"\.\./shared|/work/"), "a path outside the repository"),
+    (re.compile(r"CONVENTIONS\.md"), "a file the repository does not have (docs/conventions.md is its own)"),
+    (re.compile(r"\bthe seed\b|\bseed's\b|(?<=\s)\(seed[,;)]|\bSeed case"), "'the seed': cite MLS instead"),
+]
+
+
+def test_nothing_points_outside_the_repository():
+    """The repository's documents and code cite MLS by section and docs/conventions.md, never texts it lacks."""
+    files = [REPO / "README.md", REPO / "Makefile", REPO / "pyproject.toml", *sorted((REPO / "docs").rglob("*.md")),
+             *sorted(PACKAGE.rglob("*.py")), *sorted((REPO / "tests").rglob("*.py"))]
+    bad = []
+    for path in files:
+        if path == Path(__file__).resolve():
+            continue
+        text = path.read_text(encoding="utf-8")
+        for pattern, why in _OUTSIDE:
+            bad += [f"{path.relative_to(REPO)}: {m.group(0)!r}: {why}" for m in pattern.finditer(text)]
+        # "the contract" must say which (docs/conventions.md, nearby), except in docs/conventions.md itself
+        for m in re.finditer(r"\bcontract", text if path.name != "conventions.md" else ""):
+            if "conventions.md" not in text[max(0, m.start() - 300) : m.end() + 300]:
+                bad.append(f"{path.relative_to(REPO)}: 'contract' without saying where (docs/conventions.md)")
+    assert not bad, "\n".join(bad)

@@ -1,4 +1,4 @@
-"""quaternion: the seed's product and rotation Q X Q*, against matrices and scipy (which stores x, y, z, w)."""
+"""quaternion: MLS's product and rotation Q X Q* (sec. 2.2.3), against matrices and scipy (which stores x, y, z, w)."""
 
 from __future__ import annotations
 
@@ -44,7 +44,7 @@ def unit_quaternions(draw, shape):
     [(I, I, -ONE), (J, J, -ONE), (K, K, -ONE), (I, J, K), (J, I, -K), (J, K, I), (K, J, -I), (K, I, J), (I, K, -J)],
 )
 def test_product_follows_hamiltons_table(a, b, ab):
-    """i i = j j = k k = -1, i j = -j i = k, j k = -k j = i, k i = -i k = j (seed)."""
+    """i i = j j = k k = -1, i j = -j i = k, j k = -k j = i, k i = -i k = j (MLS sec. 2.2.3)."""
     np.testing.assert_array_equal(quaternion.multiply(a, b), ab)
 
 

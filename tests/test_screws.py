@@ -1,4 +1,4 @@
-"""screws: twist <-> screw (seed formulas, hand examples, round trips), screw motions, error paths."""
+"""screws: twist <-> screw (MLS sec. 2.3.3's formulas, hand examples, round trips), screw motions, error paths."""
 
 from __future__ import annotations
 
@@ -101,7 +101,7 @@ def test_screw_to_twist_then_back(shape, data):
 @SETTINGS
 @given(shape=batch_shapes, data=st.data())
 def test_screw_motion_is_rotate_about_the_axis_then_slide_along_it(shape, data):
-    """x -> q + R (x - q) + h theta omega, with R from scipy: the seed's definition of a screw motion."""
+    """x -> q + R (x - q) + h theta omega, with R from scipy: MLS's definition of a screw motion (sec. 2.3.3)."""
     q = data.draw(vectors(shape, scale=5.0))
     w = data.draw(unit_vectors(shape))
     h = data.draw(batched(st.floats(-3.0, 3.0), shape))
@@ -119,7 +119,7 @@ def test_screw_motion_is_rotate_about_the_axis_then_slide_along_it(shape, data):
 @SETTINGS
 @given(shape=batch_shapes, data=st.data())
 def test_screw_motion_equals_the_exponential_of_its_twist(shape, data):
-    """g = e^{hat(xi) theta} with xi = (-omega x q + h omega, omega), or (omega, 0) for h = inf (seed)."""
+    """g = e^{hat(xi) theta} with xi = (-omega x q + h omega, omega), or (omega, 0) for h = inf (MLS sec. 2.3.3)."""
     q = data.draw(vectors(shape, scale=5.0))
     w = data.draw(unit_vectors(shape))
     h = data.draw(batched(st.one_of(st.floats(-3.0, 3.0), st.just(np.inf)), shape))

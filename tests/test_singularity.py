@@ -1,5 +1,5 @@
 """Tests of screwcli.singularity (the analysis and its report), screwcli.conditioning (rank, manipulability)
-and screwcli.cases (the seed's four singularity cases).
+and screwcli.cases (the four singularity cases of MLS sec. 3.4.3).
 
 Expected values come from the robots' geometry (which axes are parallel, where they meet), from determinants
 (np.linalg.det, eigenvalues of J^T J) and from scipy.linalg.svdvals, never from the module's own code paths.

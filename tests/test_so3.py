@@ -55,7 +55,7 @@ def test_vee_reads_the_skew_part():
 @SETTINGS
 @given(shape=batch_shapes, data=st.data())
 def test_conjugating_a_hat_rotates_its_vector(shape, data):
-    """R hat(w) R^T = hat(R w) (seed, "Important properties")."""
+    """R hat(w) R^T = hat(R w) (MLS sec. 2.2.2)."""
     R = data.draw(rotations(shape))
     w = data.draw(vectors(shape))
     lhs = R @ so3.hat(w) @ np.swapaxes(R, -1, -2)
@@ -108,7 +108,7 @@ def test_exp_broadcasts_theta_with_the_batch():
     ],
 )
 def test_elementary_rotations_match_the_seed(fn, axis, expected):
-    """R_x(a) = e^{hat(x) a} etc., checked against the seed's matrices written out at a = pi/3."""
+    """R_x(a) = e^{hat(x) a} etc., checked against MLS's matrices written out at a = pi/3."""
     np.testing.assert_allclose(fn(np.pi / 3), expected, atol=1e-15)
     np.testing.assert_allclose(so3.exp(axis, np.pi / 3), expected, atol=1e-15)
 

@@ -48,7 +48,7 @@ def test_velocities_of_a_two_joint_motion_match_finite_differences(shape, data):
 @SETTINGS
 @given(shape=batch_shapes, data=st.data())
 def test_point_velocities_match_finite_differences(shape, data):
-    """v_qa = omega^s x q_a + v^s and v_qb = omega^b x q_b + v^b for a point fixed in the body (seed)."""
+    """v_qa = omega^s x q_a + v^s and v_qb = omega^b x q_b + v^b for a point fixed in the body (MLS sec. 2.4.2)."""
     xi1, xi2 = data.draw(unit_twists(shape)), data.draw(unit_twists(shape))
     g0 = data.draw(rigid_motions(shape, scale=2.0))
     q_b = data.draw(vectors(shape, scale=2.0))
@@ -71,7 +71,7 @@ def test_point_velocities_match_finite_differences(shape, data):
 @SETTINGS
 @given(shape=batch_shapes, data=st.data())
 def test_velocities_of_a_given_tangent_are_exact(shape, data):
-    """g_dot = g hat(V^b) gives back V^b, and V^s = Ad_g V^b; the seed's component formulas agree."""
+    """g_dot = g hat(V^b) gives back V^b, and V^s = Ad_g V^b; MLS's component formulas agree."""
     g = data.draw(rigid_motions(shape))
     Vb = data.draw(vectors(shape, scale=3.0, n=6))
     g_dot = g @ se3.hat(Vb)
@@ -80,7 +80,7 @@ def test_velocities_of_a_given_tangent_are_exact(shape, data):
     np.testing.assert_allclose(Vs, mv(se3.adjoint(g), Vb), atol=1e-11)
     np.testing.assert_allclose(velocity.body_to_spatial(Vb, g), Vs, atol=1e-11)
     np.testing.assert_allclose(velocity.spatial_to_body(Vs, g), Vb, atol=1e-11)
-    # v^s = -R_dot R^T p + p_dot, omega^s = (R_dot R^T)^vee, v^b = R^T p_dot (seed, "Rigid Body Velocity").
+    # v^s = -R_dot R^T p + p_dot, omega^s = (R_dot R^T)^vee, v^b = R^T p_dot (MLS sec. 2.4.2).
     R, p, R_dot, p_dot = g[..., :3, :3], g[..., :3, 3], g_dot[..., :3, :3], g_dot[..., :3, 3]
     Rt = np.swapaxes(R, -1, -2)
     W = R_dot @ Rt
@@ -92,7 +92,7 @@ def test_velocities_of_a_given_tangent_are_exact(shape, data):
 @SETTINGS
 @given(shape=batch_shapes, data=st.data())
 def test_body_velocity_is_minus_the_spatial_velocity_of_the_inverse(shape, data):
-    """V^b_ab = -V^s_ba, with g_ba = g_ab^{-1} and d/dt g^{-1} = -g^{-1} g_dot g^{-1} (seed)."""
+    """V^b_ab = -V^s_ba, with g_ba = g_ab^{-1} and d/dt g^{-1} = -g^{-1} g_dot g^{-1} (MLS sec. 2.4.2)."""
     g = data.draw(rigid_motions(shape))
     g_dot = g @ se3.hat(data.draw(vectors(shape, scale=3.0, n=6)))
     gi = np.linalg.inv(g)
@@ -102,7 +102,7 @@ def test_body_velocity_is_minus_the_spatial_velocity_of_the_inverse(shape, data)
 
 
 def test_velocity_of_a_screw_is_its_twist():
-    """V^s = xi theta_dot for g = e^{hat(xi) theta} g(0) (seed, "Velocity of a Screw"), at theta = 0.7."""
+    """V^s = xi theta_dot for g = e^{hat(xi) theta} g(0) (MLS sec. 2.4.3), at theta = 0.7."""
     xi = np.array([0.0, -1.0, 0.5, 0.0, 0.0, 1.0])
     g0 = se3.from_rotation_translation(so3.rot_x(0.4), [1.0, 2.0, 3.0])
     theta, theta_dot = 0.7, 2.0
@@ -126,14 +126,14 @@ def test_angular_velocities_match_finite_differences(shape, data):
     R_dot = (R(t + H) - R(t - H)) / (2 * H)
     ws = a[..., None] * w1 + b[..., None] * mv(so3.exp(w1, a * t), w2)
     np.testing.assert_allclose(velocity.spatial_angular_velocity(R(t), R_dot), ws, atol=1e-8)
-    # omega^s = R omega^b (seed).
+    # omega^s = R omega^b (MLS sec. 2.4.1).
     np.testing.assert_allclose(mv(R(t), velocity.body_angular_velocity(R(t), R_dot)), ws, atol=1e-8)
 
 
 @SETTINGS
 @given(shape=batch_shapes, data=st.data())
 def test_velocities_of_a_composed_motion(shape, data):
-    """V^s_ac = V^s_ab + Ad_{g_ab} V^s_bc and V^b_ac = Ad_{g_bc}^{-1} V^b_ab + V^b_bc (seed), g_ac = g_ab g_bc.
+    """V^s_ac = V^s_ab + Ad_{g_ab} V^s_bc and V^b_ac = Ad_{g_bc}^{-1} V^b_ab + V^b_bc (MLS 2.4.4), g_ac = g_ab g_bc.
 
     The derivative of the product comes from the product rule alone, not from the formulas under test.
     """

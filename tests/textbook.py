@@ -6,7 +6,7 @@ with these functions compares two independent derivations. ``tests/test_textbook
 closed forms against yourdfpy's transform graph of the URDF files in ``robots/`` and against finite
 differences, so the URDFs, the closed forms and the project's code are three separate witnesses.
 
-Conventions (as ``CONVENTIONS.md``): twists are ``(v, omega)``, revolute ``xi = (-omega x q, omega)``,
+Conventions (docs/conventions.md): twists are ``(v, omega)``, revolute ``xi = (-omega x q, omega)``,
 prismatic ``xi = (v, 0)``; radians and metres; ``g_st(theta) = exp(xi_1 theta_1) ... exp(xi_n theta_n) g_st(0)``;
 the spatial Jacobian's column i is ``Ad_{exp(xi_1 theta_1) ... exp(xi_{i-1} theta_{i-1})} xi_i``. Every
 function is batched: configurations ``(..., n)`` give poses ``(..., 4, 4)`` and Jacobians ``(..., 6, n)``.
@@ -40,7 +40,7 @@ def _matrix(rows) -> np.ndarray:
 
 
 def rot_x(a) -> np.ndarray:
-    """``R_x(a) = exp(hat(x) a)``, the seed's elementary rotation, ``(...) -> (..., 3, 3)``."""
+    """``R_x(a) = exp(hat(x) a)``, MLS's elementary rotation, ``(...) -> (..., 3, 3)``."""
     c, s = np.cos(a), np.sin(a)
     return _matrix([[1, 0, 0], [0, c, -s], [0, s, c]])
 

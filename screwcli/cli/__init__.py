@@ -33,7 +33,7 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
-# The commands, in the order of the contract: name -> (module of screwcli.cli, its one-line help).
+# The commands, in the order of docs/conventions.md: name -> (module of screwcli.cli, its one-line help).
 #
 # This is the one place where the CLI defers imports. A command's module imports what it needs (numpy, the
 # library) at its top and is imported only when that command runs or shows its own --help, so `screw --help`
@@ -54,14 +54,14 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 class ScrewGroup(click.Group):
     """A click group that loads its commands lazily (:data:`COMMANDS`) and turns every error into one line on
-    stderr and a contract exit code."""
+    stderr and an exit code of docs/conventions.md."""
 
     def __init__(self, *args, lazy: dict[str, tuple[str, str]] | None = None, **kw):
         super().__init__(*args, **kw)
         self.lazy = dict(lazy or {})
 
     def list_commands(self, ctx):
-        return [*self.lazy, *(name for name in self.commands if name not in self.lazy)]  # the contract's order
+        return [*self.lazy, *(name for name in self.commands if name not in self.lazy)]  # docs/conventions.md's order
 
     def get_command(self, ctx, name):
         if name not in self.commands and name in self.lazy:
