@@ -2,9 +2,12 @@
 
 Nothing here imports ``screwcli``: every pose and Jacobian is spelled out with explicit sines and cosines,
 the way Murray, Li & Sastry (MLS) write them, so a test that compares the project's product of exponentials
-with these functions compares two independent derivations. ``tests/test_textbook_urdfs.py`` checks these
-closed forms against yourdfpy's transform graph of the URDF files in ``robots/`` and against finite
-differences, so the URDFs, the closed forms and the project's code are three separate witnesses.
+with these functions compares two independent derivations. The one exception is :func:`elbow_ik`, the
+closed-form inverse kinematics of MLS sec. 3.3.2, which is built from ``screwcli.subproblems`` as the book
+builds it from the Paden-Kahan subproblems; its tests check every solution with :func:`elbow_fk`.
+``tests/test_textbook_urdfs.py`` checks these closed forms against yourdfpy's transform graph of the URDF
+files in ``robots/`` and against finite differences, so the URDFs, the closed forms and the project's code
+are three separate witnesses.
 
 Conventions (docs/conventions.md): twists are ``(v, omega)``, revolute ``xi = (-omega x q, omega)``,
 prismatic ``xi = (v, 0)``; radians and metres; ``g_st(theta) = exp(xi_1 theta_1) ... exp(xi_n theta_n) g_st(0)``;
@@ -192,6 +195,95 @@ def elbow_fk(q) -> np.ndarray:
     q = np.asarray(q, float)
     R = rot_z(q[..., 0]) @ rot_x(-(q[..., 1] + q[..., 2])) @ rot_z(q[..., 3]) @ rot_x(-q[..., 4]) @ rot_y(q[..., 5])
     return pose(R, elbow_wrist_center(q))
+
+
+def _about(R: np.ndarray, r) -> np.ndarray:
+    """The rotation ``R`` about an axis through the point ``r``: ``[[R, (I - R) r], [0, 1]]``."""
+    r = np.asarray(r, float)
+    return pose(R, r - np.einsum("...ij,j->...i", R, r))
+
+
+ELBOW_WRIST = np.array([0.0, L1 + L2, L0])  # q_w, on axes 4, 5 and 6
+ELBOW_SHOULDER = np.array([0.0, 0.0, L0])  # q_b, where axes 1 and 2 meet
+
+
+def elbow_joint_motions(q) -> list[np.ndarray]:
+    """``exp(xi_i theta_i)`` of the elbow manipulator's six joints, each ``(..., 4, 4)``, written out."""
+    q = np.asarray(q, float)
+    t = [q[..., i] for i in range(6)]
+    return [
+        _about(rot_z(t[0]), [0, 0, 0]),
+        _about(rot_x(-t[1]), ELBOW_SHOULDER),
+        _about(rot_x(-t[2]), [0, L1, L0]),
+        _about(rot_z(t[3]), ELBOW_WRIST),
+        _about(rot_x(-t[4]), ELBOW_WRIST),
+        _about(rot_y(t[5]), ELBOW_WRIST),
+    ]
+
+
+def _apply(g: np.ndarray, x) -> np.ndarray:
+    return np.einsum("...ij,...j->...i", g[..., :3, :3], np.asarray(x, float)) + g[..., :3, 3]
+
+
+def _motion(i: int, theta) -> np.ndarray:
+    """``exp(xi_i theta)`` for the elbow's joint ``i`` (from 1), batched over ``theta``."""
+    theta = np.asarray(theta, float)
+    q = np.zeros(theta.shape + (6,))
+    q[..., i - 1] = theta
+    return elbow_joint_motions(q)[i - 1]
+
+
+def elbow_ik(g) -> tuple[np.ndarray, np.ndarray]:
+    """The elbow manipulator's inverse kinematics in closed form, MLS sec. 3.3.2: all 8 solutions.
+
+    With ``g_1 = g_d g_st(0)^-1 = exp(xi_1 t1) ... exp(xi_6 t6)``:
+
+    1. ``theta3`` by subproblem 3: the wrist centre ``q_w`` stays at distance ``|g_1 q_w - q_b|`` from the
+       shoulder ``q_b`` (fixed by axes 1 and 2), so ``|exp(xi_3 t3) q_w - q_b| = |g_1 q_w - q_b|``;
+    2. ``theta1, theta2`` by subproblem 2: ``exp(xi_1 t1) exp(xi_2 t2) (exp(xi_3 t3) q_w) = g_1 q_w``;
+    3. ``theta4, theta5`` by subproblem 2 on a point ``p`` of axis 6 (off axes 4 and 5), with
+       ``g_2 = exp(-xi_3 t3) exp(-xi_2 t2) exp(-xi_1 t1) g_1``: ``exp(xi_4 t4) exp(xi_5 t5) p = g_2 p``;
+    4. ``theta6`` by subproblem 1 on a point off axis 6.
+
+    Two choices in steps 1, 2 and 3 give up to 8 solutions; joint limits are not applied.
+
+    Args:
+        g: ``(..., 4, 4)`` target poses of the tool.
+
+    Returns:
+        ``(q, valid)``: ``(..., 8, 6)`` joint angles in ``(-pi, pi]`` and ``(..., 8)`` whether each solution
+        exists.
+    """
+    from screwcli.subproblems import subproblem1, subproblem2, subproblem3
+
+    xi = ELBOW_TWISTS
+    g = np.asarray(g, float)
+    g1 = g @ np.linalg.inv(ELBOW_HOME)
+    target_w = _apply(g1, ELBOW_WRIST)  # (..., 3)
+    delta = np.linalg.norm(target_w - ELBOW_SHOULDER, axis=-1)
+    s3 = subproblem3(xi[2], ELBOW_WRIST, ELBOW_SHOULDER, delta)  # (..., 2)
+    t3 = s3.theta
+    moved_w = _apply(_motion(3, t3), ELBOW_WRIST)  # (..., 2, 3)
+    s2 = subproblem2(xi[0], xi[1], moved_w, target_w[..., None, :])  # (..., 2, 2)
+    t3 = np.broadcast_to(t3[..., None], s2.theta1.shape)
+    t1, t2 = s2.theta1, s2.theta2
+    ok = s3.valid[..., None] & s2.valid  # (..., 2, 2)
+    flat = g.shape[:-2] + (4,)
+    t1, t2, t3, ok = (x.reshape(flat) for x in (t1, t2, t3, ok))
+    inv = np.linalg.inv
+    g2 = inv(_motion(3, t3)) @ inv(_motion(2, t2)) @ inv(_motion(1, t1)) @ g1[..., None, :, :]  # (..., 4, 4, 4)
+    p6 = ELBOW_WRIST + np.array([0.0, 1.0, 0.0])  # on axis 6, off axes 4 and 5
+    s45 = subproblem2(xi[3], xi[4], p6, _apply(g2, p6))  # (..., 4, 2)
+    t4, t5 = s45.theta1, s45.theta2
+    ok = ok[..., None] & s45.valid
+    p_off = ELBOW_WRIST + np.array([0.0, 0.0, 1.0])  # off axis 6
+    g3 = inv(_motion(5, t5)) @ inv(_motion(4, t4)) @ g2[..., None, :, :]  # (..., 4, 2, 4, 4)
+    s6 = subproblem1(xi[5], p_off, _apply(g3, p_off))
+    ok = ok & s6.valid
+    flat = g.shape[:-2] + (8,)
+    rep = [np.broadcast_to(x[..., None], t4.shape).reshape(flat) for x in (t1, t2, t3)]
+    q = np.stack([*rep, t4.reshape(flat), t5.reshape(flat), s6.theta.reshape(flat)], axis=-1)
+    return q, ok.reshape(flat)
 
 
 def elbow_spatial_jacobian(q) -> np.ndarray:
