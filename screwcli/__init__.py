@@ -29,7 +29,8 @@ _FUNCTIONS = {
     "analyze": ("singularity", "analyze"),
 }
 _MODULES = (
-    "so3", "se3", "euler", "quaternion", "screws", "velocity", "kinematics", "constants", "parse", "errors",
+    "so3", "se3", "euler", "quaternion", "screws", "velocity", "subproblems", "kinematics", "constants", "parse",
+    "errors",
     "chain", "loader", "source", "robots", "cache",
     "singularity", "conditioning", "extremes", "cases", "prefilter", "scan", "validate", "export",
 )
@@ -38,7 +39,7 @@ __all__ = [  # the functions and classes, then the modules (test_public checks b
     "Chain", "ScrewError", "__version__", "analyze", "check", "load",
     "cache", "cases", "chain", "conditioning", "constants", "errors", "euler", "export", "extremes", "kinematics",
     "loader", "parse", "prefilter", "quaternion", "robots", "scan", "screws", "se3", "singularity", "so3", "source",
-    "validate", "velocity",
+    "subproblems", "validate", "velocity",
 ]
 
 

@@ -63,7 +63,13 @@ class Subproblem3(NamedTuple):
 
 
 def wrap_angle(theta) -> np.ndarray:
-    """Angles in ``(-pi, pi]``, equal to ``theta`` modulo ``2 pi``; ``(...) -> (...)``."""
+    """Angles in ``(-pi, pi]``, equal to ``theta`` modulo ``2 pi``; ``(...) -> (...)``.
+
+    Example:
+
+        >>> subproblems.wrap_angle([3 * np.pi / 2, -np.pi, np.pi])
+        array([-1.57079633,  3.14159265,  3.14159265])
+    """
     t = np.asarray(theta, dtype=np.float64)
     return np.pi - np.remainder(np.pi - t, 2.0 * np.pi)
 
@@ -113,6 +119,12 @@ def subproblem1(xi, p, q, *, tol: float = TOL) -> Subproblem1:
 
     Returns:
         Subproblem1 with ``theta (...)`` in ``(-pi, pi]`` and ``valid (...)``.
+
+    Example: a quarter turn about z takes x to y.
+
+        >>> s = subproblems.subproblem1([0, 0, 0, 0, 0, 1], [1, 0, 0], [0, 1, 0])
+        >>> float(s.theta), bool(s.valid)
+        (1.5707963267948966, True)
     """
     w, r = _axis(xi, "xi")
     p = as_array(p, (3,), "p")
@@ -166,6 +178,12 @@ def subproblem2(xi1, xi2, p, q, *, tol: float = TOL) -> Subproblem2:
 
     Raises:
         ScrewError: the axes are parallel or do not meet.
+
+    Example: about z after x, two ways take y to x (a half turn about x first, or none).
+
+        >>> s = subproblems.subproblem2([0, 0, 0, 0, 0, 1], [0, 0, 0, 1, 0, 0], [0, 1, 0], [1, 0, 0])
+        >>> s.theta1, s.theta2, s.valid
+        (array([ 1.57079633, -1.57079633]), array([3.14159265, 0.        ]), array([ True,  True]))
     """
     w1, r1 = _axis(xi1, "xi1")
     w2, r2 = _axis(xi2, "xi2")
@@ -234,6 +252,11 @@ def subproblem3(xi, p, q, delta, *, tol: float = TOL) -> Subproblem3:
 
     Returns:
         Subproblem3 with ``theta (..., 2)`` (``theta_0 + acos`` first) and ``valid (..., 2)``.
+
+    Example: the point 1 m out on x, turned about z, is 2 m from ``(2, 0, 0)`` at ``+-acos(1/4)``.
+
+        >>> subproblems.subproblem3([0, 0, 0, 0, 0, 1], [1, 0, 0], [2, 0, 0], 2.0).theta
+        array([ 1.31811607, -1.31811607])
     """
     w, r = _axis(xi, "xi")
     p = as_array(p, (3,), "p")
