@@ -31,13 +31,14 @@ _FUNCTIONS = {
 _MODULES = (
     "so3", "se3", "euler", "quaternion", "screws", "velocity", "subproblems", "kinematics", "constants", "parse",
     "errors",
-    "chain", "loader", "source", "robots", "cache",
+    "chain", "ik", "loader", "source", "robots", "cache",
     "singularity", "conditioning", "extremes", "cases", "prefilter", "scan", "validate", "export",
 )
 
 __all__ = [  # the functions and classes, then the modules (test_public checks both lists against it)
     "Chain", "ScrewError", "__version__", "analyze", "check", "load",
-    "cache", "cases", "chain", "conditioning", "constants", "errors", "euler", "export", "extremes", "kinematics",
+    "cache", "cases", "chain", "conditioning", "constants", "errors", "euler", "export", "extremes", "ik",
+    "kinematics",
     "loader", "parse", "prefilter", "quaternion", "robots", "scan", "screws", "se3", "singularity", "so3", "source",
     "subproblems", "validate", "velocity",
 ]

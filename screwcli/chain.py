@@ -272,6 +272,12 @@ class Chain:
         """
         return resolved_rates(self.jacobian(q, frame), V, threshold=threshold, damping=damping)
 
+    def ik(self, target, q0=None, **options):
+        """Inverse kinematics, damped Newton on the body twist with restarts: :func:`screwcli.ik.solve`."""
+        from .ik import solve
+
+        return solve(self, target, q0, **options)
+
     def _to_variables(self, J: np.ndarray) -> np.ndarray:
         """Sum physical-joint columns into variable columns with their multipliers: ``(..., 6, m) -> (..., 6, n)``."""
         if self._derived.one_to_one:

@@ -16,7 +16,7 @@ LAYERS = {
     "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "_deferred": 0, "parse": 0,
     "so3": 1, "quaternion": 1, "euler": 1, "se3": 1, "screws": 1, "velocity": 1, "kinematics": 1,
     "subproblems": 1,
-    "robots": 2, "chain": 2, "loader": 2, "cache": 2, "source": 2,
+    "robots": 2, "chain": 2, "ik": 2, "loader": 2, "cache": 2, "source": 2,
     "singularity": 3, "validate": 3, "scan": 3,
     "conditioning": 1, "extremes": 1,  # pure numerics on batches of matrices, below the analysis that uses them
     "cases": 3, "prefilter": 3, "export": 3,
