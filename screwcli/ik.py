@@ -98,6 +98,7 @@ class _Problem:
         kinds = np.array(chain.variable_kinds)
         lo, hi = chain.lower, chain.upper
         revolute = kinds != "prismatic"
+        self.revolute = revolute
         self.wrap = revolute & ~(np.isfinite(lo) & np.isfinite(hi))  # continuous, or revolute without limits
         if limits:
             self.lo = np.where(self.wrap, -np.inf, lo)
@@ -448,8 +449,8 @@ def distinct(chain, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS,
     """Every distinct solution of one target found from the first start and all ``restarts`` random ones.
 
     The starts are those of :func:`solve` (so its answer is among these), all run to the end. Two solutions are
-    the same when every joint agrees within ``1e-6`` (angles of wrapped joints modulo ``2 pi``); they are listed
-    in the order of the starts that found them.
+    the same when every joint agrees within ``1e-6``, revolute joints modulo ``2 pi`` (a joint at ``pi`` or at
+    ``-pi``, or one turn further, is the same arm); they are listed in the order of the starts that found them.
 
     Args:
         chain, target, q0, seed, restarts, tol, max_iter, position_only, limits: as :func:`solve`, for one
@@ -471,7 +472,7 @@ def distinct(chain, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS,
     kept: list[int] = []
     for i in np.flatnonzero(success):
         d = q[kept] - q[i]
-        d[:, prob.wrap] = wrap_angle(d[:, prob.wrap])
+        d[:, prob.revolute] = wrap_angle(d[:, prob.revolute])
         if not np.any(np.all(np.abs(d) <= 1e-6, axis=-1)):
             kept.append(int(i))
     k = np.array(kept, dtype=np.intp)

@@ -48,6 +48,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "jacobian": ("commands", "The 6 x n manipulator Jacobian at Q."),
     "singular": ("commands", "Is the chain singular at Q? Exit 0 if regular, 1 if singular."),
     "scan": ("scan", "Scan the workspace: how often and where the robot is singular or near it."),
+    "ik": ("ik", "Inverse kinematics: joint values that put the tool at a pose."),
     "export": ("export", "Slist, Blist and M for Modern Robotics (Lynch & Park)."),
 }
 

@@ -1,0 +1,238 @@
+"""``screw ik``: joint values that put the tool at a pose, by damped Newton on the body twist, with restarts.
+
+Parse the target (``--position`` with ``--quaternion`` or ``--rpy``, ``--matrix``, or ``--input`` rows), call
+:func:`screwcli.ik.solve` (or :func:`screwcli.ik.distinct` for ``--all``), render
+(:mod:`screwcli.cli.render.ik`). Exit 0 when every target is solved, 1 when one is not, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import click
+import numpy as np
+
+from .. import ik as library
+from .. import load
+from ..constants import CHUNK
+from ..errors import ScrewError
+from ..parse import number
+from . import configs
+from .commands import _open_input as open_input
+from .messages import warn
+from .options import chain_options, debug_option, output_format, output_options, robot_argument
+from .progress import Progress
+from .render.ik import Solved, renderer
+
+COUNTS = {7: "x y z qw qx qy qz", 6: "x y z roll pitch yaw", 3: "x y z (with --position-only)", 16: "a 4x4 matrix"}
+
+
+def _numbers(ctx, param, value):
+    """Strict numbers for an option of several values (``--position 0.3 -0.2 0.5``)."""
+    if value is None:
+        return None
+    flag = param.opts[0]
+    return tuple(number(v, f"{flag} value {i + 1}") for i, v in enumerate(value))
+
+
+def _positive(ctx, param, value):
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise click.BadParameter("must be a positive number", ctx=ctx, param=param)
+    return value
+
+
+def _at_least(least: int):
+    def check(ctx, param, value):
+        if value is not None and value < least:
+            raise click.BadParameter(f"must be a whole number >= {least}", ctx=ctx, param=param)
+        return value
+
+    return check
+
+
+def _q0(chain, text: str, deg: bool) -> np.ndarray:
+    fields = [f for f in re.split(r"[,\s]+", text.strip()) if f]
+    if len(fields) != chain.n:
+        raise ScrewError(f"--q0: expected {chain.n} joint values ({', '.join(chain.joint_names)}), got {len(fields)}")
+    q = np.array([number(f, f"--q0 value {i + 1} ({chain.joint_names[i]})") for i, f in enumerate(fields)])
+    return q * configs.unit_scale(chain, deg)
+
+
+def _single_target(position, quaternion, rpy, matrix, position_only, deg):
+    """The one target of the command line: ``(pose or position, as the library takes it)``."""
+    if matrix is not None:
+        if position is not None or quaternion is not None or rpy is not None:
+            raise ScrewError("--matrix gives the whole pose: leave out --position, --quaternion and --rpy")
+        return np.array(matrix, dtype=float).reshape(4, 4)
+    if position is None:
+        raise ScrewError("no target: give --position X Y Z with --quaternion W X Y Z or --rpy R P Y (or "
+                         "--position-only), or --matrix with 16 numbers, or --input FILE")
+    if quaternion is not None and rpy is not None:
+        raise ScrewError("give the orientation once: --quaternion or --rpy, not both")
+    if position_only:
+        if quaternion is not None or rpy is not None:
+            raise ScrewError("--position-only reaches the position whatever the orientation: leave out "
+                             f"{'--quaternion' if quaternion is not None else '--rpy'}")
+        return np.array(position, dtype=float)
+    if quaternion is None and rpy is None:
+        raise ScrewError("--position needs an orientation, --quaternion W X Y Z or --rpy R P Y, or --position-only")
+    angles = None if rpy is None else np.radians(rpy) if deg else np.array(rpy)
+    return library.pose(position, quaternion_wxyz=quaternion, rpy=angles)
+
+
+def _lines(stream, label: str):
+    """``(line number, text)`` of each line of a binary (or text) stream, stripped, as UTF-8 (a byte-order mark
+    skipped); a line longer than ``configs.MAX_LINE`` or not UTF-8 is an error naming it."""
+    lineno = 0
+    while True:
+        try:
+            raw = stream.readline(configs.MAX_LINE + 1)
+        except UnicodeDecodeError:
+            raise ScrewError(f"{label}, line {lineno + 1}: not UTF-8 text; expected targets, one per line") from None
+        except (OSError, ValueError) as e:
+            raise ScrewError(f"{label}, line {lineno + 1}: cannot read: {getattr(e, 'strerror', None) or e}") \
+                from None
+        if not raw:
+            return
+        lineno += 1
+        if len(raw) > configs.MAX_LINE and raw[-1:] not in (b"\n", "\n"):
+            raise ScrewError(f"{label}, line {lineno}: longer than {configs.MAX_LINE} bytes; expected one target "
+                             "per line")
+        if isinstance(raw, bytes):
+            if lineno == 1 and raw.startswith(configs.BOM):
+                raw = raw[len(configs.BOM):]
+            try:
+                raw = raw.decode("utf-8")
+            except UnicodeDecodeError as e:
+                raise ScrewError(f"{label}, line {lineno}: not UTF-8 text (byte 0x{raw[e.start]:02x} at column "
+                                 f"{e.start + 1}); expected targets, one per line") from None
+        yield lineno, len(raw), raw.strip().lstrip("\ufeff")
+
+
+def _rows(stream, label: str, position_only: bool, deg: bool, progress):
+    """Targets from an ``--input`` stream, ``CHUNK`` at a time: ``(targets, line numbers)``.
+
+    Each line holds 7 numbers (``x y z qw qx qy qz``), 6 (``x y z roll pitch yaw``, URDF's convention), 3 (with
+    ``--position-only``) or 16 (a matrix, row-major), separated by commas or white space; blank lines and lines
+    starting with ``#`` are skipped. With ``--position-only`` a pose's position is used.
+    """
+    allowed = (7, 6, 3, 16) if position_only else (7, 6, 16)
+    rows: list[np.ndarray] = []
+    lines: list[int] = []
+    consumed = 0
+    for lineno, size, text in _lines(stream, label):
+        consumed += size
+        if not text or text.startswith("#"):
+            continue
+        fields = [f for f in re.split(r"[,\s]+", text) if f]
+        if len(fields) not in allowed:
+            want = ", ".join(f"{k} ({COUNTS[k]})" for k in allowed)
+            hint = "" if position_only or len(fields) != 3 else "; 3 numbers need --position-only"
+            raise ScrewError(f"{label}, line {lineno}: expected {want} numbers, got {len(fields)}{hint}")
+        x = np.array([number(f, f"{label}, line {lineno}, column {c + 1}") for c, f in enumerate(fields)])
+        try:
+            if len(x) == 16:
+                g = library.check_targets(x.reshape(4, 4))
+            elif len(x) == 7:
+                g = library.pose(x[:3], quaternion_wxyz=x[3:])
+            elif len(x) == 6:
+                g = library.pose(x[:3], rpy=np.radians(x[3:]) if deg else x[3:])
+            else:
+                g = None
+        except ScrewError as e:
+            raise ScrewError(f"{label}, line {lineno}: {e}") from None
+        rows.append(x[:3] if g is None else g[:3, 3] if position_only else g)
+        lines.append(lineno)
+        if len(rows) >= CHUNK:
+            yield np.array(rows), lines
+            rows, lines = [], []
+            progress(consumed)
+    if rows:
+        yield np.array(rows), lines
+    progress(consumed)
+
+
+@click.command("ik")
+@robot_argument
+@click.option("--position", nargs=3, metavar="X Y Z", callback=_numbers, help="Target position of the tip, metres.")
+@click.option("--quaternion", nargs=4, metavar="W X Y Z", callback=_numbers,
+              help="Target orientation as a quaternion (w, x, y, z); normalised.")
+@click.option("--rpy", nargs=3, metavar="R P Y", callback=_numbers,
+              help="Target orientation as roll, pitch, yaw (URDF: Rz(yaw) Ry(pitch) Rx(roll)); degrees with --deg.")
+@click.option("--matrix", nargs=16, metavar="M11 ... M44", callback=_numbers,
+              help="The whole target pose: 16 numbers, row by row.")
+@click.option("--position-only", is_flag=True, help="Reach the position, whatever the orientation.")
+@click.option("--input", "input_file", metavar="FILE",
+              help="Many targets, one per line: 7 (x y z qw qx qy qz), 6 (x y z r p y), 3 (--position-only) or 16 "
+                   "numbers; - is stdin.")
+@click.option("--q0", metavar="Q", help="The first start, n values in one argument ('0 -1.57 ...' or 0,-1.57,...); "
+                                         "default: the middle of each joint's range.")
+@click.option("--seed", type=int, default=0, show_default=True, callback=_at_least(0),
+              help="Seed of the random restarts: the same seed gives the same answers.")
+@click.option("--restarts", type=int, default=library.RESTARTS, show_default=True, callback=_at_least(0),
+              help="Random starts (within the limits) tried after the first for a target not yet solved.")
+@click.option("--tol", type=float, metavar="T", callback=_positive,
+              help="Success: position error <= T * max(1 m, robot size), rotation error <= T rad.  [default: 1e-9]")
+@click.option("--deg", is_flag=True, help="Degrees for --rpy and --q0 in, and revolute values out (tables).")
+@click.option("--all", "all_", is_flag=True, help="Every distinct solution found over all the starts (one target).")
+@chain_options
+@output_options
+@debug_option
+def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
+       base, tip, no_cache, as_json, as_csv, precision, debug):
+    """Inverse kinematics: joint values that put the tool at a pose.
+
+    Newton-Raphson on the body twist error V_b = log(g_st(q)^-1 g_target) (MLS chapter 3), damped
+    (Levenberg-Marquardt) near singularities, within the joint limits, from the middle of the joint
+    ranges and then from seeded random starts. Prints the solution per joint with its limits, and
+    the residual. Exit 0 when every target is solved, 1 when one is not (its best answer is printed),
+    2 on bad input.
+
+    \b
+    Example:
+      screw ik panda --position 0.4 0.1 0.5 --quaternion 0 1 0 0
+      screw ik ur5 --position 0.3 0.2 0.4 --rpy 180 0 90 --deg
+      screw ik elbow --position 0.2 0.5 0.3 --rpy 0.1 0.2 0.3 --all
+      screw ik panda --position 0.5 0 0.3 --position-only --json
+      screw ik panda --input targets.txt --csv > solutions.csv
+    """
+    fmt = output_format(as_json, as_csv)
+    if input_file is not None:
+        if position is not None or quaternion is not None or rpy is not None or matrix is not None:
+            raise ScrewError("--input reads every target from the file: leave out --position, --quaternion, --rpy "
+                             "and --matrix")
+        if all_:
+            raise ScrewError("--all lists the solutions of one target: leave out --input")
+        if input_file == "-" and robot == "-":
+            raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
+        target = None
+    else:
+        target = _single_target(position, quaternion, rpy, matrix, position_only, deg)
+    chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
+    start = None if q0 is None else _q0(chain, q0, deg)
+    options = dict(seed=seed, restarts=restarts, tol=tol, position_only=position_only)
+    out = renderer(fmt, chain, precision=precision, deg=deg, position_only=position_only,
+                   tol=library.tolerances(chain, tol))
+    unsolved = 0
+    if target is not None:
+        result = library.solve(chain, target[None], start, **options)
+        if all_:
+            found = library.distinct(chain, target, start, **options)
+            if len(found.q):
+                result = found
+        out.render(Solved(np.broadcast_to(target, (len(result.q),) + target.shape), result, (), all_))
+        unsolved = int(np.sum(~result.success))
+    else:
+        with open_input(input_file) as (stream, label, size), Progress(label, size) as bar:
+            for targets, lines in _rows(stream, label, position_only, deg, bar.update):
+                result = library.solve(chain, targets, start, **options)
+                out.render(Solved(targets, result, tuple(lines), False))
+                unsolved += int(np.sum(~result.success))
+        if out.count == 0:
+            raise ScrewError(f"{label}: no targets found; write one per line, e.g. 0.4 0.1 0.5 1 0 0 0")
+    out.close()
+    if unsolved:
+        if out.count > 1:
+            warn(f"{unsolved} of {out.count} targets not solved")
+        click.get_current_context().exit(1)

@@ -1,0 +1,105 @@
+"""``screw ik`` output: a table per target (or a row per target of an ``--input`` file), JSON lines, or CSV.
+
+Each renderer takes :class:`Solved` chunks; ``q`` in JSON and CSV is always in radians and metres. JSON carries
+the contract's keys (``robot``, ``base``, ``tip``, ``joints``, ``target`` (4 x 4; with ``--position-only`` the
+rotation entries are null), ``q``, ``success``, ``position_error``, ``rotation_error`` (null with
+``--position-only``), ``iterations``), plus ``line`` for a row of an ``--input`` file and ``solution`` with
+``--all``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..results import Header
+from .csvout import CsvRenderer
+from .jsonout import JsonRenderer
+
+
+class Solved(NamedTuple):
+    """Targets and their :class:`screwcli.ik.IKResult` (``k`` of each), the input lines they came from (empty for
+    the command line), and whether the rows are the distinct solutions of one target (``--all``)."""
+
+    targets: np.ndarray  # (k, 4, 4) poses or (k, 3) positions
+    result: Any
+    lines: tuple[int, ...]
+    distinct: bool
+
+    command = "ik"
+
+
+def _pose(target) -> list:
+    """The target as a 4 x 4 list; a position alone has null rotation entries (any orientation will do)."""
+    t = np.asarray(target, dtype=float)
+    if t.shape == (4, 4):
+        return t.tolist()
+    return [[None, None, None, float(t[0])], [None, None, None, float(t[1])], [None, None, None, float(t[2])],
+            [0.0, 0.0, 0.0, 1.0]]
+
+
+class Common:
+    def __init__(self, chain, position_only: bool, tol):
+        self.header = Header.of(chain)
+        self.chain = chain
+        self.position_only = position_only
+        self.tol = tol
+        self.count = 0  # targets rendered (solutions, with --all)
+
+    def _label(self, solved: Solved, i: int) -> int:
+        if solved.distinct:
+            return i + 1
+        return solved.lines[i] if solved.lines else self.count + i + 1
+
+
+class IkJson(Common, JsonRenderer):
+    def __init__(self, chain, *, position_only=False, tol=None, **kw):
+        JsonRenderer.__init__(self, None, **kw)
+        Common.__init__(self, chain, position_only, tol)
+
+    def ik(self, solved: Solved) -> None:
+        r = solved.result
+        head = self._head(self.header)
+        objects = []
+        for i in range(len(r.q)):
+            o = {**head, "target": _pose(solved.targets[i]), "q": r.q[i], "success": bool(r.success[i]),
+                 "position_error": float(r.position_error[i]),
+                 "rotation_error": None if self.position_only else float(r.rotation_error[i]),
+                 "iterations": int(r.iterations[i])}
+            if solved.lines:
+                o["line"] = solved.lines[i]
+            if solved.distinct:
+                o["solution"] = i + 1
+            objects.append(o)
+        self._emit(objects)
+        self.count += len(r.q)
+
+
+class IkCsv(Common, CsvRenderer):
+    def __init__(self, chain, *, position_only=False, tol=None, **kw):
+        CsvRenderer.__init__(self, None, **kw)
+        Common.__init__(self, chain, position_only, tol)
+
+    def ik(self, solved: Solved) -> None:
+        r = solved.result
+        first = "solution" if solved.distinct else "target"
+        header = [first, *self.header.joints, "success", "position_error", "rotation_error", "iterations"]
+        rows = [[self._label(solved, i), *r.q[i].tolist(), bool(r.success[i]), float(r.position_error[i]),
+                 None if self.position_only else float(r.rotation_error[i]), int(r.iterations[i])]
+                for i in range(len(r.q))]
+        self._write(header, rows)
+        self.count += len(r.q)
+
+
+def renderer(fmt: str, chain, *, precision: int = 4, deg: bool = False, position_only: bool = False, tol=None,
+             console=None):
+    """The ``screw ik`` renderer for ``fmt`` (``"table"``, ``"json"`` or ``"csv"``)."""
+    kw = dict(position_only=position_only, tol=tol, precision=precision, deg=deg)
+    if fmt == "json":
+        return IkJson(chain, **kw)
+    if fmt == "csv":
+        return IkCsv(chain, **kw)
+    from .iktable import IkTable  # rich, only for tables
+
+    return IkTable(chain, console=console, **kw)

@@ -1,0 +1,82 @@
+"""``screw ik`` tables: the solution per joint with its limits, and the residual; a row per target of a batch."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ... import euler, quaternion
+from .ik import Common, Solved
+from .table import TableRenderer
+
+
+class IkTable(Common, TableRenderer):
+    def __init__(self, chain, *, position_only=False, tol=None, console=None, **kw):
+        TableRenderer.__init__(self, None, console=console, **kw)
+        Common.__init__(self, chain, position_only, tol)
+
+    def _limit(self, x, kind: str) -> str:
+        return "-" if x is None else self.value(x, kind)
+
+    def _target_grid(self, target):
+        g = self._grid(4)
+        t = np.asarray(target, dtype=float)
+        if t.shape == (3,):
+            g.add_row("target position (m)", *(self.num(x) for x in t))
+            g.add_row("orientation", "any (--position-only)")
+            return g
+        self._matrix_rows(g, "target", t)
+        g.add_row("position (m)", *(self.num(x) for x in t[:3, 3]))
+        g.add_row("quaternion (w, x, y, z)", *(self.num(x) for x in quaternion.from_matrix(t[:3, :3])))
+        g.add_row(f"roll, pitch, yaw ({self.angle_unit})", *(self.angle(x) for x in euler.matrix_to_rpy(t[:3, :3])))
+        return g
+
+    def _residual(self, r, i: int):
+        g = self._grid(1)
+        g.add_row("solved", "yes" if r.success[i] else "NO (best answer found)")
+        g.add_row("position error (m)", f"{float(r.position_error[i]):.3g}")
+        if not self.position_only:
+            g.add_row(f"rotation error ({self.angle_unit})", f"{float(self.angle_value(r.rotation_error[i])):.3g}")
+        g.add_row("iterations", str(int(r.iterations[i])))
+        p, a = self.tol
+        g.add_row("tolerance", f"{p:.3g} m" + ("" if self.position_only else f", {self.angle_value(a):.3g} "
+                                                                             f"{self.angle_unit}"))
+        return g
+
+    def angle_value(self, x) -> float:
+        return float(np.degrees(x)) if self.deg else float(x)
+
+    def ik(self, solved: Solved) -> None:
+        h, r, c = self.header, solved.result, self.chain
+        if not solved.lines and not solved.distinct:
+            t = self._table("joint", "q", "unit", "lower", "upper", numeric_from=1)
+            t.columns[2].justify = "left"
+            for j, (name, kind) in enumerate(zip(h.joints, h.kinds, strict=True)):
+                lim = c.limits[j]
+                t.add_row(name, self.value(r.q[0, j], kind), self.unit(kind), self._limit(lim.lower, kind),
+                          self._limit(lim.upper, kind))
+            self.print(self._title(h), "", self._target_grid(solved.targets[0]), "", t, "", self._residual(r, 0))
+            self.count += 1
+            return
+        if solved.distinct:
+            t = self._table("solution", *(f"{n} ({self.unit(k)})" for n, k in zip(h.joints, h.kinds, strict=True)),
+                            "position error (m)", *([] if self.position_only else
+                                                    [f"rotation error ({self.angle_unit})"]))
+            for i in range(len(r.q)):
+                t.add_row(str(i + 1), *(self.value(x, k) for x, k in zip(r.q[i], h.kinds, strict=True)),
+                          f"{float(r.position_error[i]):.3g}",
+                          *([] if self.position_only else [f"{self.angle_value(r.rotation_error[i]):.3g}"]))
+            self.print(self._title(h), "", self._target_grid(solved.targets[0]), "",
+                       f"{len(r.q)} distinct solutions within the limits", t)
+            self.count += len(r.q)
+            return
+        t = self._batch_table("line", "solved", *(f"{n} ({self.unit(k)})" for n, k in zip(h.joints, h.kinds,
+                                                                                             strict=True)),
+                              "position error (m)", *([] if self.position_only else
+                                                      [f"rotation error ({self.angle_unit})"]), "iterations")
+        for i in range(len(r.q)):
+            t.add_row(str(self._label(solved, i)), "yes" if r.success[i] else "NO",
+                      *(self.value(x, k) for x, k in zip(r.q[i], h.kinds, strict=True)),
+                      f"{float(r.position_error[i]):.3g}",
+                      *([] if self.position_only else [f"{self.angle_value(r.rotation_error[i]):.3g}"]),
+                      str(int(r.iterations[i])))
+        self.count += len(r.q)
