@@ -20,6 +20,7 @@ import numpy as np
 
 from ._array import as_array, read_only
 from .errors import ScrewError
+from .ik import solve as solve_ik
 from .kinematics import Engine, Kinematics, resolved_rates
 
 
@@ -274,9 +275,7 @@ class Chain:
 
     def ik(self, target, q0=None, **options):
         """Inverse kinematics, damped Newton on the body twist with restarts: :func:`screwcli.ik.solve`."""
-        from .ik import solve
-
-        return solve(self, target, q0, **options)
+        return solve_ik(self, target, q0, **options)
 
     def _to_variables(self, J: np.ndarray) -> np.ndarray:
         """Sum physical-joint columns into variable columns with their multipliers: ``(..., 6, m) -> (..., 6, n)``."""
