@@ -1,4 +1,5 @@
-"""``screw ik`` through click's CliRunner: every option, the JSON contract, exit codes and error paths."""
+"""``screw ik`` through click's CliRunner: every option, the JSON keys of docs/conventions.md, exit codes and
+error paths."""
 
 from __future__ import annotations
 

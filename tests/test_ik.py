@@ -217,7 +217,7 @@ def test_the_answer_does_not_depend_on_batch_size_or_threads(monkeypatch, ur5):
         np.testing.assert_array_equal(s.q, whole.q[i])
         assert s.q.shape == (chain.n,) and s.success.shape == ()
     other = chain.ik(T, seed=1)
-    assert not np.array_equal(other.iterations, whole.iterations)  # the seed matters (to restarted targets)
+    assert not np.array_equal(other.iterations, whole.iterations)  # another seed: other restarts
 
 
 def test_q0_and_tolerances(ur5):

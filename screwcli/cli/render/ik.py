@@ -1,10 +1,10 @@
 """``screw ik`` output: a table per target (or a row per target of an ``--input`` file), JSON lines, or CSV.
 
-Each renderer takes :class:`Solved` chunks; ``q`` in JSON and CSV is always in radians and metres. JSON carries
-the contract's keys (``robot``, ``base``, ``tip``, ``joints``, ``target`` (4 x 4; with ``--position-only`` the
-rotation entries are null), ``q``, ``success``, ``position_error``, ``rotation_error`` (null with
-``--position-only``), ``iterations``), plus ``line`` for a row of an ``--input`` file and ``solution`` with
-``--all``.
+Each renderer takes :class:`Solved` chunks; ``q`` in JSON and CSV is always in radians and metres. JSON
+carries the keys of docs/conventions.md (``robot``, ``base``, ``tip``, ``joints``, ``target`` (4 x 4; with
+``--position-only`` the rotation entries are null), ``q``, ``success``, ``position_error``, ``rotation_error``
+(null with ``--position-only``), ``iterations``), plus ``line`` for a row of an ``--input`` file and
+``solution`` with ``--all``.
 """
 
 from __future__ import annotations
