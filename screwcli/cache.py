@@ -19,8 +19,9 @@ a stranger:
   sticky, as ``/tmp``); otherwise the cache is off for the run, with one warning (:class:`CacheWarning`).
 
 What a cache cannot defend: someone who can write to the directory as you can also write a consistent entry.
-Writes go to a temporary file renamed into place, with SIGINT, SIGTERM and SIGHUP held back meanwhile, so
-concurrent writers and interrupted runs never leave a half-written entry. JSON, not pickle: reading an entry can
+Writes go to a temporary file renamed into place (removed if the write fails or is interrupted), so
+concurrent writers and interrupted runs never leave a half-written entry (the command line's signal handlers
+also wait for :func:`put` to return). JSON, not pickle: reading an entry can
 never run code.
 """
 
@@ -32,7 +33,6 @@ import hashlib
 import json
 import math
 import os
-import signal
 import stat
 import threading
 import warnings
@@ -54,7 +54,6 @@ CODE = ("loader.py", "chain.py", "cache.py", "parse.py", "source.py", "_array.py
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _CLOEXEC = getattr(os, "O_CLOEXEC", 0)
 _DIR_FD = os.open in os.supports_dir_fd and os.rename in os.supports_dir_fd and os.unlink in os.supports_dir_fd
-_HELD = tuple(getattr(signal, s) for s in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, s))
 
 
 class CacheWarning(UserWarning):
@@ -271,19 +270,6 @@ def get(k: Key) -> Chain | None:
 
 
 # ---------------------------------------------------------------------------------------------- writing
-@contextlib.contextmanager
-def _signals_held():
-    """Hold back SIGINT, SIGTERM and SIGHUP (delivered on exit), so a write is never cut half-way."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
 def put(k: Key, chain: Chain) -> None:
     """Store ``chain`` under ``k``; failing to write (read-only disk, no home, unsafe directory) is never an error."""
     try:
@@ -296,7 +282,7 @@ def put(k: Key, chain: Chain) -> None:
     if len(data) > MAX_ENTRY:
         return
     name = f"{k.name}.json"
-    with _signals_held(), _opened(create=True) as fd:
+    with _opened(create=True) as fd:
         if fd is None and _DIR_FD:
             return
         _write(fd, name, data)

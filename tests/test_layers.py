@@ -20,7 +20,7 @@ LAYERS = {
     "singularity": 3, "validate": 3, "scan": 3,
     "conditioning": 1, "extremes": 1,  # pure numerics on batches of matrices, below the analysis that uses them
     "cases": 3, "prefilter": 3, "export": 3,
-    "cli": 4,
+    "cli": 4, "__main__": 4,
 }
 
 
@@ -68,8 +68,8 @@ def test_no_import_from_a_layer_above(path):
 
 
 def test_the_library_never_imports_the_cli():
-    for path in SOURCES:
-        if path.relative_to(PACKAGE).parts[0] != "cli":
+    for path in SOURCES:  # __main__.py is the console script's entry into the CLI, not library
+        if path.relative_to(PACKAGE).parts[0] not in ("cli", "__main__.py"):
             assert "cli" not in _imports(path), path
 
 

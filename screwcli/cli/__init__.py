@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import importlib
 import os
+import signal
 import sys
+import threading
 import traceback
 
 import click
@@ -132,13 +134,123 @@ def cli(debug):
     """
 
 
+# ---------------------------------------------------------------------------------------------- signals
+class Interrupted(BaseException):
+    """SIGINT, SIGTERM or SIGHUP, raised by :func:`main`'s handlers in the main thread.
+
+    Not a KeyboardInterrupt: click would print a blank line for that, and it is not an Exception, so no
+    ``except Exception`` on the way up swallows it. ``finally`` blocks run as it passes. It is raised only
+    outside imports and model-cache writes (see :func:`_resume_point`), so nothing swallows it and a run never
+    leaves a half-written entry.
+    """
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+_CAUGHT = tuple(getattr(signal, s) for s in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, s))
+_state = {"pending": None, "raised": False, "waiting": False}
+
+
+def _resume_point(frame):
+    """Where a signal may end the run, if not here: the caller of the outermost import in progress, or of the
+    model cache's ``put``; None when neither is in progress.
+
+    Code that runs while a module is imported may catch anything (trimesh wraps its optional imports in
+    ``try: ... except BaseException``), and a cache entry being written must be finished, so a signal that
+    arrives there is taken as soon as the import or the write returns to the code that asked for it.
+    """
+    cache = sys.modules.get("screwcli.cache")
+    cache_file = getattr(cache, "__file__", None)
+    outermost = None
+    while frame is not None:
+        code = frame.f_code
+        if code.co_filename.startswith("<frozen importlib") or (code.co_filename == cache_file
+                                                                  and code.co_name == "put"):
+            outermost = frame
+        frame = frame.f_back
+    return None if outermost is None else outermost.f_back or outermost
+
+
+def _untraced(frame, event, arg):
+    return None
+
+
+def _on_signal(signum, frame) -> None:
+    if _state["raised"]:  # already on the way out
+        return
+    _state["pending"] = _state["pending"] or signum
+    resume = _resume_point(frame)
+    if resume is None:
+        _state["raised"] = True
+        raise Interrupted(_state["pending"])
+    if _state["waiting"]:
+        return
+    # Trace only the frame to resume in: its next event (the line after the import or the write) ends the run.
+    # No other frame is traced, so the rest of the import runs at nearly full speed.
+    _state["waiting"] = True
+    previous = sys.gettrace()
+
+    def resumed(f, event, arg):
+        f.f_trace = None
+        sys.settrace(previous)
+        _state["waiting"] = False
+        _on_signal(_state["pending"], f)
+
+    resume.f_trace = resumed
+    sys.settrace(_untraced)
+
+
+def install_signal_handlers() -> None:
+    """SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` (see :func:`_resume_point`); main thread only."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for s in _CAUGHT:
+        if signal.getsignal(s) is not signal.SIG_IGN:  # nohup's SIGHUP stays ignored
+            signal.signal(s, _on_signal)
+
+
+def _exit_for(signum: int):
+    """Leave as the signal asks: SIGINT with one line and exit code 130, SIGTERM and SIGHUP by the signal itself
+    (a shell reports 143 and 129), as any process that cleans up and then lets the signal kill it."""
+    if signum == signal.SIGINT:
+        click.echo("screw: error: interrupted", err=True)
+        sys.exit(INTERRUPTED)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):
+            pass
+    signal.signal(signum, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signum})
+    os.kill(os.getpid(), signum)
+    sys.exit(128 + signum)  # not reached where the signal kills
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """A library warning (an unsafe cache directory, ...) as one line, like every other message."""
     click.echo(f"screw: warning: {_one_line(message)}", err=True)
 
 
-def main():
+def main(pending: int | None = None):
+    """The console script. ``pending``: a signal that arrived before the handlers were installed."""
     import warnings
 
     warnings.showwarning = _show_warning
-    cli()
+    install_signal_handlers()
+    try:
+        try:
+            if pending is not None:
+                raise Interrupted(pending)
+            cli()
+        finally:
+            # A signal put off (by an import, or a cache write) that the run outlived ends it now; one during the
+            # interpreter's exit changes nothing any more.
+            late = None if _state["raised"] else _state["pending"]
+            _state["raised"] = True
+            if late is not None:
+                raise Interrupted(late)
+    except Interrupted as e:
+        _exit_for(e.signum)
