@@ -235,6 +235,7 @@ def fk(**kw):
     Prints the 4x4 pose, the position, the quaternion (w, x, y, z), roll-pitch-yaw (URDF's
     R = Rz(yaw) Ry(pitch) Rx(roll)) and intrinsic ZYZ Euler angles. Q are the chain's joint values in
     order, radians and metres (degrees for revolute joints with --deg); negative values need no --.
+    A value is a plain decimal number or a pi expression (-pi/2, pi/4, 2*pi/3, 3pi/4; not with --deg).
 
     \b
     Example:

@@ -109,7 +109,7 @@ q_options = _compose(
         "assignments",
         multiple=True,
         metavar="NAME=VALUE",
-        help="Set one joint by name (repeatable); overrides Q or --home.",
+        help="Set one joint by name (repeatable); overrides Q or --home. VALUE as Q: a number or a pi expression.",
     ),
     click.option("--home", is_flag=True, help="Start from the home configuration q = 0."),
     click.option("--deg", is_flag=True, help="Revolute values (in and out) in degrees; prismatic stay in metres."),
