@@ -13,7 +13,15 @@ from __future__ import annotations
 
 import os
 import threading
-from concurrent.futures import Future, ThreadPoolExecutor, wait
+from typing import TYPE_CHECKING
+
+from ._deferred import deferred
+
+# Deferred (screwcli/_deferred.py): ~8 ms, most of it the logging module it imports, and a command that evaluates
+# one configuration never needs a pool.
+futures = deferred("concurrent.futures")
+if TYPE_CHECKING:
+    from concurrent.futures import Future, ThreadPoolExecutor
 
 POOL_SIZE = 32  # threads the pool may start; it starts them only when work waits, and callers submit fewer
 _POOL: ThreadPoolExecutor | None = None
@@ -50,14 +58,14 @@ def executor() -> ThreadPoolExecutor:
     global _POOL
     with _LOCK:
         if _POOL is None:
-            _POOL = ThreadPoolExecutor(POOL_SIZE, thread_name_prefix="screw", initializer=_mark_worker)
+            _POOL = futures.ThreadPoolExecutor(POOL_SIZE, thread_name_prefix="screw", initializer=_mark_worker)
         return _POOL
 
 
-def cancel(futures: list[Future]) -> None:
+def cancel(jobs: list[Future]) -> None:
     """Cancel what has not started and wait for what has: nothing of ours runs on after the caller gives up."""
-    running = [f for f in futures if not f.cancel()]
-    wait(running)
+    running = [f for f in jobs if not f.cancel()]
+    futures.wait(running)
 
 
 def for_chunks(fn, n: int, chunk: int) -> None:
@@ -76,9 +84,9 @@ def for_chunks(fn, n: int, chunk: int) -> None:
         for s, e in group:
             fn(s, e)
 
-    futures = [executor().submit(run, g) for g in runs]
+    jobs = [executor().submit(run, g) for g in runs]
     try:
-        for f in futures:
+        for f in jobs:
             f.result()
     finally:
-        cancel(futures)
+        cancel(jobs)

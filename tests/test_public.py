@@ -33,7 +33,7 @@ def test_import_is_cheap_and_every_name_resolves():
 def test_a_warm_load_imports_none_of_the_deferred_modules(tmp_path):
     """Served by the model cache, load() needs neither lxml nor yourdfpy nor urllib (screwcli/_deferred.py)."""
     env = {**os.environ, "SCREW_CACHE_DIR": str(tmp_path)}
-    heavy = ("lxml", "yourdfpy", "urllib.request", "importlib.resources")
+    heavy = ("lxml", "yourdfpy", "urllib.request", "importlib.resources", "concurrent.futures")
     code = f"import sys, screwcli; screwcli.load('ur5'); print(sorted(m for m in {heavy} if m in sys.modules))"
     cold = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
     warm = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
