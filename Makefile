@@ -43,6 +43,7 @@ bench: $(TESTING)
 	@if [ -f tests/benchmarks/bench_startup.py ]; then $(BIN)/python tests/benchmarks/bench_startup.py; fi
 	@if [ -f tests/benchmarks/bench_scan.py ]; then $(BIN)/python tests/benchmarks/bench_scan.py; fi
 	@if [ -f tests/benchmarks/bench_ik.py ]; then $(BIN)/python tests/benchmarks/bench_ik.py; fi
+	$(BIN)/python tests/benchmarks/bench_loader.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis

@@ -732,8 +732,9 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
     # poses of the links at home, base to tip
     homes = np.empty((len(path) + 1, 4, 4))
     homes[0] = np.eye(4)
-    for i, rj in enumerate(path):
-        homes[i + 1] = homes[i] @ rj.origin
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below, naming its joint
+        for i, rj in enumerate(path):
+            homes[i + 1] = homes[i] @ rj.origin
     if not np.all(np.isfinite(homes)):
         bad = path[int(np.argmax(~np.isfinite(homes[1:]).all(axis=(1, 2))))]
         raise URDFError(f"{label}: joint {bad.name!r}: g_st(0) is not finite there (origins too large?)",

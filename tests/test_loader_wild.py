@@ -408,3 +408,13 @@ def test_large_structures_resolve_right(tmp_path):
     rep = validate.check(write(tmp_path, synthetic.star(2000)))
     assert rep.ok and len(rep.chains_checked) == 2000
     assert load(tmp_path, synthetic.star(2000), tip="l1999").joint_names == ("j1999",)
+
+
+def test_a_chain_whose_home_is_not_finite_is_refused_naming_the_joint(tmp_path, monkeypatch):
+    """Origins are bounded (±1e100) so this cannot happen from a file; without the bound, the guard still holds."""
+    monkeypatch.setattr(loader, "MAX_MAGNITUDE", float("inf"))
+    body = links("a", "b", "c", "d") + joint("j1", "a", "b", origin='xyz="1e308 0 0"')
+    body += joint("j2", "b", "c", kind="fixed", origin='xyz="1e308 0 0"') + joint("j3", "c", "d")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # and no numpy warning leaks
+        refused(tmp_path, robot(body), r"joint 'j2': g_st\(0\) is not finite there")
