@@ -92,12 +92,8 @@ def _file(path, label: str) -> bytes:
             raise ScrewError(f"{label}: {st.st_size} bytes is larger than {_MIB} MiB; not a URDF")
         flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
         fd = os.open(path, flags | getattr(os, "O_BINARY", 0))
-    except FileNotFoundError:
-        raise ScrewError(f"{label}: no such file") from None
-    except PermissionError:
-        raise ScrewError(f"{label}: permission denied") from None
     except OSError as e:
-        raise ScrewError(f"{label}: cannot read: {e.strerror or e}") from None
+        raise cannot_read(label, e) from None
     try:
         mode = os.fstat(fd).st_mode
         if not stat.S_ISREG(mode):  # replaced between the stat and the open
@@ -107,6 +103,17 @@ def _file(path, label: str) -> bytes:
         raise ScrewError(f"{label}: cannot read: {e.strerror or e}") from None
     finally:
         os.close(fd)
+
+
+def cannot_read(label: str, e: OSError, what: str = "a URDF file") -> ScrewError:
+    """The one-line error for an OSError while opening or reading ``label`` (``what`` it should have been)."""
+    if isinstance(e, FileNotFoundError):
+        return ScrewError(f"{label}: no such file")
+    if isinstance(e, IsADirectoryError):
+        return ScrewError(f"{label} is a directory, not {what}")
+    if isinstance(e, PermissionError):
+        return ScrewError(f"{label}: permission denied")
+    return ScrewError(f"{label}: cannot read: {e.strerror or e}")
 
 
 def _not_regular(label: str, mode: int) -> str:

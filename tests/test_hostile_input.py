@@ -102,6 +102,10 @@ def test_closed_stdin_for_robot(env):
     one_error(screw(env, shell='exec "$SCREW" info - <&-'), "standard input is closed")
 
 
+def test_closed_stdout_is_an_error_not_a_silent_success(env):
+    one_error(screw(env, shell='exec "$SCREW" fk planar_2r --home >&-'), "standard output is closed")
+
+
 # ---------------------------------------------------------------------------------------------- --input
 Q2 = "0.1 0.2\n"
 

@@ -244,6 +244,8 @@ def main(pending: int | None = None):
         try:
             if pending is not None:
                 raise Interrupted(pending)
+            if sys.stdout is None:  # started with >&-: every answer would vanish with exit code 0
+                sys.exit(_fail("standard output is closed; redirect it (> /dev/null) instead of closing it", USAGE))
             cli()
         finally:
             # A signal put off (by an import, or a cache write) that the run outlived ends it now; one during the

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import sys
 from contextlib import contextmanager
 
@@ -19,6 +20,7 @@ from .. import load, validate
 from ..constants import FRAMES
 from ..errors import ScrewError
 from ..loader import URDFError
+from ..source import cannot_read
 from . import configs, render, results
 from .dot import show as tree_dot
 from .messages import warn
@@ -134,10 +136,6 @@ def _open_input(name: str):
     Any file that can be read in order will do (a FIFO or ``<(...)`` streams); lines are bounded by
     :data:`configs.MAX_LINE`, so a device that never ends a line ends with an error.
     """
-    import stat
-
-    from ..errors import ScrewError
-
     if name == "-":
         stdin = sys.stdin
         if stdin is None:  # started with standard input closed (<&-)
@@ -147,12 +145,8 @@ def _open_input(name: str):
     try:
         f = open(name, "rb")  # noqa: SIM115 - closed by the with below
         mode = os.fstat(f.fileno()).st_mode
-    except FileNotFoundError:
-        raise ScrewError(f"--input {name}: no such file") from None
-    except IsADirectoryError:
-        raise ScrewError(f"--input {name} is a directory, not a file of joint values") from None
     except OSError as e:
-        raise ScrewError(f"--input {name}: cannot read: {e.strerror or e}") from None
+        raise cannot_read(f"--input {name}", e, "a file of joint values") from None
     with f:
         if stat.S_ISDIR(mode):
             raise ScrewError(f"--input {name} is a directory, not a file of joint values")
