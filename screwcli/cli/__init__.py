@@ -51,6 +51,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "singular": ("commands", "Is the chain singular at Q? Exit 0 if regular, 1 if singular."),
     "scan": ("scan", "Scan the workspace: how often and where the robot is singular or near it."),
     "ik": ("ik", "Inverse kinematics: joint values that put the tool at a pose."),
+    "draw": ("draw", "Draw the chain at Q in 3-D: links, joint axes, base and tool frames."),
     "export": ("export", "Slist, Blist and M for Modern Robotics (Lynch & Park)."),
 }
 

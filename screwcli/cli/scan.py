@@ -17,9 +17,10 @@ from .. import load, validate
 from .. import scan as library
 from ..constants import CHUNK
 from ..errors import ScrewError
-from .configs import assignments_by_name
+from .configs import assignments_by_name, unit_scale
 from .messages import warn
 from .options import ScrewCommand, chain_options, debug_option, robot_argument
+from .pictures import check_output, scan_plot, size_option
 from .progress import Progress
 from .render.scan import Invocation, ScanTable, render_json
 
@@ -83,13 +84,19 @@ def _names(text: str | None) -> list[str] | None:
               help="How many of the worst configurations to show.")
 @click.option("--batch", type=int, default=CHUNK, show_default=True, metavar="B", callback=_at_least(1),
               help="Configurations per batch: memory is bounded by it, whatever N.")
+@click.option("--plot", metavar="FILE", help="Also draw a picture (.png/.svg): with two --vary joints a map of the "
+              "measure over a grid of them, else the histogram.")
+@click.option("--grid", type=int, default=201, show_default=True, metavar="N", callback=_at_least(2),
+              help="Grid points per joint of the --plot map.")
+@size_option("800x600")
+@click.option("--deg", is_flag=True, help="--set values of revolute joints, and the --plot axes, in degrees.")
 @chain_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (full precision, radians).")
 @click.option("--precision", type=int, default=4, show_default=True, callback=_digits,
               help="Significant digits of the measures in tables.")
 @debug_option
-def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, fail_above, worst, batch, base, tip,
-         no_cache, as_json, precision, debug):
+def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, fail_above, worst, batch, plot, grid,
+         size, deg, base, tip, no_cache, as_json, precision, debug):
     """Scan the workspace: how often and where the robot is singular or near it.
 
     Draws N configurations uniformly within the joint limits (continuous joints, and revolute joints
@@ -106,10 +113,14 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, fail_
       screw scan ur5 --samples 100000 --measure sigma_min:linear --threshold 0.05
       screw scan planar_2r --vary shoulder --set elbow=0 --measure yoshikawa:linear --json
       screw scan robot.urdf --fail-above 0.05 || echo "too often near-singular"
+      screw scan planar_2r --vary shoulder,elbow --measure yoshikawa:linear --plot map.png --deg
     """
     measure_ = library.Measure.parse(measure)  # refuse a bad measure before loading anything
+    if plot is not None:
+        check_output(plot)
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
-    fixed = assignments_by_name(chain, assignments)
+    scale = dict(zip(chain.joint_names, unit_scale(chain, deg).tolist(), strict=True))
+    fixed = {name: x * scale[name] for name, x in assignments_by_name(chain, assignments).items()}
     p = library.plan(chain, _names(vary), fixed)
     held = np.array([i not in p.varied for i in range(chain.n)])
     below, above = validate.limit_violations(chain, p.fixed[None])
@@ -120,6 +131,8 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, fail_
         report = library.scan(chain, samples, seed=seed, tol=tol, measure=measure_, threshold=threshold,
                               vary=[chain.joint_names[i] for i in p.varied], fixed=fixed, batch=batch, worst=worst,
                               progress=bar)
+    if plot is not None:
+        scan_plot(chain, report, plot, grid=grid, size=size, deg=deg, tol=tol)
     how = Invocation(robot, base, tip, tol)
     if as_json:
         render_json(report, how, sys.stdout)

@@ -1,0 +1,66 @@
+"""What the picture-making commands share, without matplotlib: the ``-o``/``--size`` options, the output check,
+and ``screw scan --plot`` (a map over a grid of two joints, else the histogram).
+
+:mod:`screwcli.cli.render.picture` (matplotlib) is imported only once a picture is to be drawn.
+"""
+
+from __future__ import annotations
+
+import os
+
+import click
+
+from ..errors import ScrewError
+from ..gridmap import grid_map
+
+SUFFIXES = (".png", ".svg")
+
+
+def check_output(path: str) -> str:
+    """The format of an output file from its suffix (``png`` or ``svg``), or a ScrewError before any work."""
+    suffix = os.path.splitext(str(path))[1].lower()
+    if suffix not in SUFFIXES:
+        raise ScrewError(f"{path}: the picture's file name must end in .png or .svg", param="output")
+    if os.path.isdir(path):
+        raise ScrewError(f"{path} is a directory; give a file name ending in .png or .svg", param="output")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise ScrewError(f"{path}: no such directory {folder}", param="output")
+    return suffix[1:]
+
+
+def parse_size(ctx, param, value):
+    """``WIDTHxHEIGHT`` in pixels, each 100 to 4000."""
+    if value is None:
+        return None
+    w, sep, h = str(value).lower().partition("x")
+    try:
+        size = (int(w), int(h))
+    except ValueError:
+        size = None
+    if not sep or size is None or not all(100 <= s <= 4000 for s in size):
+        raise click.BadParameter(f"{value!r}: expected WIDTHxHEIGHT in pixels, each 100 to 4000, e.g. 800x600",
+                                 ctx=ctx, param=param)
+    return size
+
+
+def size_option(default: str):
+    return click.option("--size", metavar="WxH", default=default, show_default=True, callback=parse_size,
+                        help="Picture size in pixels.")
+
+
+def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> None:
+    """Write ``screw scan --plot``: with exactly two varied joints the map of the measure over a ``grid x grid``
+    grid (:func:`screwcli.gridmap.grid_map`, the other joints at the scan's fixed values), else the histogram."""
+    from .render import picture
+
+    kinds = tuple(chain.variable_kinds)
+    varied = report.plan.varied
+    if len(varied) == 2:
+        fixed = {chain.joint_names[i]: float(x) for i, x in enumerate(report.plan.fixed) if i not in varied}
+        m = grid_map(chain, [chain.joint_names[i] for i in varied], fixed, grid=grid, measure=report.measure,
+                     threshold=report.threshold, tol=tol)
+        fig = picture.plot_map(m, kinds, size=size, deg=deg)
+    else:
+        fig = picture.plot_histogram(report, kinds, size=size)
+    picture.save(fig, path, size)
