@@ -33,14 +33,14 @@ _MODULES = (
     "errors",
     "chain", "ik", "loader", "source", "robots", "cache",
     "singularity", "conditioning", "extremes", "cases", "prefilter", "scan", "validate", "export",
+    "scene", "gridmap",
 )
 
 __all__ = [  # the functions and classes, then the modules (test_public checks both lists against it)
     "Chain", "ScrewError", "__version__", "analyze", "check", "load",
-    "cache", "cases", "chain", "conditioning", "constants", "errors", "euler", "export", "extremes", "ik",
-    "kinematics",
-    "loader", "parse", "prefilter", "quaternion", "robots", "scan", "screws", "se3", "singularity", "so3", "source",
-    "subproblems", "validate", "velocity",
+    "cache", "cases", "chain", "conditioning", "constants", "errors", "euler", "export", "extremes", "gridmap",
+    "ik", "kinematics", "loader", "parse", "prefilter", "quaternion", "robots", "scan", "scene", "screws", "se3",
+    "singularity", "so3", "source", "subproblems", "validate", "velocity",
 ]
 
 
