@@ -367,3 +367,37 @@ def test_readme_pictures_exist_are_small_and_are_made_by_the_commands_beside_the
             _png_size(path)
         else:
             _svg(path)
+
+
+def test_hostile_names_are_plain_text_in_every_picture(tmp_path):
+    """'$' would start a mathtext formula (and '$\\frac' fail to parse); a newline would break a label."""
+    names = {"base": "b$ase", "l1": "l{1}%", "l2": "t&#10;ip", "j1": "j$\\frac{1}{$", "j2": "j2 $x^2$"}
+    lim = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
+    path = tmp_path / "hostile.urdf"
+    path.write_text(
+        f'<robot name="r$obot">' + "".join(f'<link name="{names[k]}"/>' for k in ("base", "l1", "l2"))
+        + f'<joint name="{names["j1"]}" type="revolute"><parent link="{names["base"]}"/><child link="{names["l1"]}"/>'
+        f'<axis xyz="0 0 1"/>{lim}</joint>'
+        f'<joint name="{names["j2"]}" type="revolute"><parent link="{names["l1"]}"/><child link="{names["l2"]}"/>'
+        f'<origin xyz="1 0 0"/><axis xyz="0 0 1"/>{lim}</joint></robot>')
+    for suffix in ("png", "svg"):
+        out = tmp_path / f"d.{suffix}"
+        r = run("draw", str(path), "0.2", "0.3", "-o", str(out), "--ellipsoid", "linear")
+        assert r.exit_code == 0, r.stderr
+        r = run("scan", str(path), "-n", "50", "--plot", str(tmp_path / f"m.{suffix}"), "--grid", "11")
+        assert r.exit_code == 0, r.stderr
+    chain = screwcli.load(str(path))
+    fig = picture.draw(scene(chain, [0.2, 0.3]))
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert "j$\\frac{1}{$" in texts and "j2 $x^2$" in texts and "t\\nip" in texts
+    assert "r$obot: b$ase → t\\nip" in fig.axes[0].get_title()
+
+
+def test_a_chain_without_joints_draws_its_frames(tmp_path):
+    path = tmp_path / "f.urdf"
+    path.write_text('<robot name="f"><link name="a"/><link name="b"/><joint name="f" type="fixed">'
+                    '<parent link="a"/><child link="b"/><origin xyz="0 0 0.5"/></joint></robot>')
+    out = tmp_path / "f.png"
+    r = run("draw", str(path), "-o", str(out), "--ellipsoid", "angular")
+    assert r.exit_code == 0, r.stderr
+    assert _png_size(out) == (800, 700)

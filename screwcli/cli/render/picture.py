@@ -40,6 +40,32 @@ ELLIPSOID = "#17becf"
 
 
 # ---------------------------------------------------------------------------------------------- files
+def _safe(text) -> str:
+    """A name for a label: control characters (a newline from a hostile URDF) shown as ``\\xNN``. Dollar
+    signs stay literal because figures are made with mathtext off (:data:`_TEXT`)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
+def _chain(x) -> str:
+    """``robot: base → tip`` of anything with those attributes (a scene, a map, a scan report)."""
+    return f"{_safe(x.robot)}: {_safe(x.base)} → {_safe(x.tip)}"
+
+
+_TEXT = {"text.parse_math": False}  # every string is plain text: a '$' in a joint name is a dollar sign
+
+
+def _plain_text(make):
+    """Make a figure with mathtext off, so no name can be taken for a formula (or fail to parse as one)."""
+    import functools
+
+    @functools.wraps(make)
+    def wrapper(*args, **kwargs):
+        with rc_context(_TEXT):
+            return make(*args, **kwargs)
+
+    return wrapper
+
+
 def figure(size: tuple[int, int]) -> Figure:
     """An empty figure of ``size`` pixels on the Agg canvas."""
     w, h = size
@@ -119,7 +145,7 @@ def _triad(ax, g: np.ndarray, length: float, label: str, gid: str) -> list[np.nd
         e = o + length * g[:3, k]
         ax.plot(*np.stack([o, e]).T, color=TRIAD[k], lw=2, gid=f"{gid}-{'xyz'[k]}")
         ends.append(e)
-    ax.text(*(o - 0.25 * length * (g[:3, 0] + g[:3, 1])), label, fontsize=8, color="#555555", ha="center",
+    ax.text(*(o - 0.25 * length * (g[:3, 0] + g[:3, 1])), _safe(label), fontsize=8, color="#555555", ha="center",
             va="top")
     return [o, *ends]
 
@@ -133,6 +159,7 @@ def ellipsoid_surface(e, scale: float, resolution: int = 28):
     return pts
 
 
+@_plain_text
 def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg: bool = False,
          source: str | None = None) -> Figure:
     """A 3-D drawing of a :class:`screwcli.scene.Scene`: the last configuration in full, earlier ones faint.
@@ -173,7 +200,7 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
         # at the positive end of the axis, as a book labels omega_i: joints that share a point (a wrist) have
         # different axes, so their labels part
         reach_out = (2.15 if kind == "prismatic" else 1.1) * half
-        ax.text(*(scene.joint_points[-1, j] + reach_out * scene.joint_axes[-1, j]), name, fontsize=8,
+        ax.text(*(scene.joint_points[-1, j] + reach_out * scene.joint_axes[-1, j]), _safe(name), fontsize=8,
                 color="#222222", zorder=10)
     triad = 0.12 * reach
     shown += _triad(ax, np.eye(4), triad, scene.base, "base-frame")
@@ -212,7 +239,7 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
     elev, azim = view if view is not None else (25.0, -60.0)
     ax.view_init(elev=elev, azim=azim)
     where = (f"{k} configurations{f' from {source}' if source else ''}, the last: " if k > 1 else "")
-    ax.set_title(f"{scene.robot}: {scene.base} → {scene.tip}\n{where}{_q_text(scene.q[-1], scene.variable_kinds, deg)}",
+    ax.set_title(f"{_chain(scene)}\n{_safe(where)}{_q_text(scene.q[-1], scene.variable_kinds, deg)}",
                  fontsize=10)
     fig.legend(handles=handles, loc="lower left", bbox_to_anchor=(0.01, 0.005), ncol=2, fontsize=7, frameon=False)
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.92)
@@ -243,7 +270,7 @@ def _fixed_text(joints, fixed, skip, kinds, deg: bool, most: int = 4) -> str:
         if i in skip:
             continue
         value = f"{x:.3g} m" if kinds[i] == "prismatic" else (f"{math.degrees(x):.3g}°" if deg else f"{x:.3g}")
-        parts.append(f"{name}\u00a0=\u00a0{value}")  # no-break spaces: a title wraps between values only
+        parts.append(f"{_safe(name)}\u00a0=\u00a0{value}")  # no-break spaces: a title wraps between values only
     if not parts:
         return ""
     shown = parts if len(parts) <= most else [*parts[:most], f"... {len(parts) - most} more"]
@@ -257,9 +284,10 @@ def _wrap(first: str, rest: str, width_px: int) -> str:
 
 
 def _axis_label(name: str, kind: str, deg: bool) -> str:
-    return f"{name} ({'m' if kind == 'prismatic' else 'deg' if deg else 'rad'})"
+    return f"{_safe(name)} ({'m' if kind == 'prismatic' else 'deg' if deg else 'rad'})"
 
 
+@_plain_text
 def plot_map(m, kinds, *, size=(800, 600), deg: bool = False) -> Figure:
     """A :class:`screwcli.gridmap.GridMap` as a colour map (``gid="map"``) with a colour bar, the singular set
     in a contrasting colour (``gid="singular"``) and the threshold's contour."""
@@ -289,12 +317,12 @@ def plot_map(m, kinds, *, size=(800, 600), deg: bool = False) -> Figure:
     ax.set_ylabel(_axis_label(m.joints[iy], kinds[iy], deg))
     fixed = _fixed_text(m.joints, m.fixed, {ix, iy}, kinds, deg)
     n = len(m.x)
-    ax.set_title(_wrap(f"{m.robot}: {m.base} → {m.tip}, {m.measure} over a {n} x {n} grid", fixed, size[0]),
-                 fontsize=10)
+    ax.set_title(_wrap(f"{_chain(m)}, {m.measure} over a {n} x {n} grid", fixed, size[0]), fontsize=10)
     fig.tight_layout()
     return fig
 
 
+@_plain_text
 def plot_histogram(report, kinds, *, size=(800, 600)) -> Figure:
     """The histogram of a :class:`screwcli.scan.ScanReport`'s chosen measure, the threshold marked."""
     fig = figure(size)
@@ -313,10 +341,10 @@ def plot_histogram(report, kinds, *, size=(800, 600)) -> Figure:
     ax.set_xlabel(f"{report.measure} ({measure_unit(report.measure, kinds)})")
     ax.set_ylabel("configurations")
     varied = (f"all {len(report.joints)} joints" if len(report.varied) == len(report.joints) > 6
-              else ", ".join(report.varied))
+              else ", ".join(_safe(v) for v in report.varied))
     fixed = _fixed_text(report.joints, report.plan.fixed, set(report.plan.varied), kinds, False)
-    ax.set_title(_wrap(f"{report.robot}: {report.base} → {report.tip}, {report.samples:,} samples (seed "
-                       f"{report.seed})", f"varied: {varied}" + (f"; {fixed}" if fixed else ""), size[0]),
+    rest = f"varied: {varied}" + (f"; {fixed}" if fixed else "")
+    ax.set_title(_wrap(f"{_chain(report)}, {report.samples:,} samples (seed {report.seed})", rest, size[0]),
                  fontsize=10)
     fig.tight_layout()
     return fig
