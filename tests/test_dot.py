@@ -150,3 +150,8 @@ def test_graphviz_itself_reads_the_hostile_dot_and_shows_every_name(tmp_path):
         assert expected in texts or any(expected in t for t in texts), (key, expected, texts)
     edges = [t for t in ET.fromstring(svg.stdout).iter("{http://www.w3.org/2000/svg}g") if t.get("class") == "edge"]
     assert len(edges) == 3
+
+
+def test_dot_is_its_own_format():
+    r = run("info", "planar_2r", "--dot", "--json")
+    assert r.exit_code == 2 and "leave out --json" in r.stderr

@@ -375,7 +375,7 @@ def test_hostile_names_are_plain_text_in_every_picture(tmp_path):
     lim = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
     path = tmp_path / "hostile.urdf"
     path.write_text(
-        f'<robot name="r$obot">' + "".join(f'<link name="{names[k]}"/>' for k in ("base", "l1", "l2"))
+        '<robot name="r$obot">' + "".join(f'<link name="{names[k]}"/>' for k in ("base", "l1", "l2"))
         + f'<joint name="{names["j1"]}" type="revolute"><parent link="{names["base"]}"/><child link="{names["l1"]}"/>'
         f'<axis xyz="0 0 1"/>{lim}</joint>'
         f'<joint name="{names["j2"]}" type="revolute"><parent link="{names["l1"]}"/><child link="{names["l2"]}"/>'

@@ -87,6 +87,8 @@ def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug
       screw info panda --dot | dot -Tsvg > panda_tree.svg
     """
     if dot:
+        if as_json or as_csv:
+            raise click.UsageError("--dot prints the tree as DOT: leave out --json and --csv")
         return tree_dot(robot, base, tip)
     try:
         result = results.info(_load(robot, base, tip, no_cache))
