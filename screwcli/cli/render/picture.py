@@ -10,6 +10,7 @@ draws them.
 
 from __future__ import annotations
 
+import functools
 import io
 import math
 import os
@@ -56,8 +57,6 @@ _TEXT = {"text.parse_math": False}  # every string is plain text: a '$' in a joi
 
 def _plain_text(make):
     """Make a figure with mathtext off, so no name can be taken for a formula (or fail to parse as one)."""
-    import functools
-
     @functools.wraps(make)
     def wrapper(*args, **kwargs):
         with rc_context(_TEXT):
