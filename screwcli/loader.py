@@ -353,12 +353,18 @@ class _Reader:
         return x
 
     def _unknown_attributes(self, elements, joint: str) -> None:
+        """Warn of an attribute a kinematic element does not have: any on origin, axis, parent, child, mimic;
+        on joint and limit only one that looks like a typo of a known one (``lowr``), since simulators and robots
+        add their own there (ANYmal's ``<limit command_effort>``, SDFormat's ``<joint dont_collapse>``)."""
         for sub in elements:
             known = KNOWN_ATTRIBUTES.get(sub.tag)
             if known is None:
                 continue
             for attr in sub.attrib:
                 if attr in known or ":" in attr or "{" in attr:  # namespaced attributes are someone else's
+                    continue
+                near = difflib.get_close_matches(attr, sorted(known), n=1, cutoff=0.8)
+                if sub.tag in ("joint", "limit") and not near:
                     continue
                 self.note("unknown_attribute", f"joint {joint!r} <{sub.tag}> at line {sub.sourceline} has an unknown "
                           f"attribute {attr!r} (ignored){_close(attr, sorted(known))}", joint=joint)

@@ -418,3 +418,12 @@ def test_a_chain_whose_home_is_not_finite_is_refused_naming_the_joint(tmp_path, 
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # and no numpy warning leaks
         refused(tmp_path, robot(body), r"joint 'j2': g_st\(0\) is not finite there")
+
+
+def test_unknown_attribute_warns_of_typos_not_of_extensions(tmp_path):
+    limit = '<limit lowr="-1" upper="1" command_effort="80" gear_velocity="3" current="2"/>'
+    body = links("a", "b") + joint("j", "a", "b", extra="").replace(LIMIT, limit).replace(
+        'type="revolute"', 'type="revolute" dont_collapse="true"')
+    found, rep = codes(tmp_path, robot(body))
+    msgs = [f.message for f in rep.findings if f.code == "unknown_attribute"]
+    assert len(msgs) == 1 and "unknown attribute 'lowr'" in msgs[0] and "did you mean lower" in msgs[0]
