@@ -31,7 +31,6 @@ import numpy as np
 
 from . import euler, quaternion, se3
 from ._array import as_array
-from ._parallel import for_chunks, workers
 from .errors import ScrewError
 from .subproblems import wrap_angle
 
@@ -40,11 +39,11 @@ MAX_ITER = 50  # damped Newton iterations per start
 TOL = 1e-9  # position tolerance in metres times max(1, chain size); rotation tolerance in radians
 CHUNK = 8192  # targets solved together at most (memory is bounded by it)
 
-_LAMBDA0 = 1e-1  # initial damping, relative to the mean eigenvalue of J J^T
-_LAMBDA_MIN = 1e-12
-_LAMBDA_MAX = 1e8  # beyond this no step lowers the error: the start is spent
-_SHRINK, _GROW = 0.1, 10.0
-_WINDOW = 10  # iterations over which |V_b|^2 must halve
+LAMBDA0 = 1e-1  # initial damping, relative to the mean eigenvalue of J J^T
+LAMBDA_MIN = 1e-12  # the least damping (relative), so J J^T + lambda s I stays definite
+LAMBDA_MAX = 1e8  # beyond this no step lowers the error: the start is spent
+SHRINK, GROW = 0.1, 10.0  # damping after a step taken, refused
+WINDOW = 10  # iterations over which |V_b|^2 must halve
 
 
 class IKResult(NamedTuple):
@@ -268,7 +267,7 @@ def _descend(prob: _Problem, target, q):
     """Damped Newton from ``q`` for each target: ``(q, success, position error, rotation error, iterations)``.
 
     Every target is independent; it leaves the working set when it converges, when no damping makes a step
-    lower its error, or when ``|V_b|^2`` has not halved over the last ``_WINDOW`` iterations (a local minimum,
+    lower its error, or when ``|V_b|^2`` has not halved over the last ``WINDOW`` iterations (a local minimum,
     often against a limit: a fresh start does better than more iterations).
     """
     N, n = q.shape
@@ -277,7 +276,7 @@ def _descend(prob: _Problem, target, q):
     cost = np.sum(e * e, axis=-1)
     success = prob.done(perr, rerr)
     iters = np.zeros(N, dtype=np.int64)
-    lam = np.full(N, _LAMBDA0)
+    lam = np.full(N, LAMBDA0)
     mark = cost.copy()
     live = np.flatnonzero(~success)
     for it in range(1, prob.max_iter + 1):
@@ -298,10 +297,10 @@ def _descend(prob: _Problem, target, q):
         take = live[better]
         q[take], e[take], J[take], cost[take] = qn[better], en[better], Jn[better], cn[better]
         perr[take], rerr[take] = pn[better], rn[better]
-        lam[live] = np.where(better, np.maximum(laml * _SHRINK, _LAMBDA_MIN), laml * _GROW)
+        lam[live] = np.where(better, np.maximum(laml * SHRINK, LAMBDA_MIN), laml * GROW)
         success[take] = prob.done(pn[better], rn[better])
-        keep = ~success[live] & (lam[live] <= _LAMBDA_MAX)
-        if it % _WINDOW == 0:
+        keep = ~success[live] & (lam[live] <= LAMBDA_MAX)
+        if it % WINDOW == 0:
             keep &= cost[live] < 0.5 * mark[live]
             mark[live] = cost[live]
         live = live[keep]
@@ -438,8 +437,10 @@ def solve(chain, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS, to
         r = _solve_chunk(prob, flat_t[s:e], flat_q0[s:e], int(seed), int(restarts))
         q[s:e], success[s:e], perr[s:e], rerr[s:e], iters[s:e] = r
 
-    # as many chunks as threads where the batch is small enough: the chunks are solved side by side
-    for_chunks(run, N, max(1, min(CHUNK, -(-N // workers()))))
+    # One chunk after another: threads do not pay here (bench_ik: 2 threads no faster than 1, slower on a busy
+    # machine), since the many small numpy calls of a damped Newton step hold the GIL between them.
+    for s in range(0, N, CHUNK):
+        run(s, min(N, s + CHUNK))
     return IKResult(q.reshape(batch + (n,)), success.reshape(batch), perr.reshape(batch), rerr.reshape(batch),
                     iters.reshape(batch))
 

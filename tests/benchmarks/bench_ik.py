@@ -4,7 +4,7 @@ Run: ``.venv/bin/python tests/benchmarks/bench_ik.py [--n 10000] [--pin-n 2000]`
 random configurations within the joint limits, so every one has a solution. The peers, measured in the same run:
 
 - a per-target Pinocchio loop of the same damped Newton method (error ``log6(oMf^-1 oMdes)``, the ``LOCAL``
-  frame Jacobian, the same adaptive damping, clipping, stopping rules, starts and tolerance), on the first
+  frame Jacobian, the same adaptive damping, limits, stopping rules, starts and tolerance), on the first
   ``--pin-n`` targets;
 - the closed-loop IK of Pinocchio's documentation as written there (fixed damping 1e-12, step 0.1, at most
   1000 iterations, from the neutral configuration, its own tolerance ``|err| < 1e-4``), on ``--doc-n`` targets;
@@ -63,27 +63,40 @@ def pinocchio_loop(path, chain, T, tol, restarts, seed):
         J = pin.computeFrameJacobian(model, data, qp, fid, pin.LOCAL)[:, :n]
         return e, J, float(np.linalg.norm(rel.translation)), float(np.linalg.norm(e[3:]))
 
+    turn = 2 * np.pi
+
+    def project(x):  # a joint past a limit comes back a turn where that is within its range, else is clipped
+        down, up = x - turn * np.ceil((x - hi) / turn), x + turn * np.ceil((lo - x) / turn)
+        x = np.where((x > hi) & (down >= lo), down, np.where((x < lo) & (up <= hi), up, x))
+        return np.clip(x, lo, hi), (x > hi) | (x < lo)
+
+    def step(J, e, lam):
+        A = J @ J.T
+        s = np.trace(A) / 6
+        return J.T @ np.linalg.solve(A + lam * (s if s > 0 else 1.0) * np.eye(6), e)
+
     def descend(q, oMdes):
-        q = np.clip(q, lo, hi)
+        q = project(q)[0]
         e, J, pe, re = evaluate(q, oMdes)
-        cost, mark, lam = e @ e, e @ e, ik._LAMBDA0
+        cost, mark, lam = e @ e, e @ e, ik.LAMBDA0
         if pe <= tol_p and re <= tol_r:
             return q, True, pe, re
         for it in range(1, ik.MAX_ITER + 1):
-            A = J @ J.T
-            dq = J.T @ np.linalg.solve(A + lam * (np.trace(A) / 6) * np.eye(6), e)
-            qn = np.clip(q + dq, lo, hi)
+            qn, clipped = project(q + step(J, e, lam))
+            blocked = clipped & (qn == q)
+            if blocked.any():  # freeze the joints pressed against a limit they sit on, and solve again
+                qn = project(q + step(J * ~blocked, e, lam))[0]
             en, Jn, pn, rn = evaluate(qn, oMdes)
             if en @ en < cost:
                 q, e, J, cost, pe, re = qn, en, Jn, en @ en, pn, rn
-                lam = max(lam * ik._SHRINK, ik._LAMBDA_MIN)
+                lam = max(lam * ik.SHRINK, ik.LAMBDA_MIN)
                 if pe <= tol_p and re <= tol_r:
                     return q, True, pe, re
             else:
-                lam *= ik._GROW
-                if lam > ik._LAMBDA_MAX:
+                lam *= ik.GROW
+                if lam > ik.LAMBDA_MAX:
                     break
-            if it % ik._WINDOW == 0:
+            if it % ik.WINDOW == 0:
                 if not cost < 0.5 * mark:
                     break
                 mark = cost
@@ -159,6 +172,17 @@ def robotics_toolbox(n, seed):
                rerr)
 
 
+def cpu() -> str:
+    """The CPU's model name (as lscpu shows it), else what platform knows."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=10_000, help="targets for chain.ik (default 10000)")
@@ -180,15 +204,12 @@ def main(argv=None) -> int:
     rows = []
     t = time.perf_counter()
     r = chain.ik(T, seed=args.seed)
-    rows.append(Row(f"screw  chain.ik(T), one call, {threads} threads", args.n, time.perf_counter() - t, r.success,
-                    r.position_error, r.rotation_error))
+    rows.append(Row(f"screw  chain.ik(T), one call (SCREW_THREADS={threads})", args.n, time.perf_counter() - t,
+                    r.success, r.position_error, r.rotation_error))
     iterations = r.iterations
     os.environ["SCREW_THREADS"] = "1"
-    t = time.perf_counter()
-    r1 = chain.ik(T, seed=args.seed)
-    rows.append(Row("screw  chain.ik(T), SCREW_THREADS=1", args.n, time.perf_counter() - t, r1.success,
-                    r1.position_error, r1.rotation_error))
-    same = np.array_equal(r.q, r1.q)
+    r1 = chain.ik(T[: args.n // 2], seed=args.seed)  # half the batch, one thread: the same answers
+    same = np.array_equal(r.q[: args.n // 2], r1.q)
     os.environ.pop("SCREW_THREADS")
     m = min(args.pin_n, args.n)
     t = time.perf_counter()
@@ -214,7 +235,7 @@ def main(argv=None) -> int:
     tracemalloc.stop()
 
     print(f"Panda (tip panda_hand, 7 joints), {args.n:,} reachable targets (FK of random q within limits); "
-          f"{platform.processor() or platform.machine()}")
+          f"{cpu()}")
     print(f"success: position error <= {tol[0]:.3g} m and rotation error <= {tol[1]:.3g} rad, within the limits")
     print(f"{'what':<66} {'success':>8} {'median m':>9} {'worst m':>9} {'worst rad':>9} {'solves/s':>9} "
           f"{'vs pin':>7}")
@@ -224,7 +245,7 @@ def main(argv=None) -> int:
         print(f"{row.what:<66} {100 * ok.mean():7.2f}% {np.median(row.perr):9.1e} {np.max(row.perr):9.1e} "
               f"{np.max(row.rerr):9.1e} {row.rate:9,.0f} {row.rate / base:6.2f}x")
     print(f"chain.ik: iterations per target median {np.median(iterations):.0f}, mean {np.mean(iterations):.1f}, "
-          f"max {np.max(iterations)}; the same answers with 1 thread: {same}")
+          f"max {np.max(iterations)}; the same answers for half the batch on 1 thread: {same}")
     print(f"peak traced memory of chain.ik on 2,000 targets: {peak / 1e6:.1f} MB (chunks of {ik.CHUNK} targets)")
     return 0
 
