@@ -25,6 +25,7 @@ from screwcli.cli import render, results
 from screwcli.cli.render.csvout import cell
 from screwcli.cli.render.jsonout import clean, dumps
 from screwcli.cli.render.table import TableRenderer
+from screwcli.scan import Measure
 
 GOLDEN = Path(__file__).parent / "golden"
 
@@ -91,9 +92,10 @@ def test_jacobian_table(scara):
 
 
 def test_singular_tables(elbow):
-    golden("singular_elbow_home.txt", table(results.singular(elbow, batch(elbow, np.zeros(6)), None)))
+    golden("singular_elbow_home.txt", table(results.singular(elbow, batch(elbow, np.zeros(6)), None, Measure())))
     q = np.array([[0, 0, 0, 0, 0, 0], [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]])
-    golden("singular_elbow_batch.txt", table(results.singular(elbow, batch(elbow, q, False, (1, 2)), None)))
+    golden("singular_elbow_batch.txt", table(results.singular(elbow, batch(elbow, q, False, (1, 2)), None,
+                                                              Measure())))
 
 
 def test_info_table(scara):

@@ -9,24 +9,15 @@ import json
 import re
 import shlex
 
-import click
 import numpy as np
 import pytest
 from click.testing import CliRunner
 from conftest import BUNDLED
 
-from screwcli.cli import ScrewGroup
 from screwcli.cli import cli as screw
 from screwcli.cli.render.scan import Invocation
-from screwcli.cli.scan import scan as scan_command
 
-
-@click.group(cls=ScrewGroup)
-def group():
-    """A group holding only ``scan``, with the real group's error handling."""
-
-
-group.add_command(scan_command)
+group = screw  # the real group: its lazy loading and error handling
 
 TOP = {"robot", "base", "tip", "joints", "varied", "ranges", "fixed", "samples", "seed", "batch", "frame", "tol",
        "measure", "threshold", "full_rank", "singular", "near_singular", "singular_without_case", "measures",
@@ -144,7 +135,7 @@ def test_vary_set_and_measure_rows():
 def test_set_outside_limits_warns():
     r = run("scan", "panda", "-n", "100", "--set", "panda_joint4=0.5", "--json")
     assert r.exit_code == 0
-    assert "screw: warning: --set panda_joint4 = 0.5 is outside its limits" in r.stderr
+    assert "screw: warning: --set panda_joint4 = 0.5 rad is above its upper limit -0.0698 rad" in r.stderr
 
 
 @pytest.mark.parametrize(("args", "match"), [

@@ -22,6 +22,11 @@ from .messages import flag_words
 
 USAGE = 2  # exit code for bad usage or bad input
 INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a process killed by SIGPIPE (`... | head -1`)
+
+
+class _BrokenPipe(Exception):
+    """Standard output was closed by its reader; raised past click (which would exit 1)."""
 
 
 def _debugging(args) -> bool:
@@ -48,7 +53,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "check": ("commands", "Validate a URDF for CI: exit 0 when clean, 1 on errors."),
     "fk": ("commands", "Forward kinematics: the tool pose g_st(q)."),
     "jacobian": ("commands", "The 6 x n manipulator Jacobian at Q."),
-    "singular": ("commands", "Is the chain singular at Q? Exit 0 if regular, 1 if singular."),
+    "singular": ("singular", "Is the chain singular at Q? Exit 0 if regular, 1 if singular or near-singular."),
     "scan": ("scan", "Scan the workspace: how often and where the robot is singular or near it."),
     "ik": ("ik", "Inverse kinematics: joint values that put the tool at a pose."),
     "draw": ("draw", "Draw the chain at Q in 3-D: links, joint axes, base and tool frames."),
@@ -72,6 +77,14 @@ class ScrewGroup(click.Group):
             module = importlib.import_module(f".{self.lazy[name][0]}", __name__)
             self.add_command(getattr(module, name), name)
         return super().get_command(ctx, name)
+
+    def invoke(self, ctx):
+        try:
+            rv = super().invoke(ctx)
+            sys.stdout.flush()  # a broken pipe shows here, not at exit
+            return rv
+        except BrokenPipeError:
+            raise _BrokenPipe() from None
 
     def format_commands(self, ctx, formatter):
         """The command list of ``screw --help``, from :data:`COMMANDS` (no command module is imported)."""
@@ -98,6 +111,8 @@ class ScrewGroup(click.Group):
             code = _fail(_one_line(flag_words(str(e), getattr(e, "param", None))), USAGE)
         except click.Abort:
             code = _fail("interrupted", INTERRUPTED)
+        except _BrokenPipe:
+            code = _quiet_broken_pipe()
         except Exception as e:
             if _debugging(args):
                 _traceback()
@@ -108,6 +123,16 @@ class ScrewGroup(click.Group):
         if standalone_mode:
             sys.exit(code)
         return code
+
+
+def _quiet_broken_pipe() -> int:
+    """Exit as ``yes | head -1`` does: no message, 141; stdout goes to /dev/null so the final flush is silent."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no file descriptor (a test's captured stream)
+        pass
+    return BROKEN_PIPE
 
 
 def _traceback() -> None:
@@ -126,12 +151,14 @@ def cli(debug):
     """Kinematics of a URDF robot by the product of exponentials (Murray, Li & Sastry).
 
     ROBOT is a URDF path, - for standard input, or a name from `screw robots`. Exit codes: 0 success,
-    1 the answer is "no" (check found errors, singular found a singularity), 2 bad usage or bad input.
+    1 the answer is "no" (check found errors, singular found a singular or near-singular configuration,
+    scan --fail-above exceeded, ik left a target unsolved), 2 bad usage or bad input, 130 interrupted, 141
+    standard output closed by its reader (| head). Test for 1, not with ||, which fires on 2 too.
 
     \b
     Example:
       screw fk panda 0 -0.785 0 -2.356 0 1.571 0.785
-      screw singular ur5 0 -1.57 1.2 0 0 0 || echo singular
+      screw singular ur5 0 -1.57 1.2 0 0 0; [ $? -eq 1 ] && echo singular
     """
 
 

@@ -40,7 +40,7 @@ def _load(robot, base, tip, no_cache):
     return load(robot, base=base, tip=tip, cache=False if no_cache else None)
 
 
-def _renderer(as_json, as_csv, precision, deg=False):
+def renderer(as_json, as_csv, precision, deg=False):
     return render.get(output_format(as_json, as_csv), precision=precision, deg=deg)
 
 
@@ -60,7 +60,7 @@ def robots(as_json, as_csv, precision, debug):
       screw robots
       screw robots --json | jq -r '.robots[].name'
     """
-    r = _renderer(as_json, as_csv, precision)
+    r = renderer(as_json, as_csv, precision)
     r.render(results.robots())
     r.close()
 
@@ -96,7 +96,7 @@ def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug
         if e.code != "several_tips":
             raise
         result = results.tree(robot, base, e)  # no tip given and none obvious: show where to choose from
-    r = _renderer(as_json, as_csv, precision, deg)
+    r = renderer(as_json, as_csv, precision, deg)
     r.render(result)
     r.close()
 
@@ -119,11 +119,11 @@ def check(robot, base, tip, strict, as_json, as_csv, precision, debug):
 
     \b
     Example:
-      screw check robot.urdf || echo "robot.urdf has errors"
+      screw check robot.urdf; [ $? -eq 1 ] && echo "robot.urdf has errors"
       screw check panda --strict --json
     """
     res = results.check(validate.check(robot, base=base, tip=tip), strict=strict)
-    r = _renderer(as_json, as_csv, precision)
+    r = renderer(as_json, as_csv, precision)
     r.render(res)
     r.close()
     if res.failed:
@@ -155,7 +155,7 @@ def _open_input(name: str):
         yield f, name, os.fstat(f.fileno()).st_size if stat.S_ISREG(mode) else None
 
 
-class _Limits:
+class Limits:
     """Warns (or, with --strict-limits, fails) on joint values outside the URDF's limits."""
 
     SHOWN = 5  # warnings printed before the rest are counted
@@ -169,15 +169,18 @@ class _Limits:
             return f"{x:.6g} m"
         return f"{math.degrees(x):.6g} deg" if self.deg else f"{x:.6g} rad"
 
-    def __call__(self, q, lines=(), label: str | None = None) -> None:
+    def __call__(self, q, lines=(), label: str | None = None, only=None) -> None:
+        """Check ``q`` ``(k, n)``; ``label`` names the source (with ``lines``, a file), ``only`` masks variables."""
         below, above = validate.limit_violations(self.chain, q)
+        if only is not None:
+            below, above = below & np.asarray(only, dtype=bool), above & np.asarray(only, dtype=bool)
         rows, cols = np.nonzero(below | above)
         shown = 1 if self.strict else max(0, self.SHOWN - self.count)
         for r, c in zip(rows[:shown], cols[:shown], strict=True):
             name, kind = self.chain.joint_names[c], self.chain.variable_kinds[c]
             side, bound = ("below its lower", self.chain.lower[c]) if below[r, c] else ("above its upper",
                                                                                         self.chain.upper[c])
-            where = f"{label}, line {lines[r]}: " if label else ""
+            where = f"{label}, line {lines[r]}: " if label and lines else f"{label} " if label else ""
             msg = f"{where}{name} = {self._show(q[r, c], kind)} is {side} limit {self._show(bound, kind)}"
             if self.strict:
                 raise ScrewError(f"{msg} (--strict-limits)")
@@ -189,7 +192,7 @@ class _Limits:
             warn(f"... and {self.count - self.SHOWN} more values outside their joint limits")
 
 
-def _run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
+def run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
          precision, debug):
     """Load the chain, read the configurations, and render ``build(chain, batch)`` for each chunk."""
     output_format(as_json, as_csv)  # refuse --json --csv before any work
@@ -200,8 +203,8 @@ def _run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_fil
             raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
     chain = _load(robot, base, tip, no_cache)
     header = results.Header.of(chain)
-    r = _renderer(as_json, as_csv, precision, deg)
-    limits = _Limits(chain, strict_limits, deg)
+    r = renderer(as_json, as_csv, precision, deg)
+    limits = Limits(chain, strict_limits, deg)
     if input_file is None:
         qa = configs.from_arguments(chain, q, assignments, home, deg)[None]
         limits(qa)
@@ -239,7 +242,7 @@ def fk(**kw):
       screw fk panda --home --set panda_joint4=-90 --deg
       screw fk panda --input configs.csv --json > poses.jsonl
     """
-    _run(results.fk, **kw)
+    run(results.fk, **kw)
 
 
 @click.command(cls=ScrewCommand)
@@ -264,45 +267,4 @@ def jacobian(frame, **kw):
       screw jacobian ur5 0 -1.57 1.2 0 0 0 --frame body
       screw jacobian panda --home --json | jq .jacobian
     """
-    _run(lambda chain, batch: results.jacobian(chain, batch, frame), **kw)
-
-
-def _tolerance(ctx, param, value):
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise click.BadParameter("must be a positive number", ctx=ctx, param=param)
-    return value
-
-
-@click.command(cls=ScrewCommand)
-@robot_argument
-@q_options
-@click.option("--tol", type=float, metavar="T", callback=_tolerance,
-              help="Singular values below T count as zero (default: scaled to the Jacobian, as numpy's rank).")
-@chain_options
-@output_options
-@debug_option
-def singular(tol, **kw):
-    """Is the chain singular at Q? Exit 0 if regular, 1 if singular.
-
-    With --input, exit 1 when any configuration is singular.
-    Prints the verdict, the rank of the Jacobian out of full rank min(6, n), its singular values, the
-    manipulability measures (smallest singular value, inverse condition number, Yoshikawa's product of the
-    singular values) and the geometric cases with the joints involved: two collinear revolute axes,
-    three parallel coplanar revolute axes, four revolute axes through a point, four parallel revolute axes.
-
-    \b
-    Example:
-      screw singular elbow 0 0 0 0 0 0 || echo singular
-      screw singular ur5 0 -1.57 1.2 0 0.3 0 --json
-    """
-    found = []
-
-    def build(chain, batch):
-        res = results.singular(chain, batch, tol)
-        found.append(bool(np.any(res.report.singular)))
-        return res
-
-    _run(build, **kw)
-    if any(found):
-        click.get_current_context().exit(1)
-
+    run(lambda chain, batch: results.jacobian(chain, batch, frame), **kw)

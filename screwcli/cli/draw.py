@@ -15,7 +15,7 @@ from .. import load
 from ..errors import ScrewError
 from ..scene import ELLIPSOIDS, scene
 from . import configs
-from .commands import _Limits, _open_input
+from .commands import Limits, _open_input
 from .options import ScrewCommand, chain_options, debug_option, q_options, robot_argument
 from .pictures import check_output, size_option
 
@@ -74,7 +74,7 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
     if input_file == "-" and robot == "-":
         raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
-    limits = _Limits(chain, strict_limits, deg)
+    limits = Limits(chain, strict_limits, deg)
     source = None
     if input_file is None:
         Q = configs.from_arguments(chain, q, assignments, home or not q, deg)[None]  # no Q: from home

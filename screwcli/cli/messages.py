@@ -25,3 +25,8 @@ def flag_words(message: str, param: str | None = None) -> str:
         message = re.sub(rf"\b{name}=", f"{flag} ", message)
         message = message.replace(f"(for {name})", f"(for {flag})")
     return message
+
+
+def note(message: str) -> None:
+    """A summary for the person at the terminal (``screw: ...``), on stderr so stdout stays data."""
+    click.echo(f"screw: {message}", err=True)

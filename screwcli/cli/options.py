@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 import re
 
 import click
 from click.shell_completion import CompletionItem
 
+from .. import load
 from ..loader import read_source, read_tree
 from ..parse import is_expression
 from ..robots import entries
@@ -79,6 +81,24 @@ def complete_link(ctx, param, incomplete):
     return [name for name in tree.links if name.startswith(incomplete)]
 
 
+def complete_joint(ctx, param, incomplete):
+    """Joint names of the chain on the command line: ``NAME=`` for ``--set``, ``J1,J2`` for ``--vary`` (after
+    the last comma)."""
+    robot = ctx.params.get("robot")
+    if not robot or robot == "-":
+        return []
+    try:
+        names = load(robot, base=ctx.params.get("base"), tip=ctx.params.get("tip")).joint_names
+    except Exception:  # completion must never fail loudly
+        return []
+    if param is not None and param.name == "vary":
+        head, _, last = incomplete.rpartition(",")
+        given = set(head.split(",")) if head else set()
+        prefix = f"{head}," if head else ""
+        return [f"{prefix}{n}" for n in names if n.startswith(last) and n not in given]
+    return [CompletionItem(f"{n}=", help="joint value") for n in names if n.startswith(incomplete)]
+
+
 # ---------------------------------------------------------------------------------------------- option groups
 def _compose(*decorators):
     def apply(f):
@@ -110,6 +130,7 @@ q_options = _compose(
         multiple=True,
         metavar="NAME=VALUE",
         help="Set one joint by name (repeatable); overrides Q or --home. VALUE as Q: a number or a pi expression.",
+        shell_complete=complete_joint,
     ),
     click.option("--home", is_flag=True, help="Start from the home configuration q = 0."),
     click.option("--deg", is_flag=True, help="Revolute values (in and out) in degrees; prismatic stay in metres."),
@@ -121,6 +142,60 @@ q_options = _compose(
     ),
     click.option("--strict-limits", is_flag=True, help="Values outside the joint limits are an error, not a warning."),
 )
+
+
+# ---------------------------------------------------------------------------------------------- value checks
+def at_least(least: int):
+    """A click callback: a whole number ``>= least``."""
+
+    def check(ctx, param, value):
+        if value is not None and value < least:
+            raise click.BadParameter(f"must be a whole number >= {least}", ctx=ctx, param=param)
+        return value
+
+    return check
+
+
+def finite(positive: bool = False, most: float | None = None):
+    """A click callback: a finite number ``>= 0`` (``> 0`` if ``positive``), at most ``most``."""
+
+    def check(ctx, param, value):
+        if value is None:
+            return value
+        if not math.isfinite(value) or value < 0 or (positive and value == 0) or (most is not None and value > most):
+            what = "a positive number" if positive else "a number >= 0"
+            raise click.BadParameter(f"must be {what}" + (f" and at most {most:g}" if most is not None else ""),
+                                     ctx=ctx, param=param)
+        return value
+
+    return check
+
+
+#: The measures of ``--measure`` (screwcli.scan.MEASURES, repeated so that fk need not import the scan module;
+#: tests/test_cli_verdicts.py checks they agree) and the rows they may take.
+MEASURE_NAMES = ("inverse_condition", "sigma_min", "yoshikawa")
+MEASURE_ROWS = ("linear", "angular")
+
+
+def complete_measure(ctx, param, incomplete):
+    """``inverse_condition``, ``sigma_min:linear``, ...: every measure, with and without rows."""
+    words = [*MEASURE_NAMES, *(f"{m}:{r}" for m in MEASURE_NAMES for r in MEASURE_ROWS)]
+    return [w for w in words if w.startswith(incomplete)]
+
+
+def tol_option(help_: str):
+    return click.option("--tol", type=float, metavar="T", callback=finite(positive=True), help=help_)
+
+
+def measure_options(threshold_help: str):
+    """``--measure M[:linear|:angular]`` and ``--threshold X``: the same in ``singular`` and ``scan``."""
+    return _compose(
+        click.option("--measure", default="inverse_condition", show_default=True, metavar="M",
+                     shell_complete=complete_measure,
+                     help="inverse_condition, sigma_min or yoshikawa, of all six rows of the hybrid Jacobian or, "
+                          "with :linear or :angular, of three (one unit): e.g. yoshikawa:linear."),
+        click.option("--threshold", type=float, metavar="X", callback=finite(), help=threshold_help),
+    )
 
 
 def _precision(ctx, param, value):
@@ -138,7 +213,8 @@ output_options = _compose(
         default=4,
         show_default=True,
         callback=_precision,
-        help="Digits after the decimal point in tables.",
+        help="Digits in tables: after the point for poses, Jacobians, twists and angles; significant for "
+        "singular values and manipulability measures (2.9e-06). JSON and CSV carry full precision.",
     ),
 )
 

@@ -12,6 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .. import euler, loader, quaternion, screws, singularity
+from ..conditioning import conditioning
 from ..errors import ScrewError
 from ..robots import entries
 from .messages import flag_words
@@ -72,13 +73,41 @@ class JacobianResult(NamedTuple):
     command = "jacobian"
 
 
+CLOSE_TO_SINGULAR = 1e-3  # without --threshold, an inverse condition below this is flagged (not a verdict)
+
+
 class SingularResult(NamedTuple):
-    """A :class:`screwcli.singularity.SingularityReport` for the chunk, with joint names for its cases."""
+    """A :class:`screwcli.singularity.SingularityReport` for the chunk, and the near-singular test.
+
+    ``value`` is ``measure`` per configuration; ``near`` is ``value < limit``, where ``limit`` is the
+    ``threshold`` given (then near-singular is a verdict) or :data:`CLOSE_TO_SINGULAR` (a flag only).
+    """
 
     batch: Batch
     report: Any
+    measure: Any  # screwcli.scan.Measure
+    threshold: float | None
+    limit: float
+    value: np.ndarray  # (k,)
+    near: np.ndarray  # (k,) bool
+
+    def verdict(self, i: int) -> str:
+        """``singular``, ``near-singular`` (only with a threshold) or ``regular``."""
+        if self.report.singular[i]:
+            return "singular"
+        return "near-singular" if self.near[i] and self.threshold is not None else "regular"
 
     command = "singular"
+
+
+class ScanResult(NamedTuple):
+    """A :class:`screwcli.scan.ScanReport` and how the robot was named (for the reproducing command lines)."""
+
+    report: Any
+    how: Any  # screwcli.cli.render.scan.Invocation
+    kinds: tuple[str, ...]  # per variable, for --deg
+
+    command = "scan"
 
 
 class InfoResult(NamedTuple):
@@ -142,8 +171,15 @@ def jacobian(chain, batch: Batch, frame: str) -> JacobianResult:
     return JacobianResult(batch, frame, chain.jacobian(batch.q, frame))
 
 
-def singular(chain, batch: Batch, tol: float | None) -> SingularResult:
-    return SingularResult(batch, singularity.analyze(chain, batch.q, tol=tol))
+def singular(chain, batch: Batch, tol: float | None, measure, threshold: float | None = None) -> SingularResult:
+    """The report, and ``measure`` of the hybrid Jacobian (the report's own numbers for all six rows)."""
+    report = singularity.analyze(chain, batch.q, tol=tol)
+    if measure.rows == "all":
+        value = np.asarray(getattr(report, measure.name), dtype=float)
+    else:
+        value = getattr(conditioning(chain.jacobian(batch.q, "hybrid"), rows=measure.rows), measure.name)
+    limit = CLOSE_TO_SINGULAR if threshold is None else float(threshold)
+    return SingularResult(batch, report, measure, threshold, limit, value, value < limit)
 
 
 def info(chain) -> InfoResult:

@@ -59,6 +59,9 @@ class Renderer:
     def singular(self, result) -> None:
         raise NotImplementedError
 
+    def scan(self, result) -> None:
+        raise NotImplementedError
+
 
 def get(fmt: str, out: IO[str] | None = None, *, precision: int = 4, deg: bool = False, console=None) -> Renderer:
     """The renderer for ``fmt`` (``"table"``, ``"json"`` or ``"csv"``).

@@ -7,6 +7,7 @@ import math
 
 from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
+from .scan import csv_rows
 
 
 def cell(x) -> str:
@@ -80,11 +81,17 @@ class CsvRenderer(Renderer):
         b = result.batch
         k = result.report.singular_values.shape[-1]
         header = [*b.header.joints, "singular", "rank", "full_rank", *(f"sigma_{i + 1}" for i in range(k)),
-                  "sigma_min", "inverse_condition", "yoshikawa", "cases"]
+                  "sigma_min", "inverse_condition", "yoshikawa", "cases", "verdict", "near_singular", "measure",
+                  "measure_value", "threshold"]
         rows = []
         for i in range(b.size):
             r = result.report.item(i)
             cases = "; ".join(f"{c.case}: {' '.join(c.joints)}" for c in r.cases)
             rows.append(self._q(b, i) + [bool(r.singular), int(r.rank), int(r.full_rank), *r.singular_values.tolist(),
-                                         float(r.sigma_min), float(r.inverse_condition), float(r.yoshikawa), cases])
+                                         float(r.sigma_min), float(r.inverse_condition), float(r.yoshikawa), cases,
+                                         result.verdict(i), bool(result.near[i]), str(result.measure),
+                                         float(result.value[i]), result.limit])
         self._write(header, rows)
+
+    def scan(self, result) -> None:
+        self._write(*csv_rows(result.report, result.how))

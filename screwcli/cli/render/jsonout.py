@@ -7,6 +7,7 @@ import math
 
 from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
+from .scan import to_json
 
 
 def clean(x):
@@ -118,6 +119,11 @@ class JsonRenderer(Renderer):
         head = self._head(result.batch.header)
         r = result.report
         self._emit(
-            {**head, "q": result.batch.q[i], **r.item(i).to_dict(), "tol": float(r.tol[i])}
+            {**head, "q": result.batch.q[i], **r.item(i).to_dict(), "tol": float(r.tol[i]),
+             "verdict": result.verdict(i), "near_singular": bool(result.near[i]), "measure": str(result.measure),
+             "measure_value": float(result.value[i]), "threshold": result.limit}
             for i in range(result.batch.size)
         )
+
+    def scan(self, result) -> None:
+        self._emit([to_json(result.report, result.how)])

@@ -13,10 +13,15 @@ import os
 from rich import box
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 from rich.tree import Tree
 
 from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
+from .scan_table import ScanTable
+
+# Colour where it carries meaning (shown on a terminal only; none when piped or with NO_COLOR).
+VERDICT_STYLE = {"regular": "green", "near-singular": "yellow", "singular": "bold red"}
 
 
 class TableRenderer(Renderer):
@@ -39,6 +44,16 @@ class TableRenderer(Renderer):
             return "nan"
         s = f"{x:.{self.precision}f}"
         return s[1:] if s.startswith("-") and float(s) == 0.0 else s
+
+    def sig(self, x) -> str:
+        """A quantity that spans decades (a singular value, a measure): ``precision`` significant digits, so
+        a small non-zero value shows (``2.9e-06``, never ``0.0000``)."""
+        if x is None:
+            return "-"
+        x = float(x)
+        if not math.isfinite(x):
+            return self.num(x)
+        return "0" if x == 0 else f"{x:.{max(1, self.precision)}g}"
 
     def angle(self, x) -> str:
         """An angle given in radians, shown in the display unit."""
@@ -242,16 +257,28 @@ class TableRenderer(Renderer):
     def singular(self, result) -> None:
         b = result.batch
         h = b.header
+        m = result.measure
         if b.single:
             r = result.report.item(0)
-            verdict = f"singular: rank {r.rank} of {r.full_rank}" if r.singular else f"regular: full rank {r.full_rank}"
+            verdict = result.verdict(0)
+            near = bool(result.near[0])
+            if verdict == "singular":
+                text = f"singular: rank {r.rank} of {r.full_rank}"
+            else:
+                text = f"{verdict}: full rank {r.full_rank}" + (", close to singular" if near and verdict == "regular"
+                                                                  else "")
+            test = f"{m} = {self.sig(result.value[0])} {'<' if near else '>='} {result.limit:g}"
+            if result.threshold is None:
+                test += " (a flag: no --threshold)"
             g = self._grid(1)
             g.columns[1].justify = "left"
-            g.add_row("verdict", verdict)
-            g.add_row("singular values", self.vec(r.singular_values))
-            g.add_row("sigma_min", self.num(r.sigma_min))
-            g.add_row("inverse condition", self.num(r.inverse_condition))
-            g.add_row("yoshikawa (product of sigmas)", self.num(r.yoshikawa))
+            g.add_row("verdict", Text(text, style=VERDICT_STYLE[verdict if verdict == "singular" or not near
+                                                                else "near-singular"]))
+            g.add_row("singular values", "  ".join(self.sig(x) for x in r.singular_values))
+            g.add_row("sigma_min", self.sig(r.sigma_min))
+            g.add_row("inverse condition", self.sig(r.inverse_condition))
+            g.add_row("yoshikawa", self.sig(r.yoshikawa))
+            g.add_row("near-singular if", test)
             g.add_row("rank tolerance", f"{float(r.tol):.3g}")
             self.print(self._title(h), "", self._q_table(h, b.q[0]), "", g)
             if r.cases:
@@ -265,6 +292,13 @@ class TableRenderer(Renderer):
         t.columns[1].justify = t.columns[6].justify = "left"
         for i in range(b.size):
             r = result.report.item(i)
+            verdict = result.verdict(i)
+            shown = "regular (close)" if verdict == "regular" and result.near[i] else verdict
             cases = "; ".join(f"{c.case} ({', '.join(c.joints)})" for c in r.cases)
-            t.add_row(self._where(b, i), "singular" if r.singular else "regular", f"{r.rank}/{r.full_rank}",
-                      self.num(r.sigma_min), self.num(r.inverse_condition), self.num(r.yoshikawa), cases or "-")
+            style = VERDICT_STYLE["near-singular" if result.near[i] and verdict != "singular" else verdict]
+            t.add_row(self._where(b, i), Text(shown, style=style),
+                      f"{r.rank}/{r.full_rank}", self.sig(r.sigma_min), self.sig(r.inverse_condition),
+                      self.sig(r.yoshikawa), cases or "-")
+
+    def scan(self, result) -> None:
+        ScanTable(self.console, self.precision, self.deg, result.kinds).render(result.report, result.how)
