@@ -57,6 +57,8 @@ def test_draw_writes_a_picture_of_the_requested_size(tmp_path, suffix):
     size = _png_size(out) if suffix == "png" else _svg_size(_svg(out))
     assert size == (640, 480)
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".screw-")]  # no temporary file left
+    if suffix == "png":  # 256 colours, but the background is still pure white
+        np.testing.assert_array_equal(mimage.imread(str(out))[2, 2, :3], [1.0, 1.0, 1.0])
 
 
 @pytest.mark.parametrize("suffix", ["png", "svg"])
@@ -66,6 +68,8 @@ def test_scan_plot_writes_a_map_or_a_histogram_of_the_requested_size(tmp_path, s
             "--size", "500x400")
     assert r.exit_code == 0, r.stderr
     assert (_png_size(out) if suffix == "png" else _svg_size(_svg(out))) == (500, 400)
+    if suffix == "png":
+        np.testing.assert_array_equal(mimage.imread(str(out))[2, 2, :3], [1.0, 1.0, 1.0])
     hist = tmp_path / f"hist.{suffix}"
     assert run("scan", "elbow", "-n", "300", "--plot", str(hist)).exit_code == 0
     assert (_png_size(hist) if suffix == "png" else _svg_size(_svg(hist))) == (800, 600)

@@ -85,7 +85,11 @@ def render_png(fig: Figure, f) -> None:
     with rc_context(_EXACT):
         fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
     rgb = Image.open(buf).convert("RGB")
-    palette = rgb.quantize(256, method=Image.Quantize.MAXCOVERAGE)
+    entries = np.array(rgb.quantize(256, method=Image.Quantize.MAXCOVERAGE).getpalette(), dtype=int).reshape(-1, 3)
+    off_white = 255 - entries.min(axis=1)
+    entries[(off_white <= 8) | (off_white == off_white.min())] = 255  # the background stays pure white
+    palette = Image.new("P", (1, 1))
+    palette.putpalette(entries.ravel().tolist())
     rgb.quantize(palette=palette, dither=Image.Dither.FLOYDSTEINBERG).save(f, format="PNG", optimize=True)
 
 
@@ -263,7 +267,7 @@ def measure_unit(measure, kinds) -> str:
     return base
 
 
-def _fixed_text(joints, fixed, skip, kinds, deg: bool, most: int = 4) -> str:
+def _fixed_text(joints, fixed, skip, kinds, deg: bool, most: int = 8) -> str:
     parts = []
     for i, (name, x) in enumerate(zip(joints, fixed, strict=True)):
         if i in skip:
