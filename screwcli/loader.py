@@ -152,9 +152,9 @@ def parse_xml(data: bytes, label: str):
     if info.internalDTD is not None or info.externalDTD is not None or info.doctype or info.system_url:
         raise URDFError(f"{label}: declares a DOCTYPE or entities; URDF needs neither, and they are refused (unsafe)",
                         code="doctype")
-    for el in root.iter():
-        if isinstance(el, etree._Entity):
-            raise URDFError(f"{label}: uses an entity reference (&{el.name};); refused for safety", code="entity")
+    entity = next(root.iter(etree.Entity), None)  # (the deferred module looked up once, not per element)
+    if entity is not None:
+        raise URDFError(f"{label}: uses an entity reference (&{entity.name};); refused for safety", code="entity")
     tag = root.tag if isinstance(root.tag, str) else ""
     namespace, local = (tag[1:].split("}", 1) if tag.startswith("{") else (None, tag))
     if local != "robot":
