@@ -250,3 +250,34 @@ def test_q0_and_tolerances(ur5):
 def test_bad_arguments(kwargs, message, ur5):
     with pytest.raises(ScrewError, match=message):
         ur5.ik(**kwargs)
+
+
+def test_starts_are_seeded_within_the_limits_and_the_same_for_every_call(panda):
+    S = ik.starts(panda, 12, seed=3)
+    assert S.shape == (13, panda.n)
+    np.testing.assert_allclose(S[0], (panda.lower + panda.upper) / 2)  # the middle of the ranges first
+    assert np.all((S >= panda.lower) & (S <= panda.upper))
+    np.testing.assert_array_equal(S, ik.starts(panda, 12, seed=3))
+    assert not np.array_equal(S[1:], ik.starts(panda, 12, seed=4)[1:])
+    np.testing.assert_array_equal(ik.starts(panda, 5, seed=3), S[:6])  # start k does not depend on the count
+    spread = np.abs(S[1:] - S[0]) / ((panda.upper - panda.lower) / 2)
+    assert spread[0].max() <= 0.25 and spread[-1].max() > 0.25  # the box grows with k
+
+
+def test_without_limits_a_target_outside_them_is_reached(panda):
+    q = (panda.lower + panda.upper) / 2
+    q[3] = 0.5  # panda_joint4 beyond its upper limit (-0.0698)
+    target = panda.fk(q)
+    inside = panda.ik(target, restarts=5)
+    assert np.all((inside.q >= panda.lower) & (inside.q <= panda.upper))
+    free = panda.ik(target, q + 0.05, limits=False)
+    assert free.success and free.q[3] > panda.upper[3]
+    np.testing.assert_allclose(panda.fk(free.q), target, atol=1e-9)
+
+
+def test_distinct_takes_one_target(ur5):
+    with pytest.raises(ScrewError, match="one target"):
+        ik.distinct(ur5, np.eye(4)[None].repeat(2, 0))
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0, 0]
+    assert len(ik.distinct(ur5, far, restarts=2).q) == 0  # nothing reached: no solutions

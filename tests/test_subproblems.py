@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import textbook
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import SETTINGS, angles, batch_shapes, unit_vectors, vectors
 
@@ -126,7 +126,11 @@ def meeting_axes(draw, shape):
     """Two unit axes through one point ``r``, at least ~6 degrees from parallel."""
     w1 = draw(unit_vectors(shape))
     w2 = draw(unit_vectors(shape))
-    assume(np.all(np.linalg.norm(np.cross(w1, w2), axis=-1) > 0.1))
+    # nearly parallel: turn w2 a right angle away from w1 (a filter would throw most batches away)
+    n = np.cross(w1, w2)
+    near = np.linalg.norm(n, axis=-1) <= 0.1
+    other = np.cross(w1, np.where(np.abs(w1[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]))
+    w2 = np.where(near[..., None], other / np.linalg.norm(other, axis=-1, keepdims=True), w2)
     return w1, w2, draw(vectors(shape))
 
 
