@@ -42,6 +42,7 @@ bench: $(TESTING)
 	$(BIN)/python tests/benchmarks/bench_kinematics.py
 	@if [ -f tests/benchmarks/bench_startup.py ]; then $(BIN)/python tests/benchmarks/bench_startup.py; fi
 	@if [ -f tests/benchmarks/bench_scan.py ]; then $(BIN)/python tests/benchmarks/bench_scan.py; fi
+	$(BIN)/python tests/benchmarks/bench_input.py
 	@if [ -f tests/benchmarks/bench_ik.py ]; then $(BIN)/python tests/benchmarks/bench_ik.py; fi
 	$(BIN)/python tests/benchmarks/bench_loader.py
 

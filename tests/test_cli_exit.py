@@ -39,7 +39,7 @@ def many_rows(tmp_path_factory) -> Path:
     return path
 
 
-@pytest.mark.parametrize("fmt", ["--json", "--csv"])
+@pytest.mark.parametrize("fmt", ["--json", "--csv", "table"])
 @pytest.mark.parametrize("command", ["fk", "singular"])
 def test_a_closed_pipe_exits_141_quietly_never_1(command, fmt, many_rows, env):
     args = [str(SCREW), command, "panda", "--input", str(many_rows)] + ([] if fmt == "table" else [fmt])

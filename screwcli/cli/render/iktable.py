@@ -72,11 +72,11 @@ class IkTable(Common, TableRenderer):
         t = self._batch_table("line", "solved", *(f"{n} ({self.unit(k)})" for n, k in zip(h.joints, h.kinds,
                                                                                              strict=True)),
                               "position error (m)", *([] if self.position_only else
-                                                      [f"rotation error ({self.angle_unit})"]), "iterations")
-        for i in range(len(r.q)):
-            t.add_row(str(self._label(solved, i)), "yes" if r.success[i] else "NO",
-                      *(self.value(x, k) for x, k in zip(r.q[i], h.kinds, strict=True)),
-                      f"{float(r.position_error[i]):.3g}",
-                      *([] if self.position_only else [f"{self.angle_value(r.rotation_error[i]):.3g}"]),
-                      str(int(r.iterations[i])))
+                                                      [f"rotation error ({self.angle_unit})"]), "iterations",
+                              right=range(2, len(h.joints) + 5))
+        t.add([[str(self._label(solved, i)), "yes" if r.success[i] else "NO",
+                *(self.value(x, k) for x, k in zip(r.q[i], h.kinds, strict=True)),
+                f"{float(r.position_error[i]):.3g}",
+                *([] if self.position_only else [f"{self.angle_value(r.rotation_error[i]):.3g}"]),
+                str(int(r.iterations[i]))] for i in range(len(r.q))])
         self.count += len(r.q)

@@ -1,15 +1,18 @@
 """Tables for people, with rich: colour on a terminal, plain text when piped or with ``NO_COLOR``.
 
-A single configuration is shown in full; the rows of an ``--input`` file are collected into one table
-(one row per configuration), printed when the renderer is closed. Angles and revolute values are shown in
-degrees with ``--deg``; numbers have ``precision`` digits after the point, and ``-0`` is shown as ``0``.
+A single configuration is shown in full; the rows of an ``--input`` file make one table, one row per
+configuration, printed chunk by chunk as they are computed (:class:`StreamTable`). Angles and revolute
+values are shown in degrees with ``--deg``; numbers have ``precision`` digits after the point (significant
+digits for singular values and measures), and ``-0`` is shown as ``0``.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import textwrap
 
+import click
 from rich import box
 from rich.console import Console
 from rich.table import Table
@@ -19,6 +22,100 @@ from rich.tree import Tree
 from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
 from .scan_table import ScanTable
+
+
+class StreamTable:
+    """A table of many rows printed as they come (``--input``), in bounded memory, at the speed of ``str``.
+
+    The first chunk fixes the columns' widths (at least their headers'; a later, wider cell widens only its
+    row). Columns marked ``optional`` are dropped, last first, while the table is wider than the console;
+    the ``wrap`` column (the last) takes the width left and folds longer text onto continuation lines.
+    Colour (one style per cell, e.g. a verdict) only where the console has colour.
+    """
+
+    GAP = "  "
+
+    def __init__(self, console, columns, *, right=(), optional=(), wrap=None, on_drop=None):
+        self.console = console
+        self.names = list(columns)
+        self.right = set(right)
+        self.optional = [g if isinstance(g, tuple) else (g,) for g in optional]  # groups, the last dropped first
+        self.wrap = wrap
+        self.on_drop = on_drop
+        self.keep = None
+        self.widths = None
+        self._codes = {}
+
+    def _style(self, text: str, style: str | None) -> str:
+        if not style or not self.console.color_system or self.console.no_color:
+            return text
+        if style not in self._codes:
+            with self.console.capture() as cap:
+                self.console.print(Text("\0", style=style), end="")
+            pre, _, post = cap.get().partition("\0")
+            self._codes[style] = (pre, post)
+        pre, post = self._codes[style]
+        return f"{pre}{text}{post}"
+
+    def _layout(self, rows) -> None:
+        k = len(self.names)
+        widths = [len(n) for n in self.names]
+        for row in rows:
+            for c in range(k):
+                widths[c] = max(widths[c], len(row[c][0] if isinstance(row[c], tuple) else row[c]))
+        keep = list(range(k))
+        limit = self.console.width
+        dropped = []
+
+        def total(cols):
+            return sum(widths[c] for c in cols) + len(self.GAP) * (len(cols) - 1)
+
+        for group in reversed(self.optional):
+            if total(keep) <= limit:
+                break
+            for c in group:
+                keep.remove(c)
+            dropped[:0] = [self.names[c] for c in group]
+        if self.wrap is not None and self.wrap in keep and total(keep) > limit:
+            rest = limit - total([c for c in keep if c != self.wrap]) - len(self.GAP)
+            widths[self.wrap] = max(len(self.names[self.wrap]), rest, 12)
+        self.keep, self.widths = keep, widths
+        if dropped and self.on_drop is not None:
+            self.on_drop(dropped)
+
+    def _cell(self, c: int, text: str) -> str:
+        w = self.widths[c]
+        return text.rjust(w) if c in self.right else text.ljust(w)
+
+    def add(self, rows) -> None:
+        """Print ``rows``: lists of cells, each a string or ``(string, style)``."""
+        if self.keep is None:
+            self._layout(rows)
+            head = self.GAP.join(self._cell(c, self.names[c]) for c in self.keep).rstrip()
+            width = sum(self.widths[c] for c in self.keep) + len(self.GAP) * (len(self.keep) - 1)
+            out = [self._style(head, "bold"), "─" * width]
+        else:
+            out = []
+        wrap = self.wrap if self.wrap in (self.keep or ()) else None
+        for row in rows:
+            cells = []
+            extra = []
+            for c in self.keep:
+                cell = row[c]
+                text, style = cell if isinstance(cell, tuple) else (cell, None)
+                if c == wrap and len(text) > self.widths[c]:
+                    parts = textwrap.wrap(text, self.widths[c], break_on_hyphens=False)  # a word longer is split
+                    parts = parts or [""]
+                    text, extra = parts[0], parts[1:]
+                cells.append(self._style(self._cell(c, text), style))
+            out.append(self.GAP.join(cells).rstrip())
+            if extra:
+                indent = sum(self.widths[c] for c in self.keep if c != wrap) + len(self.GAP) * (len(self.keep) - 1)
+                out.extend(" " * indent + e for e in extra)
+        f = self.console.file
+        f.write("\n".join(out) + "\n")
+        f.flush()
+
 
 # Colour where it carries meaning (shown on a terminal only; none when piped or with NO_COLOR).
 VERDICT_STYLE = {"regular": "green", "near-singular": "yellow", "singular": "bold red"}
@@ -31,7 +128,7 @@ class TableRenderer(Renderer):
         plain = bool(os.environ.get("NO_COLOR"))
         self.console = console or Console(file=out, highlight=False, soft_wrap=False,
                                           color_system=None if plain else "auto")
-        self._pending: Table | None = None  # the one table of a batch, printed by close()
+        self._stream: StreamTable | None = None  # the one table of an --input batch, printed chunk by chunk
 
     # ------------------------------------------------------------------ number formatting
     def num(self, x) -> str:
@@ -122,15 +219,14 @@ class TableRenderer(Renderer):
     def _where(self, b, i: int) -> str:
         return str(b.lines[i]) if b.lines else str(b.start + i + 1)
 
-    def _batch_table(self, *columns) -> Table:
-        if self._pending is None:
-            self._pending = self._table(*columns)
-        return self._pending
+    def _batch_table(self, *columns, **kw) -> StreamTable:
+        if self._stream is None:
+            self._stream = StreamTable(self.console, columns, on_drop=self._dropped, **kw)
+        return self._stream
 
-    def close(self) -> None:
-        if self._pending is not None:
-            self.print(self._pending)
-            self._pending = None
+    def _dropped(self, names) -> None:
+        click.echo(f"screw: note: {', '.join(names)} left out to fit {self.console.width} columns; a wider terminal "
+                   "shows them, --csv and --json always have them", err=True)
 
     # ------------------------------------------------------------------ commands
     def robots(self, result) -> None:
@@ -235,10 +331,10 @@ class TableRenderer(Renderer):
             self.print(self._title(h), "", self._q_table(h, b.q[0]), "", g)
             return
         t = self._batch_table("line", "x", "y", "z", "qw", "qx", "qy", "qz", f"roll ({a})", f"pitch ({a})",
-                              f"yaw ({a})")
-        for i in range(b.size):
-            t.add_row(self._where(b, i), *(self.num(x) for x in result.pose[i, :3, 3]),
-                      *(self.num(x) for x in result.quaternion_wxyz[i]), *(self.angle(x) for x in result.rpy[i]))
+                              f"yaw ({a})", right=range(1, 11), optional=[(8, 9, 10)])
+        num, angle = self.num, self.angle
+        p, w, rpy = result.pose[:, :3, 3].tolist(), result.quaternion_wxyz.tolist(), result.rpy.tolist()
+        t.add([[self._where(b, i), *map(num, p[i]), *map(num, w[i]), *map(angle, rpy[i])] for i in range(b.size)])
 
     def jacobian(self, result) -> None:
         b = result.batch
@@ -288,17 +384,20 @@ class TableRenderer(Renderer):
                     t.add_row(c.case, ", ".join(c.joints))
                 self.print("", t)
             return
-        t = self._batch_table("line", "verdict", "rank", "sigma_min", "inverse condition", "yoshikawa", "cases")
-        t.columns[1].justify = t.columns[6].justify = "left"
+        t = self._batch_table("line", "verdict", "rank", "sigma_min", "inv. cond.", "yoshikawa", "cases",
+                              right=(2, 3, 4, 5), wrap=6)
+        rep = result.report
+        rows = []
         for i in range(b.size):
-            r = result.report.item(i)
             verdict = result.verdict(i)
-            shown = "regular (close)" if verdict == "regular" and result.near[i] else verdict
-            cases = "; ".join(f"{c.case} ({', '.join(c.joints)})" for c in r.cases)
-            style = VERDICT_STYLE["near-singular" if result.near[i] and verdict != "singular" else verdict]
-            t.add_row(self._where(b, i), Text(shown, style=style),
-                      f"{r.rank}/{r.full_rank}", self.sig(r.sigma_min), self.sig(r.inverse_condition),
-                      self.sig(r.yoshikawa), cases or "-")
+            near = bool(result.near[i])
+            shown = "regular (close)" if verdict == "regular" and near else verdict
+            cases = "; ".join(f"{c.case} ({', '.join(c.joints)})" for c in rep.cases[i])
+            style = VERDICT_STYLE["near-singular" if near and verdict != "singular" else verdict]
+            rows.append([self._where(b, i), (shown, style), f"{int(rep.rank[i])}/{rep.full_rank}",
+                         self.sig(rep.sigma_min[i]), self.sig(rep.inverse_condition[i]), self.sig(rep.yoshikawa[i]),
+                         cases or "-"])
+        t.add(rows)
 
     def scan(self, result) -> None:
         ScanTable(self.console, self.precision, self.deg, result.kinds).render(result.report, result.how)
