@@ -664,7 +664,7 @@ def tip_candidates(tree: Tree, base: str) -> tuple[str | None, tuple[tuple[str, 
     if not useful and len(all_leaves) == 1:
         return all_leaves[0], ()
     pool = dict.fromkeys([x for _, x in sorted(ranked, key=lambda t: t[0])] + (useful or all_leaves))
-    cands = sorted(pool, key=lambda x: (_tip_rank(x) is None, _tip_rank(x) or 0, -below[x][0]))
+    cands = sorted(pool, key=lambda x: (_tip_rank(x) is None, _tip_rank(x) or 0, is_sensor(x), -below[x][0]))
     return None, tuple((x, below[x][0]) for x in cands)
 
 
