@@ -405,3 +405,10 @@ def test_a_chain_without_joints_draws_its_frames(tmp_path):
     r = run("draw", str(path), "-o", str(out), "--ellipsoid", "angular")
     assert r.exit_code == 0, r.stderr
     assert _png_size(out) == (800, 700)
+
+
+def test_without_q_the_drawing_starts_from_home(tmp_path):
+    a, b = tmp_path / "a.svg", tmp_path / "b.svg"
+    assert run("draw", "planar_2r", "--set", "elbow=0.5", "-o", str(a)).exit_code == 0
+    assert run("draw", "planar_2r", "0", "0.5", "-o", str(b)).exit_code == 0
+    assert a.read_bytes() == b.read_bytes()  # the same picture, byte for byte (no date, fixed ids)

@@ -56,8 +56,9 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
 
     Links are segments between successive joint origins; each revolute joint's axis is a dashed line
     through its origin, each prismatic joint's an arrow, labelled with the joint's name; the base and
-    tool frames are small triads (x red, y green, z blue); the three axes have equal scales. Without Q,
-    --set or --input the chain is drawn at home (q = 0). With --input, every configuration of the file
+    tool frames are small triads (x red, y green, z blue); the three axes have equal scales. Without Q
+    the chain starts from home (q = 0), which --set changes joint by joint. With --input, every
+    configuration of the file
     is overlaid as a faint sequence with the tool's path, the last one drawn in full. --ellipsoid adds
     the linear (m/s) or angular (rad/s) velocity manipulability ellipsoid at the tool: the tool
     velocities of all joint rates with |qdot| <= 1.
@@ -65,7 +66,7 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
     \b
     Example:
       screw draw ur5 0 -1.57 1.2 0 0 0 -o ur5.png
-      screw draw panda --home --set panda_joint4=-90 --deg --ellipsoid linear -o panda.svg
+      screw draw panda --set panda_joint4=-90 --deg --ellipsoid linear -o p.svg
       screw draw planar_2r --input path.csv -o path.png --view 90,-90
     """
     check_output(output)  # a bad file name fails before any work
