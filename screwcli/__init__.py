@@ -33,12 +33,12 @@ _MODULES = (
     "errors",
     "chain", "ik", "loader", "source", "robots", "cache",
     "singularity", "conditioning", "extremes", "cases", "prefilter", "scan", "validate", "export",
-    "scene", "gridmap",
+    "scene", "gridmap", "diff",
 )
 
 __all__ = [  # the functions and classes, then the modules (test_public checks both lists against it)
     "Chain", "ScrewError", "__version__", "analyze", "check", "load",
-    "cache", "cases", "chain", "conditioning", "constants", "errors", "euler", "export", "extremes", "gridmap",
+    "cache", "cases", "chain", "conditioning", "constants", "diff", "errors", "euler", "export", "extremes", "gridmap",
     "ik", "kinematics", "loader", "parse", "prefilter", "quaternion", "robots", "scan", "scene", "screws", "se3",
     "singularity", "so3", "source", "subproblems", "validate", "velocity",
 ]

@@ -19,7 +19,7 @@ from screwcli.cli.options import complete_link, complete_robot
 from screwcli.cli.render.table import TableRenderer
 
 REPO = Path(__file__).resolve().parent.parent
-COMMANDS = ["robots", "info", "check", "fk", "jacobian", "singular", "scan", "ik", "draw", "export"]
+COMMANDS = ["robots", "info", "check", "fk", "jacobian", "singular", "scan", "diff", "ik", "draw", "export"]
 
 
 @pytest.fixture(autouse=True)

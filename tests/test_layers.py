@@ -19,7 +19,7 @@ LAYERS = {
     "robots": 2, "chain": 2, "ik": 2, "loader": 2, "cache": 2, "source": 2,
     "singularity": 3, "validate": 3, "scan": 3,
     "conditioning": 1, "extremes": 1,  # pure numerics on batches of matrices, below the analysis that uses them
-    "cases": 3, "prefilter": 3, "export": 3, "scene": 3, "gridmap": 3,
+    "cases": 3, "prefilter": 3, "export": 3, "scene": 3, "gridmap": 3, "diff": 3,
     "cli": 4, "__main__": 4,
 }
 

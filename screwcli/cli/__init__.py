@@ -55,6 +55,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "jacobian": ("commands", "The 6 x n manipulator Jacobian at Q."),
     "singular": ("singular", "Is the chain singular at Q? Exit 0 if regular, 1 if singular or near-singular."),
     "scan": ("scan", "Scan the workspace: how often and where the robot is singular or near it."),
+    "diff": ("diff", "Compare the kinematics of two URDFs: exit 0 if the same, 1 if they differ."),
     "ik": ("ik", "Inverse kinematics: joint values that put the tool at a pose."),
     "draw": ("draw", "Draw the chain at Q in 3-D: links, joint axes, base and tool frames."),
     "export": ("export", "Slist, Blist and M for Modern Robotics (Lynch & Park)."),

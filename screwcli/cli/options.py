@@ -71,7 +71,7 @@ def complete_robot(ctx, param, incomplete):
 
 def complete_link(ctx, param, incomplete):
     """Link names of the robot already on the command line (for ``--base`` and ``--tip``)."""
-    robot = ctx.params.get("robot")
+    robot = ctx.params.get("robot") or ctx.params.get("a")  # screw diff A B: the links of A
     if not robot or robot == "-":
         return []
     try:

@@ -1,0 +1,78 @@
+"""``screw diff A B``: compare the kinematics of two URDFs (parse, call :func:`screwcli.diff.diff`, render).
+
+Exit 0 when the kinematics are the same, 1 when they differ, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from .. import diff as library
+from .options import ScrewCommand, complete_link, complete_robot, debug_option, output_format, output_options
+from .render.diff import Compared, renderer
+
+
+def _tol(ctx, param, value):
+    if not (math.isfinite(value) and value >= 0):
+        raise click.BadParameter("must be a finite number >= 0", ctx=ctx, param=param)
+    return value
+
+
+def _count(ctx, param, value):
+    if value < 0:
+        raise click.BadParameter("must be a whole number >= 0", ctx=ctx, param=param)
+    return value
+
+
+@click.command("diff", cls=ScrewCommand)
+@click.argument("a", metavar="A", shell_complete=complete_robot)
+@click.argument("b", metavar="B", shell_complete=complete_robot)
+@click.option("--base", metavar="LINK", shell_complete=complete_link,
+              help="Base link of the chain whose tip pose is compared, in both (default: the URDF root).")
+@click.option("--tip", metavar="LINK", shell_complete=complete_link,
+              help="Tip link of that chain, in both (default: a robot name's registered tip, else each file's "
+                   "own default).")
+@click.option("--tol", type=float, default=library.TOL, show_default=True, metavar="T", callback=_tol,
+              help="Tolerance of every number compared: origins and the tip pose (m, rad), axes (rad), limits and "
+                   "mimic numbers (absolute).")
+@click.option("--samples", type=int, default=library.SAMPLES, show_default=True, metavar="N", callback=_count,
+              help="Configurations (within the joint limits) at which the tip poses are compared; 0 for none.")
+@click.option("--seed", type=int, default=library.SEED, show_default=True, callback=_count,
+              help="Seed of those configurations: the same seed gives the same samples.")
+@output_options
+@debug_option
+def diff(a, b, base, tip, tol, samples, seed, as_json, as_csv, precision, debug):
+    """Compare the kinematics of two URDFs: exit 0 if the same, 1 if they differ.
+
+    A and B are each a URDF path, a robot name or - (standard input, for one of them). Reports the
+    joints added, removed and renamed, changed types, parent and child links, origins, axes, limits
+    (lower, upper, velocity, effort) and mimics, and the largest difference of the tip pose over
+    seeded configurations within the joint limits. Visuals, collisions, inertia and meshes are
+    ignored. Joints pair by name; a joint left over pairs with one of another name (a rename) that
+    joins the same parent and child links, or else hangs from the same (paired) link with the same
+    type, origin and axis, when no other joint there does. The poses are compared when both chains
+    have the same variables (else the output says why not). --tol (default 1e-9)
+    applies to every number compared: positions in m, rotations and axes in rad,
+    limits and mimic numbers as absolute differences. Exit 2 on bad input.
+
+    JSON keys: a, b, same, tol, differences (a list of {kind, joint, field, a,
+    b}; kind is added, removed, renamed, changed or pose), pose ({base, tip,
+    joints, samples, seed, max_position_error, max_rotation_error,
+    worst_position_q, worst_rotation_q} or null), pose_skipped (why, or null).
+
+    \b
+    Example:
+      screw diff ur5 my_ur5.urdf
+      xacro robot.xacro | screw diff robot.urdf - --tip tool0
+      screw diff a.urdf b.urdf; [ $? -eq 1 ] && echo changed
+      screw diff a.urdf b.urdf --json | jq '.differences[]'
+    """
+    fmt = output_format(as_json, as_csv)
+    report = library.diff(a, b, base=base, tip=tip, tol=tol, samples=samples, seed=seed)
+    out = renderer(fmt, precision=precision)
+    out.render(Compared(report))
+    out.close()
+    if not report.same:
+        click.get_current_context().exit(1)
