@@ -7,7 +7,6 @@ Parse the target (``--position`` with ``--quaternion`` or ``--rpy``, ``--matrix`
 
 from __future__ import annotations
 
-import math
 import re
 
 import click
@@ -21,7 +20,7 @@ from ..parse import number
 from . import configs
 from .commands import _open_input as open_input
 from .messages import warn
-from .options import chain_options, debug_option, output_format, output_options, robot_argument
+from .options import at_least, chain_options, debug_option, finite, output_format, output_options, robot_argument
 from .progress import Progress
 from .render.ik import Solved, renderer
 
@@ -34,21 +33,6 @@ def _numbers(ctx, param, value):
         return None
     flag = param.opts[0]
     return tuple(number(v, f"{flag} value {i + 1}") for i, v in enumerate(value))
-
-
-def _positive(ctx, param, value):
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise click.BadParameter("must be a positive number", ctx=ctx, param=param)
-    return value
-
-
-def _at_least(least: int):
-    def check(ctx, param, value):
-        if value is not None and value < least:
-            raise click.BadParameter(f"must be a whole number >= {least}", ctx=ctx, param=param)
-        return value
-
-    return check
 
 
 def _q0(chain, text: str, deg: bool) -> np.ndarray:
@@ -168,11 +152,11 @@ def _rows(stream, label: str, position_only: bool, deg: bool, progress):
                    "numbers; - is stdin.")
 @click.option("--q0", metavar="Q", help="The first start, n values in one argument ('0 -1.57 ...' or 0,-1.57,...); "
                                          "default: the middle of each joint's range.")
-@click.option("--seed", type=int, default=0, show_default=True, callback=_at_least(0),
+@click.option("--seed", type=int, default=0, show_default=True, callback=at_least(0),
               help="Seed of the random restarts: the same seed gives the same answers.")
-@click.option("--restarts", type=int, default=library.RESTARTS, show_default=True, callback=_at_least(0),
+@click.option("--restarts", type=int, default=library.RESTARTS, show_default=True, callback=at_least(0),
               help="Random starts (within the limits) tried after the first for a target not yet solved.")
-@click.option("--tol", type=float, metavar="T", callback=_positive,
+@click.option("--tol", type=float, metavar="T", callback=finite(positive=True),
               help="Success: position error <= T * max(1 m, robot size), rotation error <= T rad.  [default: 1e-9]")
 @click.option("--deg", is_flag=True, help="Degrees for --rpy and --q0 in, and revolute values out (tables).")
 @click.option("--all", "all_", is_flag=True, help="Every distinct solution found over all the starts (one target).")
