@@ -248,3 +248,11 @@ def test_bad_input_rows_name_the_line(text, message):
     r = run("ur5", "--input", "-", input=text)
     assert r.exit_code == 2
     assert message in r.stderr, r.stderr
+
+
+def test_targets_above_a_bad_line_are_solved_and_printed_first(ur5, ur5_target):
+    text = " ".join(numbers(ur5_target)) + "\n" + "0.3 0 0.5 1 0\n"
+    r = run("ur5", "--input", "-", "--json", input=text)
+    assert r.exit_code == 2 and "line 2: expected 7" in r.stderr
+    (o,) = objects(r)
+    assert o["line"] == 1 and o["success"]

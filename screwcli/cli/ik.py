@@ -99,42 +99,54 @@ def _rows(stream, label: str, position_only: bool, deg: bool, progress):
 
     Each line holds 7 numbers (``x y z qw qx qy qz``), 6 (``x y z roll pitch yaw``, URDF's convention), 3 (with
     ``--position-only``) or 16 (a matrix, row-major), separated by commas or white space; blank lines and lines
-    starting with ``#`` are skipped. With ``--position-only`` a pose's position is used.
+    starting with ``#`` are skipped. With ``--position-only`` a pose's position is used. The targets read before
+    a bad line are yielded before its error is raised.
     """
     allowed = (7, 6, 3, 16) if position_only else (7, 6, 16)
     rows: list[np.ndarray] = []
     lines: list[int] = []
     consumed = 0
-    for lineno, size, text in _lines(stream, label):
-        consumed += size
-        if not text or text.startswith("#"):
-            continue
-        fields = [f for f in re.split(r"[,\s]+", text) if f]
-        if len(fields) not in allowed:
-            want = ", ".join(f"{k} ({COUNTS[k]})" for k in allowed)
-            hint = "" if position_only or len(fields) != 3 else "; 3 numbers need --position-only"
-            raise ScrewError(f"{label}, line {lineno}: expected {want} numbers, got {len(fields)}{hint}")
-        x = np.array([number(f, f"{label}, line {lineno}, column {c + 1}") for c, f in enumerate(fields)])
-        try:
-            if len(x) == 16:
-                g = library.check_targets(x.reshape(4, 4))
-            elif len(x) == 7:
-                g = library.pose(x[:3], quaternion_wxyz=x[3:])
-            elif len(x) == 6:
-                g = library.pose(x[:3], rpy=np.radians(x[3:]) if deg else x[3:])
-            else:
-                g = None
-        except ScrewError as e:
-            raise ScrewError(f"{label}, line {lineno}: {e}") from None
-        rows.append(x[:3] if g is None else g[:3, 3] if position_only else g)
-        lines.append(lineno)
-        if len(rows) >= CHUNK:
-            yield np.array(rows), lines
-            rows, lines = [], []
-            progress(consumed)
+    failure = None
+    try:
+        for lineno, size, text in _lines(stream, label):
+            consumed += size
+            if not text or text.startswith("#"):
+                continue
+            rows.append(_target(text, label, lineno, allowed, position_only, deg))
+            lines.append(lineno)
+            if len(rows) >= CHUNK:
+                yield np.array(rows), lines
+                rows, lines = [], []
+                progress(consumed)
+    except ScrewError as e:  # the targets above the bad line are solved and printed first
+        failure = e
     if rows:
         yield np.array(rows), lines
     progress(consumed)
+    if failure is not None:
+        raise failure
+
+
+def _target(text: str, label: str, lineno: int, allowed, position_only: bool, deg: bool) -> np.ndarray:
+    """One ``--input`` line as a pose ``(4, 4)``, or a position ``(3,)`` with ``--position-only``."""
+    fields = [f for f in re.split(r"[,\s]+", text) if f]
+    if len(fields) not in allowed:
+        want = ", ".join(f"{k} ({COUNTS[k]})" for k in allowed)
+        hint = "" if position_only or len(fields) != 3 else "; 3 numbers need --position-only"
+        raise ScrewError(f"{label}, line {lineno}: expected {want} numbers, got {len(fields)}{hint}")
+    x = np.array([number(f, f"{label}, line {lineno}, column {c + 1}") for c, f in enumerate(fields)])
+    try:
+        if len(x) == 16:
+            g = library.check_targets(x.reshape(4, 4))
+        elif len(x) == 7:
+            g = library.pose(x[:3], quaternion_wxyz=x[3:])
+        elif len(x) == 6:
+            g = library.pose(x[:3], rpy=np.radians(x[3:]) if deg else x[3:])
+        else:
+            return x
+    except ScrewError as e:
+        raise ScrewError(f"{label}, line {lineno}: {e}") from None
+    return g[:3, 3] if position_only else g
 
 
 @click.command("ik")
