@@ -219,3 +219,10 @@ def test_pi_in_input_files(env, tmp_path):
 def test_strict_numbers_on_the_command_line(env):
     one_error(fk_rows(env, "1_0", "0"), "'1_0' is not a number")
     one_error(fk_rows(env, "--home", "--set", "elbow=\u0663"), "not a number")
+
+
+def test_pi_in_scan_set(env):
+    r = screw(env, "scan", "planar_2r", "--vary", "shoulder", "--set", "elbow=pi/2", "--samples", "20", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["fixed"] == {"elbow": math.pi / 2}
+    one_error(screw(env, "scan", "planar_2r", "--vary", "shoulder", "--set", "elbow=1_0"), "'1_0' is not a number")

@@ -76,7 +76,7 @@ def variable_index(chain, name: str, what: str) -> int:
     )
 
 
-def assignments_by_name(chain, assignments, deg: bool = False) -> dict[str, float]:
+def assignments_by_name(chain, assignments, deg: bool) -> dict[str, float]:
     """``--set NAME=VALUE`` options as ``{variable: value}`` in input units, checked: known names (close matches
     and the master of a mimic joint otherwise), each set once, finite numbers or pi expressions (not with
     ``deg`` for a revolute joint)."""

@@ -95,7 +95,7 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
     scale = configs.unit_scale(chain, deg)
     fixed = {name: x * scale[chain.joint_names.index(name)]
-             for name, x in configs.assignments_by_name(chain, assignments).items()}
+             for name, x in configs.assignments_by_name(chain, assignments, deg).items()}
     p = library.plan(chain, _names(vary), fixed)
     held = [i not in p.varied for i in range(chain.n)]
     Limits(chain, strict=False, deg=deg)(p.fixed[None], label="--set", only=held)
