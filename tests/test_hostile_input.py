@@ -226,3 +226,4 @@ def test_pi_in_scan_set(env):
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["fixed"] == {"elbow": math.pi / 2}
     one_error(screw(env, "scan", "planar_2r", "--vary", "shoulder", "--set", "elbow=1_0"), "'1_0' is not a number")
+    one_error(screw(env, "scan", "planar_2r", "--vary", "shoulder", "--set", "elbow=pi/2", "--deg"), "write 90")
