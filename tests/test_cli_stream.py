@@ -112,3 +112,27 @@ def test_a_terminal_gets_colour_and_its_width_no_color_gets_neither_escape(tmp_p
     assert not ANSI.search(out) and "regular (close)" in out
     wide = _on_a_terminal(["fk", "panda", "--input", _rows(tmp_path / "p.txt", 3)], 200)
     assert "yaw (rad)" in ANSI.sub("", wide)
+
+
+@pytest.mark.parametrize("columns", [80, 200])
+def test_robots_fits_the_terminal_and_says_what_works(columns):
+    r = run("robots", env={"COLUMNS": str(columns)})
+    assert r.exit_code == 0
+    lines = r.stdout.splitlines()
+    assert max(len(ln) for ln in lines) <= columns
+    assert ("source" in lines[0]) == (columns >= 120)
+    text = " ".join(r.stdout.split())
+    assert "talos_left_arm 6 6R" in text  # computed: the table's own words said 7R
+    assert re.search(r"iris - - (example-robot-data )?3DR Iris quadrotor with fixed rotors; no default chain: several "
+                     r"possible tips", text), text
+
+
+def test_robots_json_descriptions_are_computed():
+    import json
+
+    rows = {r["name"]: r for r in json.loads(run("robots", "--json").stdout)["robots"]}
+    assert rows["talos_left_arm"]["kinds"] == "6R" and rows["talos_left_arm"]["joints"] == 6
+    assert rows["stanford"]["description"] == "MLS Example 3.9 Stanford arm, RRPRRR"
+    assert rows["iris"]["loads"] is False and rows["iris"]["joints"] is None
+    assert "several possible tips" in rows["iris"]["description"]
+    assert all(r["loads"] == (r["joints"] is not None) for r in rows.values())

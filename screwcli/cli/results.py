@@ -137,8 +137,10 @@ class RobotRow(NamedTuple):
     joints: int | None  # the default chain's variables; None when it cannot be built without --tip
     tip: str | None
     source: str
-    description: str
+    description: str  # computed: what the table names it, and the chain's joint types (or why it has none)
     path: str
+    kinds: str = ""  # the chain's joint types, e.g. "6R", "RRPRRR", "P7R"; "" when the chain does not load
+    loads: bool = True  # whether the default chain loads (no tip to choose, no refused file)
 
 
 class RobotsResult(NamedTuple):
@@ -202,15 +204,47 @@ def check(report, strict: bool = False) -> CheckResult:
     return CheckResult(report._replace(findings=findings), strict=strict)
 
 
+def joint_types(kinds) -> str:
+    """``R`` per revolute or continuous variable, ``P`` per prismatic, runs counted: ``6R``, ``RRRP``, ``P7R``."""
+    letters = "".join("P" if k == "prismatic" else "R" for k in kinds)
+    if len(set(letters)) <= 1 and letters:
+        return f"{len(letters)}{letters[0]}"
+    if len(letters) <= 6:
+        return letters
+    runs, i = [], 0
+    while i < len(letters):
+        j = i
+        while j < len(letters) and letters[j] == letters[i]:
+            j += 1
+        runs.append(f"{j - i if j - i > 1 else ''}{letters[i]}")
+        i = j
+    return "".join(runs)
+
+
+def _label(description: str) -> str:
+    """The name part of a table description (up to its first ``:``, ``;`` or ``(``): the rest may be stale."""
+    cut = min((i for i in (description.find(c) for c in ":;(") if i > 0), default=len(description))
+    return description[:cut].strip().rstrip(",")
+
+
 def robots() -> RobotsResult:
-    """Every robot name, with the number of variables of its default chain (parsed without yourdfpy)."""
+    """Every robot name, with its default chain as computed (parsed without yourdfpy): variables, joint types,
+    or why the name has no default chain."""
     rows = []
     for e in entries():
+        label = _label(e.description)
         try:
             src = loader.read_source(str(e.path))
             tree = loader.read_tree(src, with_model=False)
-            n = loader.build_chain(tree, None, e.tip, source=e.name, default_tip=e.tip).n
-        except ScrewError:
-            n = None
-        rows.append(RobotRow(e.name, n, e.tip, e.source, e.description, str(e.path)))
+            chain = loader.build_chain(tree, None, e.tip, source=e.name, default_tip=e.tip)
+        except ScrewError as err:
+            reason = " ".join(str(err).split()).replace(str(e.path), e.name)
+            if "several possible tips" in reason:
+                reason = "several possible tips, choose one with --tip"
+            rows.append(RobotRow(e.name, None, e.tip, e.source, f"{label}; no default chain: {reason} (screw info "
+                                 f"{e.name} shows the tree)", str(e.path), "", False))
+            continue
+        kinds = joint_types(chain.variable_kinds)
+        rows.append(RobotRow(e.name, chain.n, chain.tip, e.source, f"{label}, {kinds}" if kinds else label,
+                             str(e.path), kinds, True))
     return RobotsResult(tuple(rows))

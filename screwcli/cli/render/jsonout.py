@@ -48,7 +48,7 @@ class JsonRenderer(Renderer):
     def robots(self, result) -> None:
         rows = [
             {"name": r.name, "joints": r.joints, "tip": r.tip, "source": r.source, "description": r.description,
-             "path": r.path}
+             "path": r.path, "kinds": r.kinds, "loads": r.loads}
             for r in result.robots
         ]
         self._emit([{"robots": rows}])

@@ -121,6 +121,11 @@ class StreamTable:
 VERDICT_STYLE = {"regular": "green", "near-singular": "yellow", "singular": "bold red"}
 
 
+def _label_of(row) -> str:
+    """A robots row's description without the joint types the chain column shows."""
+    return row.description.removesuffix(f", {row.kinds}") if row.kinds else row.description
+
+
 class TableRenderer(Renderer):
     def __init__(self, out=None, *, precision: int = 4, deg: bool = False, console: Console | None = None):
         super().__init__(out, precision=precision, deg=deg)
@@ -230,12 +235,18 @@ class TableRenderer(Renderer):
 
     # ------------------------------------------------------------------ commands
     def robots(self, result) -> None:
-        t = self._table("name", "joints", "tip", "source", "description", numeric_from=1)
-        for c in (2, 3, 4):
-            t.columns[c].justify = "left"
-        t.columns[4].no_wrap = False
+        wide = self.console.width >= 120  # the source column only where it fits
+        cols = ["name", "chain", "tip", *(["source"] if wide else []), "about"]
+        t = self._table(*cols, numeric_from=len(cols))
+        t.columns[-1].no_wrap = False
+        t.columns[2].no_wrap = False
+        t.columns[2].overflow = "fold"
+        t.columns[2].max_width = None if wide else 22  # a few tips are 27 characters: fold them at 80 columns
         for r in result.robots:
-            t.add_row(r.name, "?" if r.joints is None else str(r.joints), r.tip or "-", r.source, r.description)
+            works = r.loads and r.joints is not None
+            chain = f"{r.joints} {r.kinds}".strip() if works else "-"
+            about = _label_of(r) if works else Text(r.description, style="yellow")
+            t.add_row(r.name, chain, r.tip or "-", *([r.source] if wide else []), about)
         self.print(t)
 
     def info(self, result) -> None:
