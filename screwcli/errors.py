@@ -1,4 +1,6 @@
-"""The one exception type for failures caused by the user's input."""
+"""The one exception type for failures caused by the user's input, and the hint that names what to type instead."""
+
+import difflib
 
 
 class ScrewError(ValueError):
@@ -16,3 +18,16 @@ class ScrewError(ValueError):
     def __init__(self, message: str = "", *, param: str | None = None):
         super().__init__(message)
         self.param = param
+
+
+def did_you_mean(name: str, options) -> str:
+    """``"; did you mean a, b?"`` with up to three close matches of ``name`` among ``options``, else ``""``.
+
+    Example:
+        >>> did_you_mean("panda_link8", ["panda_link7", "panda_hand", "panda_link0"])
+        '; did you mean panda_link7, panda_link0?'
+        >>> did_you_mean("xyz", ["shoulder", "elbow"])
+        ''
+    """
+    near = difflib.get_close_matches(name, list(options), n=3)
+    return f"; did you mean {', '.join(near)}?" if near else ""

@@ -33,7 +33,7 @@ import numpy as np
 from . import cache as model_cache
 from ._deferred import deferred
 from .chain import Chain, Joint, Limits, TreeJoint
-from .errors import ScrewError
+from .errors import ScrewError, did_you_mean
 from .parse import number, numbers
 from .source import MAX_BYTES, Source, read_source  # noqa: F401  (re-exported: loader.read_source)
 
@@ -367,7 +367,7 @@ class _Reader:
                 if sub.tag in ("joint", "limit") and not near:
                     continue
                 self.note("unknown_attribute", f"joint {joint!r} <{sub.tag}> at line {sub.sourceline} has an unknown "
-                          f"attribute {attr!r} (ignored){_close(attr, sorted(known))}", joint=joint)
+                          f"attribute {attr!r} (ignored){did_you_mean(attr, sorted(known))}", joint=joint)
 
     def joint(self, el, seen_links: set, joints: dict, parent_joint: dict) -> RawJoint:
         label = self.label
@@ -391,7 +391,7 @@ class _Reader:
         for role, link in (("parent", parent), ("child", child)):
             if link not in seen_links:
                 raise URDFError(f"{label}: {where}: its {role} link {link!r} is not a <link> of the robot"
-                                f"{_close(link, seen_links)}", code="unknown_link", joint=name, link=link)
+                                f"{did_you_mean(link, seen_links)}", code="unknown_link", joint=name, link=link)
         if parent == child:
             raise URDFError(f"{label}: {where} joins link {parent!r} to itself", code="cycle", joint=name)
         if child in parent_joint:
@@ -518,7 +518,7 @@ def _resolve_mimics(joints: dict, reader: _Reader) -> dict:
                 break
             if master not in joints:
                 error = ("broken_mimic", f"joint {cur.name!r} mimics {master!r}, which is not a joint"
-                         f"{_close(master, joints)}")
+                         f"{did_you_mean(master, joints)}")
                 break
             mj = joints[master]
             if master in on_path:
@@ -556,11 +556,6 @@ def _resolve_mimics(joints: dict, reader: _Reader) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------- chains
-def _close(name: str, options) -> str:
-    near = difflib.get_close_matches(name, list(options), n=3)
-    return f"; did you mean {', '.join(near)}?" if near else ""
-
-
 def children(tree: Tree) -> dict[str, list[str]]:
     """Each link's child links, in file order."""
     return tree.children
@@ -691,7 +686,7 @@ def choose(tree: Tree, base: str | None, tip: str | None, default_tip: str | Non
     label = tree.label
     for param, link in (("base", base), ("tip", tip)):
         if link is not None and link not in tree.children:
-            raise URDFError(f"{label}: no link named {link!r} (for {param}){_close(link, tree.links)}",
+            raise URDFError(f"{label}: no link named {link!r} (for {param}){did_you_mean(link, tree.links)}",
                             code="unknown_link", link=link, param=param)
     explicit_base = base is not None
     if base is None:

@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import loader
+from .errors import did_you_mean
 from .loader import Finding, URDFError, build_chain, leaves, walk  # noqa: F401  (Finding is part of this module's API)
 
 UNIT_TOL = 1e-6  # |axis| may differ from 1 by this much before we warn
@@ -74,7 +75,7 @@ def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport
         return CheckReport(src.label, src.name, (Finding("error", e.code, str(e), e.joint, e.link),), ())
     for param, link in (("base", base), ("tip", tip)):
         if link is not None and link not in tree.children:
-            raise URDFError(f"{src.label}: no link named {link!r} (for {param}){loader._close(link, tree.links)}",
+            raise URDFError(f"{src.label}: no link named {link!r} (for {param}){did_you_mean(link, tree.links)}",
                             code="unknown_link", link=link, param=param)
     errors = [Finding("error", d.code, str(d), d.joint, d.link) for d in tree.defects.values()]
     warnings = list(tree.notes) + _tree_warnings(tree)

@@ -12,7 +12,7 @@ import pytest
 from screwcli import euler, quaternion, screws, se3, so3, subproblems, velocity
 
 MODULES = ["so3", "se3", "euler", "quaternion", "screws", "velocity", "subproblems", "kinematics", "parse",
-           "_deferred"]
+           "_deferred", "errors"]
 # Each example may use numpy and the math modules by their names, as a reader would after the README's imports.
 GLOBS = {"np": np, "so3": so3, "se3": se3, "euler": euler, "quaternion": quaternion, "screws": screws,
          "velocity": velocity, "subproblems": subproblems}

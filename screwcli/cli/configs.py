@@ -12,7 +12,6 @@ bytes, so ``--input /dev/zero`` ends with an error at line 1 instead of filling 
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Iterator
 from typing import NamedTuple
@@ -20,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..constants import CHUNK
-from ..errors import ScrewError
+from ..errors import ScrewError, did_you_mean
 from ..parse import expression, is_expression
 
 MAX_LINE = 1024 * 1024  # bytes per --input line (a row of 1,000 joint values is about 25 kB)
@@ -46,11 +45,6 @@ def _radians(chain, deg: bool) -> list[bool]:
     return [not deg or k == "prismatic" for k in chain.variable_kinds]
 
 
-def _close(name: str, options) -> str:
-    near = difflib.get_close_matches(name, list(options), n=3)
-    return f"; did you mean {', '.join(near)}?" if near else ""
-
-
 def _expected(chain) -> str:
     names = ", ".join(chain.joint_names) if chain.n else "none"
     return f"{chain.n} joint value{'' if chain.n == 1 else 's'} ({names})"
@@ -71,7 +65,8 @@ def variable_index(chain, name: str, what: str) -> int:
             master = chain.joint_names[j.variable]
             raise ScrewError(f"{what}: joint {name!r} mimics {master!r}; set {master} instead")
     raise ScrewError(
-        f"{what}: {name!r} is not a joint of the chain {chain.base} -> {chain.tip}{_close(name, chain.joint_names)}"
+        f"{what}: {name!r} is not a joint of the chain {chain.base} -> {chain.tip}"
+        f"{did_you_mean(name, chain.joint_names)}"
         f" (joints: {', '.join(chain.joint_names) or 'none'})"
     )
 
