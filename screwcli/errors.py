@@ -25,7 +25,7 @@ def did_you_mean(name: str, options) -> str:
 
     Example:
         >>> did_you_mean("panda_link8", ["panda_link7", "panda_hand", "panda_link0"])
-        '; did you mean panda_link7, panda_link0?'
+        '; did you mean panda_link7, panda_link0, panda_hand?'
         >>> did_you_mean("xyz", ["shoulder", "elbow"])
         ''
     """
