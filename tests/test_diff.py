@@ -276,11 +276,38 @@ def test_cli_json_keys_and_exit_codes(tmp_path):
     assert r.exit_code == 0 and json.loads(r.stdout)["pose"] is None
 
 
+TWO_TIPS = ('<robot name="y"><link name="a"/><link name="b"/><link name="c"/>'
+            '<joint name="jb" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>'
+            '<joint name="jc" type="continuous"><parent link="a"/><child link="c"/><axis xyz="0 1 0"/></joint>'
+            '</robot>')
+
+
 def test_cli_pose_skipped_speaks_of_flags(tmp_path):
-    r = run("diff", PANDA, "panda_collision", "--samples", "5", "--json")
+    a = edited(tmp_path, TWO_TIPS, name="a.urdf")
+    r = run("diff", a, a, "--json")
     out = json.loads(r.stdout)
-    if out["pose_skipped"] is not None:
-        assert "tip=" not in out["pose_skipped"]
+    assert r.exit_code == 0 and out["pose"] is None
+    assert "several possible tips" in out["pose_skipped"] and "--tip" in out["pose_skipped"]
+    assert "tip=" not in out["pose_skipped"]
+    assert diff(a, a, tip="c").pose.joints == ("jc",)
+
+
+def test_no_variables_and_ranges_that_do_not_overlap(tmp_path):
+    fixed = '<robot name="f"><link name="a"/><link name="b"/><joint name="j" type="fixed"><parent link="a"/>' \
+            '<child link="b"/><origin xyz="1 0 0"/></joint></robot>'
+    a = edited(tmp_path, fixed, name="a.urdf")
+    b = edited(tmp_path, fixed, ('xyz="1 0 0"', 'xyz="1 0 0.001"'))
+    r = diff(a, b, samples=3)
+    assert kinds(r) == [("changed", "j", "origin.xyz"), ("pose", None, "position")]
+    assert r.pose.joints == () and r.pose.max_position_error == pytest.approx(1e-3, abs=1e-15)
+    slide = '<robot name="p"><link name="a"/><link name="b"/><joint name="j" type="prismatic"><parent link="a"/>' \
+            '<child link="b"/><axis xyz="1 0 0"/></joint></robot>'
+    a = edited(tmp_path, slide, name="a.urdf")
+    b = edited(tmp_path, slide, ('<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><limit lower="2" upper="3"/>'))
+    r = diff(a, b)
+    assert kinds(r) == [("changed", "j", "limit.lower"), ("changed", "j", "limit.upper")]
+    assert r.pose is None and "do not overlap (A: [-1, 1], B: [2, 3])" in r.pose_skipped
+    assert diff(a, a, samples=50).pose.worst_position_q.max() <= 1.0  # unlimited prismatic: within [-1, 1] m
 
 
 def test_cli_csv_one_row_per_difference(tmp_path):

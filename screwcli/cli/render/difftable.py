@@ -67,7 +67,7 @@ class DiffTable(TableRenderer):
             lines += [
                 f"Tip pose, {p.base} -> {p.tip}, {len(p.joints)} variable{'' if len(p.joints) == 1 else 's'}, "
                 f"{p.samples} sample{'' if p.samples == 1 else 's'} (seed {p.seed}):",
-                f"  largest position difference  {p.max_position_error:.3g} m",
-                f"  largest rotation difference  {p.max_rotation_error:.3g} rad",
+                f"  largest position difference  {self.sig(p.max_position_error)} m",
+                f"  largest rotation difference  {self.sig(p.max_rotation_error)} rad",
             ]
         self.print(*lines)
