@@ -137,3 +137,12 @@ def test_completion_of_set_names_and_vary():
     fk = cli.get_command(ctx, "fk").make_context("fk", ["planar_2r"], parent=ctx, resilient_parsing=True)
     assert [c.value for c in complete_joint(fk, {p.name: p for p in fk.command.params}["assignments"], "")] == [
         "shoulder=", "elbow="]
+
+
+def test_json_writes_0_not_minus_0_and_keeps_non_ascii_readable():
+    from screwcli.cli.render.jsonout import dumps
+
+    out = json.loads(run("fk", "planar_2r", "-0", "-0.0", "--json").stdout)
+    assert all(str(x) != "-0.0" for x in out["q"]) and "-0.0" not in run("fk", "planar_2r", "-0", "0", "--json").stdout
+    assert "-0.0" not in run("jacobian", "planar_2r", "-0", "0", "--json").stdout
+    assert dumps({"joint": "épaule", "q": np.array([-0.0])}) == '{"joint": "épaule", "q": [0.0]}'

@@ -24,17 +24,18 @@ def clean(x):
 
 
 def _plain(x):
+    """A numpy array or scalar as Python numbers; ``-0.0`` becomes ``0.0`` (adding 0.0 does exactly that)."""
     if hasattr(x, "tolist"):  # numpy arrays and scalars
-        return x.tolist()
+        return (x + 0.0).tolist() if getattr(x, "dtype", None) is not None and x.dtype.kind == "f" else x.tolist()
     raise TypeError(f"{type(x).__name__} is not JSON serialisable")
 
 
 def dumps(obj) -> str:
     """One line of JSON; non-finite floats become null (the fast path assumes there are none)."""
     try:
-        return json.dumps(obj, allow_nan=False, default=_plain)
+        return json.dumps(obj, allow_nan=False, default=_plain, ensure_ascii=False)
     except ValueError:
-        return json.dumps(clean(obj), allow_nan=False)
+        return json.dumps(clean(obj), allow_nan=False, ensure_ascii=False)
 
 
 class JsonRenderer(Renderer):
@@ -99,8 +100,8 @@ class JsonRenderer(Renderer):
 
     def fk(self, result) -> None:
         head = self._head(result.batch.header)
-        q, g = result.batch.q.tolist(), result.pose.tolist()  # one conversion per chunk, not per row
-        p, w, rpy, zyz = (a.tolist() for a in (result.pose[:, :3, 3], result.quaternion_wxyz, result.rpy, result.zyz))
+        q, g = _plain(result.batch.q), _plain(result.pose)  # one conversion per chunk, not per row
+        p, w, rpy, zyz = map(_plain, (result.pose[:, :3, 3], result.quaternion_wxyz, result.rpy, result.zyz))
         self._emit(
             {**head, "q": q[i], "pose": g[i], "position": p[i], "quaternion_wxyz": w[i], "rpy": rpy[i],
              "euler_zyz": zyz[i]}
@@ -109,7 +110,7 @@ class JsonRenderer(Renderer):
 
     def jacobian(self, result) -> None:
         head = self._head(result.batch.header)
-        q, J = result.batch.q.tolist(), result.jacobian.tolist()
+        q, J = _plain(result.batch.q), _plain(result.jacobian)
         self._emit(
             {**head, "q": q[i], "frame": result.frame, "rows": list(ROWS), "jacobian": J[i]}
             for i in range(result.batch.size)
