@@ -20,6 +20,17 @@ TIMEOUT = 60
 TALOS = erd("talos_data/robots/talos_reduced.urdf")
 
 
+def _default_signals() -> None:
+    """In the child: SIGINT, SIGTERM and SIGHUP as a terminal would deliver them.
+
+    A process started in the background by a non-interactive shell (a CI runner, ``cmd &``, nohup) inherits
+    these signals ignored, and screw rightly keeps an ignored signal ignored; the tests are about a process
+    that can be interrupted, so they give their children the default dispositions whatever their own are.
+    """
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)
+
+
 def _env(cache_dir: Path | None = None) -> dict:
     env = dict(os.environ, NO_COLOR="1")
     if cache_dir is None:
@@ -32,7 +43,8 @@ def _env(cache_dir: Path | None = None) -> dict:
 
 def _interrupt_after(cmd, delay: float, signum=signal.SIGINT, env=None, stdin=subprocess.DEVNULL):
     """Start ``cmd``, send ``signum`` after ``delay`` seconds; ``(sent while running, returncode, stdout, stderr)``."""
-    p = subprocess.Popen(cmd, env=env, stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.Popen(cmd, env=env, stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         preexec_fn=_default_signals)
     try:
         time.sleep(delay)
         running = p.poll() is None
@@ -64,7 +76,8 @@ main()
 @pytest.mark.parametrize("module", ["trimesh.voxel", "yourdfpy"])
 def test_sigint_during_an_import_that_swallows_it(module):
     code = TRIP.format(module=module, args=["info", "planar_2r"])
-    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=TIMEOUT)
+    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=TIMEOUT,
+                       preexec_fn=_default_signals)
     assert (r.returncode, r.stderr, r.stdout) == (130, "screw: error: interrupted\n", "")
 
 
@@ -136,7 +149,8 @@ def _cache_is_whole(d: Path) -> list[str]:
 @pytest.mark.parametrize("sig, code", [("SIGTERM", -signal.SIGTERM), ("SIGINT", 130), ("SIGHUP", -signal.SIGHUP)])
 def test_a_signal_during_a_cache_write_leaves_no_partial_entry(tmp_path, sig, code):
     d = tmp_path / "cache"
-    r = subprocess.run([sys.executable, "-c", MID_WRITE.format(sig=sig)], env=_env(d), capture_output=True,
+    r = subprocess.run([sys.executable, "-c", MID_WRITE.format(sig=sig)], env=_env(d), preexec_fn=_default_signals,
+                       capture_output=True,
                        text=True, timeout=TIMEOUT)
     assert r.returncode == code, r.stderr
     assert r.stderr == ("screw: error: interrupted\n" if sig == "SIGINT" else "")
