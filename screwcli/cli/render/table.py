@@ -196,6 +196,10 @@ class TableRenderer(Renderer):
         for r, row in enumerate(M):
             grid.add_row(label if r == 0 else "", *(self.num(x) for x in row))
 
+    def _width_of(self, t: Table) -> int:
+        """The columns a no-wrap table needs, whatever the console's width."""
+        return self.console.measure(t, options=self.console.options.update_width(10_000)).maximum
+
     def print(self, *things) -> None:
         """Print, never cutting a number short: a table wider than the console gets the width it needs."""
         for t in things:
@@ -352,10 +356,16 @@ class TableRenderer(Renderer):
         h = b.header
         for i in range(b.size):
             where = "" if b.single else f"line {self._where(b, i)}: "
+            J = result.jacobian[i]
             t = self._table("", *h.joints)
             for r, name in enumerate(ROWS):
-                t.add_row(name, *(self.num(x) for x in result.jacobian[i, r]))
+                t.add_row(name, *(self.num(x) for x in J[r]))
             caption = f"{where}{result.frame} Jacobian, one column per joint rate (per rad or m)"
+            if self._width_of(t) > self.console.width:  # too wide for the terminal: one row per joint instead
+                t = self._table("joint", *ROWS)
+                for name, col in zip(h.joints, J.T, strict=True):
+                    t.add_row(name, *(self.num(x) for x in col))
+                caption = f"{where}{result.frame} Jacobian, transposed to fit: one row per joint rate (per rad or m)"
             if b.single:
                 self.print(self._title(h), "", self._q_table(h, b.q[0]), "", caption, t)
             else:
