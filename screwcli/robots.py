@@ -238,7 +238,8 @@ def _looks_like_path(robot: str) -> bool:
 def resolve(robot: str | os.PathLike) -> tuple[Path, RobotEntry | None]:
     """Turn ``ROBOT`` (a URDF path or a robot name) into a file path, and its entry when it is one of ours.
 
-    An existing path wins over a name, so a file called ``panda`` in the working directory is read as a file.
+    An existing file wins over a name, so a file called ``panda`` in the working directory is read as a file
+    (the CLI says so on stderr); a directory never hides a name (``ur5/`` beside ``screw ur5``).
 
     Args:
         robot: a path to a URDF file, or a name from ``screw robots``.
@@ -255,7 +256,7 @@ def resolve(robot: str | os.PathLike) -> tuple[Path, RobotEntry | None]:
     if isinstance(text, bytes):
         text = os.fsdecode(text)
     path = Path(text).expanduser()
-    if text and path.exists():
+    if text and path.exists() and not (path.is_dir() and lookup(text) is not None):
         if path.is_dir():
             raise ScrewError(f"{text} is a directory, not a URDF file")
         return path, _entry_for_path(path)

@@ -133,8 +133,8 @@ def read_source(robot) -> Source:
         if not data.strip():
             raise ScrewError("<stdin>: empty input; pipe a URDF in, e.g. xacro robot.xacro | screw fk - ...")
         return Source(data, "<stdin>", None, None, None)
-    if os.path.exists(robot):
-        path, entry = robot, None
+    if os.path.exists(robot) and not (os.path.isdir(robot) and robots.lookup(robot) is not None):
+        path, entry = robot, None  # an existing file wins over a name; a directory never hides one
     else:
         path, entry = robots.resolve(robot)
     # A name says more than its site-packages path; a path the user typed is shown as typed.

@@ -7,6 +7,7 @@ singularity). ``--debug`` (or ``SCREW_DEBUG=1``) shows the traceback of an unexp
 
 from __future__ import annotations
 
+import errno
 import importlib
 import os
 import signal
@@ -18,10 +19,11 @@ import click
 
 from .. import __version__
 from ..errors import ScrewError
-from .messages import flag_words
+from .messages import error, flag_words
 
 USAGE = 2  # exit code for bad usage or bad input
 INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+_CANNOT_WRITE = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO)  # output that cannot be written
 BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a process killed by SIGPIPE (`... | head -1`)
 
 
@@ -115,7 +117,10 @@ class ScrewGroup(click.Group):
         except _BrokenPipe:
             code = _quiet_broken_pipe()
         except Exception as e:
-            if _debugging(args):
+            if isinstance(e, OSError) and e.errno in _CANNOT_WRITE:  # a full disk, /dev/full: not a bug of ours
+                _quiet_broken_pipe()  # what is still buffered must not fail again in the final flush
+                code = _fail(f"cannot write the output: {e.strerror or e}", USAGE)
+            elif _debugging(args):
                 _traceback()
                 code = _fail(f"unexpected {type(e).__name__}: {_one_line(e)} (this is a bug)", USAGE)
             else:
@@ -141,7 +146,7 @@ def _traceback() -> None:
 
 
 def _fail(message: str, code: int) -> int:
-    click.echo(f"screw: error: {message}", err=True)
+    error(message)
     return code
 
 

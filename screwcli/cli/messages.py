@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+import os
 import re
 
 import click
 
 
+def label(word: str, colour: str) -> str:
+    """``word`` in ``colour`` for a terminal; click strips the colour when stderr is not one, and NO_COLOR drops it."""
+    if os.environ.get("NO_COLOR"):
+        return word
+    return click.style(word, fg=colour, bold=True)
+
+
 def warn(message: str) -> None:
-    click.echo(f"screw: warning: {message}", err=True)
+    click.echo(f"screw: {label('warning:', 'yellow')} {message}", err=True)
+
+
+def error(message: str) -> None:
+    click.echo(f"screw: {label('error:', 'red')} {message}", err=True)
 
 
 # the library's parameters that are flags here; its messages write them as ``tip=LINK`` or ``(for tip)``

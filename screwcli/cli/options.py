@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+import os
 import re
+import sys
 
 import click
 from click.shell_completion import CompletionItem
@@ -11,7 +13,8 @@ from click.shell_completion import CompletionItem
 from .. import load
 from ..loader import read_source, read_tree
 from ..parse import is_expression
-from ..robots import entries
+from ..robots import entries, lookup
+from .messages import note, warn
 
 # A token that is a negative number (Q values such as -1.57, -.5, -1e-3, -inf, or -pi/2), not an option.
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
@@ -48,7 +51,9 @@ class ScrewCommand(click.Command):
                 break
             if tok.startswith("-") and tok != "-" and not NEGATIVE_NUMBER.match(tok) and not is_expression(tok):
                 options.append(tok)
-                if "=" not in tok and takes_value.get(tok, False) and i + 1 < len(args):
+                if "=" not in tok and takes_value.get(tok, False):
+                    if i + 1 == len(args):  # else click would take the "--" added below as its value
+                        raise click.BadOptionUsage(tok, f"Option '{tok}' requires an argument.", ctx=ctx)
                     options.append(args[i + 1])
                     i += 1
             else:
@@ -109,7 +114,18 @@ def _compose(*decorators):
     return apply
 
 
-robot_argument = click.argument("robot", metavar="ROBOT", shell_complete=complete_robot)
+def announce_robot(ctx, param, value):
+    """Say on stderr what ROBOT will read when a person could be surprised: a URDF from standard input at a
+    terminal (the command waits for it), or a file in the working directory that hides a robot name."""
+    if value == "-" and sys.stdin is not None and sys.stdin.isatty():
+        note("reading a URDF from standard input (end it with Ctrl-D)")
+    elif value and value != "-" and os.path.isfile(value) and lookup(value) is not None:
+        warn(f"{value!r} is the file {os.path.abspath(value)}, not the robot name {value}: move or rename the file "
+             "to use the name")
+    return value
+
+
+robot_argument = click.argument("robot", metavar="ROBOT", shell_complete=complete_robot, callback=announce_robot)
 
 chain_options = _compose(
     click.option("--base", metavar="LINK", shell_complete=complete_link, help="Base link (default: the URDF root)."),
