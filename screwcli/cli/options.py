@@ -51,11 +51,13 @@ class ScrewCommand(click.Command):
                 break
             if tok.startswith("-") and tok != "-" and not NEGATIVE_NUMBER.match(tok) and not is_expression(tok):
                 options.append(tok)
-                if "=" not in tok and takes_value.get(tok, False):
-                    if i + 1 == len(args):  # else click would take the "--" added below as its value
-                        raise click.BadOptionUsage(tok, f"Option '{tok}' requires an argument.", ctx=ctx)
+                if "=" not in tok and takes_value.get(tok, False) and i + 1 < len(args):
                     options.append(args[i + 1])
                     i += 1
+                elif "=" not in tok and takes_value.get(tok, False) and not ctx.resilient_parsing:
+                    # else click would take the "--" added below as its value; while completing, the value is
+                    # what the shell asks for, so the parse goes on
+                    raise click.BadOptionUsage(tok, f"Option '{tok}' requires an argument.", ctx=ctx)
             else:
                 positionals.append(tok)
             i += 1
