@@ -3,9 +3,14 @@ real robots at ``COLUMNS=80`` and 200, every line at most as wide as the termina
 
 from __future__ import annotations
 
+import subprocess
+
+import numpy as np
 import pytest
 from test_cli import run
 from test_cli_render import golden
+
+from screwcli.cli.render.scan import Invocation
 
 PANDA_Q = ["0", "-0.3", "0", "-1.5", "0", "1.5", "0.7"]
 UR5_Q = ["0", "-1.57", "1.2", "0", "0", "0"]
@@ -36,7 +41,44 @@ FIT = [
     ("jacobian", "panda", *PANDA_Q),
     ("jacobian", "panda", *PANDA_Q, "--frame", "body"),
     ("jacobian", "ur5", *UR5_Q),
+    ("fk", "panda", *PANDA_Q),
+    ("fk", "ur5", *UR5_Q),
+    ("singular", "panda", *PANDA_Q),
+    ("singular", "ur5", *UR5_Q),
+    ("singular", "ur5", *UR5_Q, "--measure", "sigma_min:linear", "--threshold", "0.001"),
+    ("info", "panda"),
+    ("info", "ur5"),
+    ("info", "hextilt"),  # joint names of 32 characters
+    ("check", "panda"),
+    ("check", "ur5"),
+    ("scan", "panda", "--samples", "64"),
+    ("scan", "ur5", "--samples", "64"),
 ]
+
+
+@pytest.mark.parametrize("columns", [80, 200])
+def test_singular_and_long_joint_names_at_80_and_200(columns):
+    out = _lines(columns, "singular", "ur5", *UR5_Q)
+    assert max(map(len, out.splitlines())) <= columns
+    golden(f"singular_ur5_{columns}.txt", out)
+    out = _lines(columns, "info", "hextilt")
+    assert max(map(len, out.splitlines())) <= columns
+    golden(f"info_hextilt_{columns}.txt", out)
+    # at 80 the axes and the points, the v and the omega parts of the twists, are tables of their own
+    assert ("axis z   point x" in out) == (columns == 200)
+
+
+def test_scan_commands_fold_into_one_shell_command():
+    how = Invocation("panda", tip="panda hand")
+    q = np.random.default_rng(5).uniform(-3, 3, 7)
+    lines = how.command_lines(q, 80)
+    assert len(lines) > 1 and all(len(ln) <= 80 for ln in lines)
+    assert all(ln.endswith(" \\") for ln in lines[:-1])
+    # the shell reads the folded lines as the one command: same words
+    text = "\n".join(lines).replace("screw singular", "printf '%s\\n' singular", 1)
+    words = subprocess.run(["bash", "-c", text], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert words == ["singular", "panda", *map(repr, q.tolist()), "--tip", "panda hand"]
+    assert how.command_lines(q, 1000) == [how.command(q)]
 
 
 @pytest.mark.parametrize("args", FIT, ids=[" ".join(a[:2]) for a in FIT])

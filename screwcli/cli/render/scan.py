@@ -23,6 +23,22 @@ class Invocation:
 
     def command(self, q) -> str:
         """``screw singular ROBOT q1 ... qn`` (full precision; ``repr`` round-trips) with the chain's options."""
+        return " ".join(self.words(q))
+
+    def command_lines(self, q, width: int) -> list[str]:
+        """:meth:`command` folded between words into lines of at most ``width`` characters (where no word is
+        longer), each but the last ending in a shell line continuation, so it still pastes as one command."""
+        lines, line = [], ""
+        for w in self.words(q):
+            if line and len(line) + 1 + len(w) + 2 > width:
+                lines.append(line + " \\")
+                line = "    " + w
+            else:
+                line = f"{line} {w}" if line else w
+        return [*lines, line]
+
+    def words(self, q) -> list[str]:
+        """The shell words of :meth:`command`, each quoted."""
         words = ["screw", "singular", shlex.quote(self.robot), *(repr(float(x)) for x in q)]
         if self.base is not None:
             words += ["--base", shlex.quote(self.base)]
@@ -30,7 +46,7 @@ class Invocation:
             words += ["--tip", shlex.quote(self.tip)]
         if self.tol is not None:
             words += ["--tol", repr(float(self.tol))]
-        return " ".join(words)
+        return words
 
 
 def _count(n: int, total: int) -> dict:

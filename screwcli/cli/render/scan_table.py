@@ -105,7 +105,8 @@ class ScanTable:
                           self.num(float(rep.sigma_min)), cases)
             c.print(t)
             for w in r.worst:
-                c.print(how.command(w.q), soft_wrap=True, highlight=False, markup=False)
+                for line in how.command_lines(w.q, c.width):
+                    c.print(line, soft_wrap=True, highlight=False, markup=False)
 
     def _histogram(self, r, table, Text) -> None:
         h = r.histogram

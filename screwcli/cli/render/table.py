@@ -14,7 +14,7 @@ import textwrap
 
 import click
 from rich import box
-from rich.console import Console
+from rich.console import Console, Group
 from rich.table import Table
 from rich.text import Text
 from rich.tree import Tree
@@ -200,6 +200,21 @@ class TableRenderer(Renderer):
         """The columns a no-wrap table needs, whatever the console's width."""
         return self.console.measure(t, options=self.console.options.update_width(10_000)).maximum
 
+    def _joint_table(self, names, headers, rows):
+        """One row of numbers per joint; wider than the console (long joint names), the first half of the
+        columns and then the second half, in two tables."""
+        def build(cols):
+            t = self._table("joint", *(headers[k] for k in cols))
+            for name, row in zip(names, rows, strict=True):
+                t.add_row(name, *(self.num(row[k]) for k in cols))
+            return t
+
+        t = build(range(len(headers)))
+        if self._width_of(t) <= self.console.width:
+            return t
+        half = len(headers) // 2
+        return Group(build(range(half)), Text(""), build(range(half, len(headers))))
+
     def print(self, *things) -> None:
         """Print, never cutting a number short: a table wider than the console gets the width it needs."""
         for t in things:
@@ -270,12 +285,10 @@ class TableRenderer(Renderer):
                 follows = [f"{self.num(j.multiplier)} {master} + {self.value(j.offset, j.kind)}" if j.mimic else "-"]
             lower, upper = ("-", "-") if j.mimic else (self.value(lim.lower, j.kind), self.value(lim.upper, j.kind))
             t.add_row(j.name, j.kind, *follows, self.num(result.pitch[i]), lower, upper, self.unit(j.kind))
-        a = self._table("joint", "axis x", "axis y", "axis z", "point x", "point y", "point z")
-        for j in c.joints:
-            a.add_row(j.name, *(self.num(v) for v in (*j.axis, *j.point)))
-        x = self._table("joint", *ROWS)
-        for i, j in enumerate(c.joints):
-            x.add_row(j.name, *(self.num(v) for v in c.twists[i]))
+        names = [j.name for j in c.joints]
+        a = self._joint_table(names, ("axis x", "axis y", "axis z", "point x", "point y", "point z"),
+                              [(*j.axis, *j.point) for j in c.joints])
+        x = self._joint_table(names, ROWS, c.twists)
         g = self._grid(4)
         self._matrix_rows(g, "g_st(0)", c.home)
         self.print(
@@ -386,9 +399,10 @@ class TableRenderer(Renderer):
                                                                   else "")
             test = f"{m} = {self.sig(result.value[0])} {'<' if near else '>='} {result.limit:g}"
             if result.threshold is None:
-                test += " (a flag: no --threshold)"
+                test += " (flag: no --threshold)"
             g = self._grid(1)
             g.columns[1].justify = "left"
+            g.columns[1].no_wrap = False  # many singular values, a long test: fold between words, never cut one
             g.add_row("verdict", Text(text, style=VERDICT_STYLE[verdict if verdict == "singular" or not near
                                                                 else "near-singular"]))
             g.add_row("singular values", "  ".join(self.sig(x) for x in r.singular_values))
