@@ -49,6 +49,7 @@ FIT = [
     ("info", "panda"),
     ("info", "ur5"),
     ("info", "hextilt"),  # joint names of 32 characters
+    ("jacobian", "hextilt", "0.1", "0.2", "0.3", "0.4", "0.5"),  # transposed and split in v and omega
     ("check", "panda"),
     ("check", "ur5"),
     ("scan", "panda", "--samples", "64"),

@@ -375,9 +375,7 @@ class TableRenderer(Renderer):
                 t.add_row(name, *(self.num(x) for x in J[r]))
             caption = f"{where}{result.frame} Jacobian, one column per joint rate (per rad or m)"
             if self._width_of(t) > self.console.width:  # too wide for the terminal: one row per joint instead
-                t = self._table("joint", *ROWS)
-                for name, col in zip(h.joints, J.T, strict=True):
-                    t.add_row(name, *(self.num(x) for x in col))
+                t = self._joint_table(h.joints, ROWS, J.T)  # long joint names: the v rows, then the omega rows
                 caption = f"{where}{result.frame} Jacobian, transposed to fit: one row per joint rate (per rad or m)"
             if b.single:
                 self.print(self._title(h), "", self._q_table(h, b.q[0]), "", caption, t)
