@@ -132,7 +132,7 @@ def check(robot, base, tip, strict, as_json, as_csv, precision, debug):
 
 # ---------------------------------------------------------------------------------------------- fk, jacobian, singular
 @contextmanager
-def _open_input(name: str):
+def open_input(name: str):
     """``(stream, label, size)`` for ``--input``: a binary stream of a file, or of standard input for ``-``.
 
     Any file that can be read in order will do (a FIFO or ``<(...)`` streams); lines are bounded by
@@ -210,7 +210,7 @@ def run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_file
         limits(qa)
         r.render(build(chain, results.Batch(header, qa, (), 0, True)))
     else:
-        with _open_input(input_file) as (stream, label, size), Progress(label, size) as bar:
+        with open_input(input_file) as (stream, label, size), Progress(label, size) as bar:
             try:
                 for rows in configs.read_rows(stream, label, chain, deg, progress=bar.update):
                     limits(rows.q, rows.lines, label)

@@ -15,7 +15,7 @@ from .. import load
 from ..errors import ScrewError
 from ..scene import ELLIPSOIDS, scene
 from . import configs
-from .commands import Limits, _open_input
+from .commands import Limits, open_input
 from .options import ScrewCommand, chain_options, debug_option, q_options, robot_argument
 from .pictures import check_output, size_option
 
@@ -82,7 +82,7 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
         limits(Q)
     else:
         rows, source = [], input_file
-        with _open_input(input_file) as (stream, label, _):
+        with open_input(input_file) as (stream, label, _):
             try:
                 for chunk in configs.read_rows(stream, label, chain, deg):
                     limits(chunk.q, chunk.lines, label)

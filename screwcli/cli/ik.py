@@ -18,7 +18,7 @@ from ..constants import CHUNK
 from ..errors import ScrewError
 from ..parse import number
 from . import configs
-from .commands import _open_input as open_input
+from .commands import open_input
 from .messages import warn
 from .options import at_least, chain_options, debug_option, finite, output_format, output_options, robot_argument
 from .progress import Progress
