@@ -24,17 +24,19 @@ __version__ = "0.1.0"
 
 # name -> (module, attribute): resolved by __getattr__ on first use, then kept in the package's namespace.
 _FUNCTIONS = {
-    "Chain": ("chain", "Chain"),
-    "check": ("validate", "check"),
-    "analyze": ("singularity", "analyze"),
+    "Chain": ("model.chain", "Chain"),
+    "check": ("analysis.validate", "check"),
+    "analyze": ("analysis.singularity", "analyze"),
 }
-_MODULES = (
-    "so3", "se3", "euler", "quaternion", "screws", "velocity", "subproblems", "kinematics", "constants", "parse",
-    "errors",
-    "chain", "ik", "loader", "source", "robots", "cache",
-    "singularity", "conditioning", "extremes", "cases", "prefilter", "scan", "validate", "export",
-    "scene", "gridmap", "diff",
-)
+# The modules by their short names (``screwcli.so3``), each living in the folder of its layer.
+_MODULES = {
+    "errors": "errors", "constants": "constants",
+    **{m: f"lie.{m}" for m in ("so3", "se3", "euler", "quaternion", "screws", "velocity")},
+    **{m: f"kinematics.{m}" for m in ("conditioning", "extremes", "subproblems", "ik")},
+    **{m: f"model.{m}" for m in ("parse", "source", "robots", "loader", "cache", "chain")},
+    **{m: f"analysis.{m}" for m in ("singularity", "cases", "prefilter", "scan", "gridmap", "diff", "export",
+                                     "scene", "validate")},
+}
 
 __all__ = [  # the functions and classes, then the modules (test_public checks both lists against it)
     "Chain", "ScrewError", "__version__", "analyze", "check", "load",
@@ -59,12 +61,17 @@ def load(robot, base: str | None = None, tip: str | None = None, *, cache: bool 
     Raises:
         ScrewError: for every failure caused by the input.
     """
-    return importlib.import_module(".loader", __name__).load(robot, base=base, tip=tip, cache=cache)
+    return importlib.import_module(".model.loader", __name__).load(robot, base=base, tip=tip, cache=cache)
+
+
+_FOLDERS = ("lie", "kinematics", "model", "analysis", "cli")
 
 
 def __getattr__(name: str):
+    if name in _FOLDERS:
+        return importlib.import_module(f".{name}", __name__)
     if name in _MODULES:
-        value = importlib.import_module(f".{name}", __name__)
+        value = importlib.import_module(f".{_MODULES[name]}", __name__)
     elif name in _FUNCTIONS:
         module, attr = _FUNCTIONS[name]
         value = getattr(importlib.import_module(f".{module}", __name__), attr)

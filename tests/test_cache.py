@@ -168,7 +168,7 @@ def test_entry_records_what_it_was_built_from():
 
 
 def test_non_finite_chain_is_never_written(monkeypatch):
-    monkeypatch.setattr(screwcli.chain.Chain, "to_dict", lambda self: {"home": [[float("inf")]]})
+    monkeypatch.setattr(screwcli.model.chain.Chain, "to_dict", lambda self: {"home": [[float("inf")]]})
     screwcli.load("planar_2r")
     assert _entries() == []
 
@@ -211,7 +211,8 @@ def test_entry_symlinked_to_a_good_entry_is_not_followed(tmp_path):
     real = tmp_path / "elsewhere.json"
     entry.rename(real)
     entry.symlink_to(real)
-    r = _run("import screwcli.source as s, screwcli.cache as c; k = c.key(s.read_source('planar_2r').digest, "
+    r = _run("import screwcli.model.source as s, screwcli.model.cache as c; "
+             "k = c.key(s.read_source('planar_2r').digest, "
              "None, None, None, 'planar_2r'); print(c.get(k))", tmp_path)
     assert r.stdout.strip() == "None", r.stderr
 
@@ -330,7 +331,7 @@ def test_editing_the_loader_misses_every_old_entry(tmp_path):
 
     first = run()
     assert run() == first and len(first) == 1
-    with open(pkg / "loader.py", "a") as f:
+    with open(pkg / "model" / "loader.py", "a") as f:
         f.write("\n# an edit\n")
     second = run()
     assert len(second) == 2 and first < second

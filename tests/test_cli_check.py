@@ -1,4 +1,4 @@
-"""``screw check`` and :mod:`screwcli.validate`: errors (exit 1), warnings, and what is bad input (exit 2)."""
+"""``screw check`` and :mod:`screwcli.analysis.validate`: errors (exit 1), warnings, and what is bad input (exit 2)."""
 
 from __future__ import annotations
 

@@ -86,7 +86,8 @@ def test_a_command_imports_only_its_own_module():
 import sys
 from screwcli.cli import cli
 cli.main(["fk", "planar_2r", "0.1", "0.2", "--json"], standalone_mode=False)
-print("LOADED", [m for m in ("screwcli.cli.scan", "screwcli.scan", "rich.console", "yourdfpy") if m in sys.modules])
+print("LOADED", [m for m in ("screwcli.cli.scan", "screwcli.analysis.scan", "rich.console", "yourdfpy")
+                 if m in sys.modules])
 """
     r = python(code, {"SCREW_NO_CACHE": ""})
     assert r.returncode == 0, r.stderr

@@ -71,7 +71,7 @@ def test_position_and_quaternion_json(ur5, ur5_target):
 
 def test_rpy_in_degrees_and_radians_and_matrix_give_the_same_target(ur5_target):
     g = ur5_target
-    rpy = screwcli.euler.matrix_to_rpy(g[:3, :3])
+    rpy = screwcli.lie.euler.matrix_to_rpy(g[:3, :3])
     rad = objects(ok("ur5", "--position", *numbers(g[:3, 3]), "--rpy", *numbers(rpy), "--json"))[0]
     deg = objects(ok("ur5", "--position", *numbers(g[:3, 3]), "--rpy", *numbers(np.degrees(rpy)), "--deg",
                      "--json"))[0]
@@ -152,7 +152,7 @@ def test_input_rows_of_every_kind_streamed(tmp_path, ur5):
     Q = rng.uniform(-1, 1, (4, 6))
     g = ur5.fk(Q)
     quat = quaternion.from_matrix(g[:, :3, :3])
-    rpy = screwcli.euler.matrix_to_rpy(g[:, :3, :3])
+    rpy = screwcli.lie.euler.matrix_to_rpy(g[:, :3, :3])
     lines = ["# x y z and an orientation", " ".join(numbers(np.r_[g[0, :3, 3], quat[0]])), "",
              ",".join(numbers(np.r_[g[1, :3, 3], rpy[1]])), " ".join(numbers(g[2])),
              " ".join(numbers(np.r_[g[3, :3, 3], quat[3]]))]

@@ -11,8 +11,8 @@ import pytest
 from test_cli import fails, run
 
 import screwcli
-from screwcli.chain import Chain
 from screwcli.cli import configs, progress
+from screwcli.model.chain import Chain
 
 ROWS = np.array([[0.0, 0.0, 0.0, 0.0], [0.3, -0.7, 1.1, -0.2], [-1.0, 0.5, 0.0, -0.1]])
 

@@ -21,11 +21,11 @@ from test_cli import run
 
 import screwcli
 from screwcli import validate
+from screwcli.analysis.scan import Measure
 from screwcli.cli import render, results
 from screwcli.cli.render.csvout import cell
 from screwcli.cli.render.jsonout import clean, dumps
 from screwcli.cli.render.table import TableRenderer
-from screwcli.scan import Measure
 
 GOLDEN = Path(__file__).parent / "golden"
 

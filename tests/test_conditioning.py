@@ -1,6 +1,6 @@
-"""Tests of screwcli.conditioning's fast path on the spectra that are hard for it: clusters, grading, scale.
+"""Tests of screwcli.kinematics.conditioning's fast path on the spectra that are hard for it: clusters, grading, scale.
 
-The fast path (screwcli.extremes) finds sigma_min and sigma_max as the extreme roots of det(B^T B - y I) by
+The fast path (screwcli.kinematics.extremes) finds sigma_min and sigma_max as the extreme roots of det(B^T B - y I) by
 Laguerre's iteration; clustered roots are where such an iteration goes wrong (a nearly isotropic matrix, all
 six singular values within 1e-8 of each other, gave sigma_min wrong by ~1e-8 relative), and entries beyond
 ~1e150 overflowed its squares. Two oracles, neither sharing code with ours:
@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from screwcli.conditioning import R_EXACT, RTOL, conditioning, manipulability, rank
+from screwcli.kinematics.conditioning import R_EXACT, RTOL, conditioning, manipulability, rank
 
 RNG = np.random.default_rng(20261215)
 EPS = np.finfo(float).eps

@@ -1,4 +1,5 @@
-"""``screw diff`` and :func:`screwcli.diff.diff`: real edits of example-robot-data's UR5 and Panda, checked against
+"""``screw diff`` and :func:`screwcli.analysis.diff.diff`: real edits of example-robot-data's UR5 and Panda, checked
+against
 yourdfpy's transform graph of the two files and against the distance an origin was moved."""
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from conftest import erd
 from test_cli import run
 
 from screwcli import ScrewError
-from screwcli.diff import TOL, diff, rotation_angle
+from screwcli.analysis.diff import TOL, diff, rotation_angle
 
 UR5 = erd("ur_description/urdf/ur5_robot.urdf")
 PANDA = erd("panda_description/urdf/panda.urdf")

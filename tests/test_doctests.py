@@ -11,8 +11,8 @@ import pytest
 
 from screwcli import euler, quaternion, screws, se3, so3, subproblems, velocity
 
-MODULES = ["so3", "se3", "euler", "quaternion", "screws", "velocity", "subproblems", "kinematics", "parse",
-           "_deferred", "errors"]
+MODULES = ["lie.so3", "lie.se3", "lie.euler", "lie.quaternion", "lie.screws", "lie.velocity",
+           "kinematics.subproblems", "kinematics.engine", "model.parse", "_deferred", "errors"]
 # Each example may use numpy and the math modules by their names, as a reader would after the README's imports.
 GLOBS = {"np": np, "so3": so3, "se3": se3, "euler": euler, "quaternion": quaternion, "screws": screws,
          "velocity": velocity, "subproblems": subproblems}
@@ -30,7 +30,8 @@ def test_docstring_examples(name):
     assert runner.failures == 0, "".join(report)
 
 
-@pytest.mark.parametrize("name", ["so3", "se3", "euler", "quaternion", "screws", "velocity", "subproblems"])
+@pytest.mark.parametrize("name", ["lie.so3", "lie.se3", "lie.euler", "lie.quaternion", "lie.screws", "lie.velocity",
+                                  "kinematics.subproblems"])
 def test_every_math_function_has_an_example(name):
     module = importlib.import_module(f"screwcli.{name}")
     functions = [n for n in module.__all__ if inspect.isfunction(getattr(module, n))]

@@ -12,9 +12,9 @@ from conftest import erd
 from scipy.linalg import expm
 
 import screwcli
-from screwcli import kinematics
-from screwcli.chain import Chain
-from screwcli.kinematics import Engine, Kinematics, reference_fk_jacobian
+from screwcli.kinematics import engine as kinematics
+from screwcli.kinematics.engine import Engine, Kinematics, reference_fk_jacobian
+from screwcli.model.chain import Chain
 
 ROBOTS = [
     ("scara", None),  # RRRP: a prismatic joint
@@ -26,7 +26,7 @@ ROBOTS = [
 
 
 def _hat(xi):
-    """The 4x4 se(3) matrix, written out here so the oracle does not lean on screwcli.se3."""
+    """The 4x4 se(3) matrix, written out here so the oracle does not lean on screwcli.lie.se3."""
     v, w = xi[:3], xi[3:]
     return np.array([[0, -w[2], w[1], v[0]], [w[2], 0, -w[0], v[1]], [-w[1], w[0], 0, v[2]], [0, 0, 0, 0]])
 

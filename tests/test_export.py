@@ -13,8 +13,8 @@ from conftest import BUNDLED, erd
 from textbook import ROBOTS
 
 import screwcli
+from screwcli.analysis.export import modern_robotics
 from screwcli.cli import cli
-from screwcli.export import modern_robotics
 
 CHAINS = {
     "panda": (erd("panda_description/urdf/panda.urdf"), "panda_hand"),

@@ -4,7 +4,7 @@ Each mutant is a bundled or example-robot-data URDF with a few random edits of i
 duplicated or renamed, an attribute deleted or set to a hostile value, a joint re-parented, a mimic added, a type
 changed) or of its bytes (cut short, re-encoded, a DTD put in front). For every mutant:
 
-- nothing but :class:`screwcli.ScrewError` escapes :func:`screwcli.load` or :func:`screwcli.validate.check`,
+- nothing but :class:`screwcli.ScrewError` escapes :func:`screwcli.load` or :func:`screwcli.analysis.validate.check`,
   and no numpy warning (overflow, invalid value) leaks;
 - ``check`` and ``load`` agree: every chain ``check`` reports as checked loads, and for a random tip,
   ``load(tip=t)`` succeeds exactly when ``check(tip=t)`` checked that chain.

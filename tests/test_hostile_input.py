@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from screwcli import ScrewError
-from screwcli.parse import expression, is_expression
+from screwcli.model.parse import expression, is_expression
 
 SCREW = str(Path(sys.executable).parent / "screw")
 TIMEOUT = 60  # seconds: far above what any of these takes, far below a hang

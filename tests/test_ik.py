@@ -11,7 +11,7 @@ from conftest import BUNDLED, erd
 
 import screwcli
 from screwcli import ScrewError, ik
-from screwcli.subproblems import wrap_angle
+from screwcli.kinematics.subproblems import wrap_angle
 
 pin = pytest.importorskip("pinocchio")
 

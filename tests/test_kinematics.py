@@ -29,7 +29,7 @@ def _vee(M):
 
 
 def _adjoint(g):
-    """Ad_g = [[R, hat(p) R], [0, R]], written out here so the test does not lean on screwcli.se3."""
+    """Ad_g = [[R, hat(p) R], [0, R]], written out here so the test does not lean on screwcli.lie.se3."""
     R, p = g[:3, :3], g[:3, 3]
     P = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
     A = np.zeros((6, 6))
@@ -245,7 +245,7 @@ def test_batch_equals_loop(panda, shape, frame):
 
 
 def test_batch_larger_than_a_chunk(panda):
-    from screwcli import kinematics
+    from screwcli.kinematics import engine as kinematics
 
     q = np.random.default_rng(2).uniform(-2, 2, (kinematics.CHUNK + 17, panda.n))
     g = panda.fk(q)
@@ -397,7 +397,7 @@ def test_one_sweep_gives_the_same_as_three(frame):
 
 @pytest.mark.parametrize("threads", ["1", "2", "3"])
 def test_threads_never_change_the_answer(panda, monkeypatch, threads):
-    from screwcli import kinematics
+    from screwcli.kinematics import engine as kinematics
 
     q = np.random.default_rng(8).uniform(-2, 2, (3 * kinematics.CHUNK + 5, panda.n))
     monkeypatch.setenv("SCREW_THREADS", "1")
@@ -411,7 +411,7 @@ def test_threads_never_change_the_answer(panda, monkeypatch, threads):
 @pytest.mark.parametrize("shape", [(), (3,), (2, 2)])
 @pytest.mark.parametrize("frame", ["body", "hybrid"])
 def test_change_frame_matches_the_engine(panda, shape, frame):
-    from screwcli import kinematics
+    from screwcli.kinematics import engine as kinematics
 
     q = np.random.default_rng(12).uniform(-2, 2, shape + (panda.n,))
     g, Js = panda.fk_jacobian(q, "spatial")

@@ -11,16 +11,16 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "screwcli"
 
-# Lower number = lower layer. The engine (kinematics) works on arrays only, so it sits with the mathematics.
+# The folders are the layers, lower number = lower layer; the few top-level modules are the ground floor.
+# The kinematics layer works on arrays only (the POE engine, measures, subproblems, numeric IK), so the model
+# (reading a URDF into a Chain) sits above it and calls it; the analyses take a Chain.
 LAYERS = {
-    "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "_deferred": 0, "parse": 0,
-    "so3": 1, "quaternion": 1, "euler": 1, "se3": 1, "screws": 1, "velocity": 1, "kinematics": 1,
-    "subproblems": 1,
-    "robots": 2, "chain": 2, "ik": 2, "loader": 2, "cache": 2, "source": 2,
-    "singularity": 3, "validate": 3, "scan": 3,
-    "conditioning": 1, "extremes": 1,  # pure numerics on batches of matrices, below the analysis that uses them
-    "cases": 3, "prefilter": 3, "export": 3, "scene": 3, "gridmap": 3, "diff": 3,
-    "cli": 4, "__main__": 4,
+    "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "_deferred": 0,
+    "lie": 1,
+    "kinematics": 2,
+    "model": 3,
+    "analysis": 4,
+    "cli": 5, "__main__": 5,
 }
 
 
@@ -29,7 +29,7 @@ def _layer(module: str) -> int:
 
 
 def _imports(path: Path) -> set[str]:
-    """screwcli modules that ``path`` imports, as names relative to the package (``cli.render`` -> ``cli``)."""
+    """The folders (or top-level modules) of screwcli that ``path`` imports (``cli.render`` -> ``cli``)."""
     rel = path.relative_to(PACKAGE).with_suffix("")
     here = list(rel.parts[:-1])
     found = set()

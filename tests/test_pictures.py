@@ -24,9 +24,9 @@ from mpl_toolkits.mplot3d import proj3d
 from test_cli import run
 
 import screwcli
+from screwcli.analysis.gridmap import grid_map
+from screwcli.analysis.scene import scene
 from screwcli.cli.render import picture
-from screwcli.gridmap import grid_map
-from screwcli.scene import scene
 
 SVG = "{http://www.w3.org/2000/svg}"
 REPO = Path(__file__).resolve().parent.parent

@@ -23,7 +23,7 @@ def _fresh(code: str) -> str:
 def test_import_is_cheap_and_every_name_resolves():
     out = _fresh(
         "import sys, screwcli\n"
-        "before = sorted(m for m in ('numpy', 'yourdfpy', 'lxml', 'screwcli.loader') if m in sys.modules)\n"
+        "before = sorted(m for m in ('numpy', 'yourdfpy', 'lxml', 'screwcli.model.loader') if m in sys.modules)\n"
         "missing = [n for n in screwcli.__all__ if getattr(screwcli, n, None) is None]\n"
         "print(before, missing)\n"
     )
@@ -51,9 +51,9 @@ def test_the_functions_are_the_library_s():
 
     assert screwcli.check is validate.check
     assert screwcli.analyze is singularity.analyze
-    assert callable(scan.scan) and screwcli.scan is scan  # a module: its function is screwcli.scan.scan
-    assert screwcli.robots.entries()
-    assert screwcli.Chain is screwcli.chain.Chain
+    assert callable(scan.scan) and screwcli.analysis.scan is scan  # a module: its function is scan.scan
+    assert screwcli.model.robots.entries()
+    assert screwcli.Chain is screwcli.model.chain.Chain
 
 
 def test_dir_lists_the_surface():
@@ -70,7 +70,9 @@ def test_unknown_names_are_attribute_errors():
 def test_all_is_the_two_tables():
     from screwcli import _FUNCTIONS, _MODULES
 
-    assert sorted(screwcli.__all__) == sorted(["ScrewError", "__version__", "load", *_FUNCTIONS, *_MODULES])
+    # "kinematics" is the folder of that name (its engine was the module "kinematics" before the layers were folders)
+    expected = ["ScrewError", "__version__", "load", "kinematics", *_FUNCTIONS, *_MODULES]
+    assert sorted(screwcli.__all__) == sorted(expected)
 
 
 _OUTSIDE = [

@@ -1,4 +1,4 @@
-"""Tests of screwcli.scan and of the fast paths it runs on (conditioning.conditioning, the case pre-filter).
+"""Tests of screwcli.analysis.scan and of the fast paths it runs on (conditioning.conditioning, the case pre-filter).
 
 Oracles: scipy.linalg.svdvals and np.linalg.svd for singular values; the full geometric-case search without
 its pre-filter; the planar 2R arm's closed form l1 l2 |sin theta_2| and the analytic probability of
@@ -18,10 +18,10 @@ from conftest import BUNDLED, erd
 
 import screwcli
 from screwcli import ScrewError, singularity
-from screwcli.cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, search
-from screwcli.conditioning import R_EXACT, RTOL, conditioning, rank
-from screwcli.kinematics import reference_fk_jacobian
-from screwcli.scan import PERCENTILES, THRESHOLD, Measure, plan, scan
+from screwcli.analysis.cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, search
+from screwcli.analysis.scan import PERCENTILES, THRESHOLD, Measure, plan, scan
+from screwcli.kinematics.conditioning import R_EXACT, RTOL, conditioning, rank
+from screwcli.kinematics.engine import reference_fk_jacobian
 
 RNG = np.random.default_rng(20240612)
 EPS = np.finfo(float).eps

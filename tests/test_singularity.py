@@ -1,5 +1,6 @@
-"""Tests of screwcli.singularity (the analysis and its report), screwcli.conditioning (rank, manipulability)
-and screwcli.cases (the four singularity cases of MLS sec. 3.4.3).
+"""Tests of screwcli.analysis.singularity (the analysis and its report), screwcli.kinematics.conditioning (rank,
+manipulability)
+and screwcli.analysis.cases (the four singularity cases of MLS sec. 3.4.3).
 
 Expected values come from the robots' geometry (which axes are parallel, where they meet), from determinants
 (np.linalg.det, eigenvalues of J^T J) and from scipy.linalg.svdvals, never from the module's own code paths.
@@ -17,7 +18,7 @@ from conftest import BUNDLED, erd
 
 import screwcli
 from screwcli import ScrewError, cases, conditioning, singularity
-from screwcli.cases import (
+from screwcli.analysis.cases import (
     CASES,
     Case,
     collinear_revolute,
@@ -26,8 +27,8 @@ from screwcli.cases import (
     parallel_axes,
     parallel_coplanar_revolute,
 )
-from screwcli.conditioning import manipulability, rank, singular_values
-from screwcli.singularity import analyze, case_counts
+from screwcli.analysis.singularity import analyze, case_counts
+from screwcli.kinematics.conditioning import manipulability, rank, singular_values
 
 RNG = np.random.default_rng(20240611)
 
@@ -87,7 +88,7 @@ def elbow():
 
 # ---------------------------------------------------------------------------------------------- where things live
 def test_singularity_keeps_the_names_it_had():
-    # the split into conditioning and cases keeps every public name of screwcli.singularity where it was
+    # the split into conditioning and cases keeps every public name of screwcli.analysis.singularity where it was
     for name in ("singular_values", "rank", "manipulability", "conditioning", "default_tol", "Manipulability",
                  "Conditioning", "RTOL", "R_EXACT", "ROWS"):
         assert getattr(singularity, name) is getattr(conditioning, name), name

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from strategies import SETTINGS, angles, batch_shapes, unit_vectors, vectors
 
 from screwcli import ScrewError, se3
-from screwcli.subproblems import subproblem1, subproblem2, subproblem3, wrap_angle
+from screwcli.kinematics.subproblems import subproblem1, subproblem2, subproblem3, wrap_angle
 
 
 def revolute(w, r) -> np.ndarray:

@@ -3,7 +3,7 @@
 Nothing here imports ``screwcli``: every pose and Jacobian is spelled out with explicit sines and cosines,
 the way Murray, Li & Sastry (MLS) write them, so a test that compares the project's product of exponentials
 with these functions compares two independent derivations. The one exception is :func:`elbow_ik`, the
-closed-form inverse kinematics of MLS sec. 3.3.2, which is built from ``screwcli.subproblems`` as the book
+closed-form inverse kinematics of MLS sec. 3.3.2, which is built from ``screwcli.kinematics.subproblems`` as the book
 builds it from the Paden-Kahan subproblems; its tests check every solution with :func:`elbow_fk`.
 ``tests/test_textbook_urdfs.py`` checks these closed forms against yourdfpy's transform graph of the URDF
 files in ``robots/`` and against finite differences, so the URDFs, the closed forms and the project's code
@@ -254,7 +254,7 @@ def elbow_ik(g) -> tuple[np.ndarray, np.ndarray]:
         ``(q, valid)``: ``(..., 8, 6)`` joint angles in ``(-pi, pi]`` and ``(..., 8)`` whether each solution
         exists.
     """
-    from screwcli.subproblems import subproblem1, subproblem2, subproblem3
+    from screwcli.kinematics.subproblems import subproblem1, subproblem2, subproblem3
 
     xi = ELBOW_TWISTS
     g = np.asarray(g, float)

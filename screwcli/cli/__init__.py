@@ -195,7 +195,7 @@ def _resume_point(frame):
     ``try: ... except BaseException``), and a cache entry being written must be finished, so a signal that
     arrives there is taken as soon as the import or the write returns to the code that asked for it.
     """
-    cache = sys.modules.get("screwcli.cache")
+    cache = sys.modules.get("screwcli.model.cache")
     cache_file = getattr(cache, "__file__", None)
     outermost = None
     while frame is not None:

@@ -16,11 +16,12 @@ from contextlib import contextmanager
 import click
 import numpy as np
 
-from .. import load, validate
+from .. import load
+from ..analysis import validate
 from ..constants import FRAMES
 from ..errors import ScrewError
-from ..loader import URDFError
-from ..source import cannot_read
+from ..model.loader import URDFError
+from ..model.source import cannot_read
 from . import configs, render, results
 from .dot import show as tree_dot
 from .messages import warn

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..constants import CHUNK
 from ..errors import ScrewError, did_you_mean
-from ..parse import expression, is_expression
+from ..model.parse import expression, is_expression
 
 MAX_LINE = 1024 * 1024  # bytes per --input line (a row of 1,000 joint values is about 25 kB)
 BOM = b"\xef\xbb\xbf"

@@ -9,7 +9,7 @@ import math
 
 import click
 
-from .. import diff as library
+from ..analysis import diff as library
 from .options import ScrewCommand, complete_link, complete_robot, debug_option, output_format, output_options
 from .render.diff import Compared, renderer
 

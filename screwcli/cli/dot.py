@@ -5,8 +5,8 @@ from __future__ import annotations
 import click
 
 from ..errors import ScrewError
-from ..loader import build_chain, read_tree
-from ..source import read_source
+from ..model.loader import build_chain, read_tree
+from ..model.source import read_source
 from .messages import warn
 from .render.dot import to_dot
 

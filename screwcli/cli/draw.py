@@ -12,8 +12,8 @@ import click
 import numpy as np
 
 from .. import load
+from ..analysis.scene import ELLIPSOIDS, scene
 from ..errors import ScrewError
-from ..scene import ELLIPSOIDS, scene
 from . import configs
 from .commands import Limits, open_input
 from .options import ScrewCommand, chain_options, debug_option, q_options, robot_argument

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from .. import load
-from ..export import modern_robotics
+from ..analysis.export import modern_robotics
 from .options import ScrewCommand, chain_options, debug_option, robot_argument
 from .render import export as render
 

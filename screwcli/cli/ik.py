@@ -12,11 +12,11 @@ import re
 import click
 import numpy as np
 
-from .. import ik as library
 from .. import load
 from ..constants import CHUNK
 from ..errors import ScrewError
-from ..parse import number
+from ..kinematics import ik as library
+from ..model.parse import number
 from . import configs
 from .commands import open_input
 from .messages import warn

@@ -11,9 +11,9 @@ import click
 from click.shell_completion import CompletionItem
 
 from .. import load
-from ..loader import read_source, read_tree
-from ..parse import is_expression
-from ..robots import entries, lookup
+from ..model.loader import read_source, read_tree
+from ..model.parse import is_expression
+from ..model.robots import entries, lookup
 from .messages import note, warn
 
 # A token that is a negative number (Q values such as -1.57, -.5, -1e-3, -inf, or -pi/2), not an option.

@@ -10,8 +10,8 @@ import os
 
 import click
 
+from ..analysis.gridmap import grid_map
 from ..errors import ScrewError
-from ..gridmap import grid_map
 
 SUFFIXES = (".png", ".svg")
 

@@ -11,10 +11,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .. import euler, loader, quaternion, screws, singularity
-from ..conditioning import conditioning
+from ..analysis import singularity
 from ..errors import ScrewError
-from ..robots import entries
+from ..kinematics.conditioning import conditioning
+from ..lie import euler, quaternion, screws
+from ..model import loader
+from ..model.robots import entries
 from .messages import flag_words
 
 
@@ -191,7 +193,7 @@ def info(chain) -> InfoResult:
 
 def tree(robot, base, error) -> TreeResult:
     """The tree of ``robot`` and the candidates of a "several possible tips" error from loading it."""
-    from ..chain import TreeJoint
+    from ..model.chain import TreeJoint
 
     t = loader.read_tree(loader.read_source(robot), with_model=False)
     joints = tuple(TreeJoint(j.name, j.kind, j.parent, j.child) for j in t.joints.values())

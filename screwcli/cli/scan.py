@@ -9,7 +9,7 @@ from __future__ import annotations
 import click
 
 from .. import load
-from .. import scan as library
+from ..analysis import scan as library
 from ..constants import CHUNK
 from ..errors import ScrewError
 from . import configs, results

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from ..scan import Measure
+from ..analysis.scan import Measure
 from . import results
 from .commands import run
 from .messages import note

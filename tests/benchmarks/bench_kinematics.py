@@ -111,7 +111,7 @@ def main(argv=None) -> int:
     print()
     print(f"peak traced memory for 20,000 configurations: {peak / 1e6:.1f} MB "
           f"(of which the results themselves: {out_bytes / 1e6:.1f} MB); work is done in chunks of "
-          f"{screwcli.kinematics.CHUNK} configurations")
+          f"{screwcli.kinematics.engine.CHUNK} configurations")
     return 0
 
 

@@ -1,7 +1,7 @@
 """Benchmark: load and check of large URDFs (linear time), with Pinocchio's URDF parser in the same run.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_loader.py [--repeat 3]``. Prints, per file, the seconds of
-``screwcli.load`` (no cache: parse, yourdfpy, chain), of ``screwcli.validate.check`` (every leaf's chain), and
+``screwcli.load`` (no cache: parse, yourdfpy, chain), of ``screwcli.analysis.validate.check`` (every leaf's chain), and
 of two peers: yourdfpy's own ``URDF.load`` of the file and Pinocchio's ``buildModelFromXML`` (urdfdom). Never
 fails on time.
 

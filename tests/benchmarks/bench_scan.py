@@ -6,7 +6,7 @@ Prints a table of per-configuration times and ratios; never fails on time (it is
 
 What is timed:
 
-- ``scan``: the whole of :func:`screwcli.scan.scan` (sampling, fk + spatial Jacobian + joint twists in one
+- ``scan``: the whole of :func:`screwcli.analysis.scan.scan` (sampling, fk + spatial Jacobian + joint twists in one
   sweep, the hybrid Jacobian, rank and the three manipulability measures, the four geometric cases, every
   statistic, the worst configurations' full reports), with the default threads and with one;
 - its parts, one thread: the engine's sweep, ``conditioning.conditioning`` (extreme singular values, exact), the
@@ -38,9 +38,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import best_of, erd_path, pinocchio_panda  # noqa: E402
 
 import screwcli  # noqa: E402
-from screwcli.cases import chain_cases  # noqa: E402
-from screwcli.conditioning import R_EXACT, conditioning  # noqa: E402
-from screwcli.scan import scan  # noqa: E402
+from screwcli.analysis.cases import chain_cases  # noqa: E402
+from screwcli.analysis.scan import scan  # noqa: E402
+from screwcli.kinematics.conditioning import R_EXACT, conditioning  # noqa: E402
 
 
 @contextmanager

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ... import euler, quaternion
+from ...lie import euler, quaternion
 from .ik import Common, Solved
 from .table import TableRenderer
 

@@ -31,12 +31,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._parallel import cancel, executor, on_pool_thread, workers
+from ..constants import CHUNK
+from ..errors import ScrewError
+from ..kinematics.conditioning import conditioning
 from . import singularity
-from ._parallel import cancel, executor, on_pool_thread, workers
 from .cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, count_cases
-from .conditioning import conditioning
-from .constants import CHUNK
-from .errors import ScrewError
 
 MEASURES = ("inverse_condition", "sigma_min", "yoshikawa")
 ROWS = ("all", "linear", "angular")

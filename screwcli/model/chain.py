@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._array import as_array, read_only
-from .errors import ScrewError
-from .ik import solve as solve_ik
-from .kinematics import Engine, Kinematics, resolved_rates
+from .._array import as_array, read_only
+from ..errors import ScrewError
+from ..kinematics.engine import Engine, Kinematics, resolved_rates
+from ..kinematics.ik import solve as solve_ik
 
 
 @dataclass(frozen=True)

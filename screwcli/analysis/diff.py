@@ -35,10 +35,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import loader, quaternion
-from .constants import CHUNK
-from .errors import ScrewError
-from .loader import MOVING, URDFError
+from ..constants import CHUNK
+from ..errors import ScrewError
+from ..lie import quaternion
+from ..model import loader
+from ..model.loader import MOVING, URDFError
 
 TOL = 1e-9  # metres and radians, and the absolute difference of limits and mimic numbers
 SAMPLES = 1000

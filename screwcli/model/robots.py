@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NoReturn
 
-from ._deferred import deferred
-from .errors import ScrewError
+from .._deferred import deferred
+from ..errors import ScrewError
 
 resources = deferred("importlib.resources")  # deferred (screwcli/_deferred.py): ~5 ms of every warm call
 
@@ -84,7 +84,7 @@ def robots_dir() -> Path:
         else ``robots/`` beside the ``screwcli`` source tree (a checkout, an editable install).
     """
     # Look where the files are first: importing importlib.resources costs ~5 ms of every warm CLI call.
-    here = Path(__file__).resolve().parent
+    here = Path(__file__).resolve().parent.parent  # screwcli/
     for path in (here / "robots_data", here.parent / "robots"):  # an installed wheel; a checkout
         if (path / TABLE).is_file():
             return path

@@ -17,9 +17,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._array import as_array, as_scalar_batch, require_unit
+from ..errors import ScrewError
 from . import se3, so3
-from ._array import as_array, as_scalar_batch, require_unit
-from .errors import ScrewError
 
 __all__ = ["Screw", "screw_motion", "screw_to_twist", "twist_to_screw"]
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ScrewError
+from ..errors import ScrewError
 
 ELLIPSOIDS = ("linear", "angular")
 _ROWS = {"linear": slice(0, 3), "angular": slice(3, 6)}

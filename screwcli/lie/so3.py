@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._array import as_array, as_scalar_batch, require_unit
+from .._array import as_array, as_scalar_batch, require_unit
 
 __all__ = ["exp", "hat", "is_rotation", "log", "norm", "rot_x", "rot_y", "rot_z", "vee"]
 

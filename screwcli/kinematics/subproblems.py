@@ -28,8 +28,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._array import as_array, as_scalar_batch, require_unit
-from .errors import ScrewError
+from .._array import as_array, as_scalar_batch, require_unit
+from ..errors import ScrewError
 
 __all__ = ["Subproblem1", "Subproblem2", "Subproblem3", "subproblem1", "subproblem2", "subproblem3", "wrap_angle"]
 

@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constants import CHUNK
+from ..errors import ScrewError
+from ..kinematics.conditioning import conditioning
 from . import scan
-from .conditioning import conditioning
-from .constants import CHUNK
-from .errors import ScrewError
 
 GRID = 201
 MOST = 2001  # the largest N: 4 million evaluations, a few seconds

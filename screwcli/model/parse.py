@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import re
 
-from .errors import ScrewError
+from ..errors import ScrewError
 
 DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
 NON_FINITE = re.compile(r"[+-]?(?:inf|infinity|nan)\Z", re.ASCII | re.IGNORECASE)

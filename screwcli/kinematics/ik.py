@@ -29,9 +29,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import euler, quaternion, se3
-from ._array import as_array
-from .errors import ScrewError
+from .._array import as_array
+from ..errors import ScrewError
+from ..lie import euler, quaternion, se3
 from .subproblems import wrap_angle
 
 RESTARTS = 50  # random starts after the first, for targets not yet solved

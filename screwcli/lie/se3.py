@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._array import as_array, as_scalar_batch
+from ..errors import ScrewError
 from . import so3
-from ._array import as_array, as_scalar_batch
-from .errors import ScrewError
 
 __all__ = [
     "adjoint",

@@ -15,10 +15,10 @@ import stat
 import sys
 from dataclasses import dataclass
 
-from ._deferred import deferred
-from .errors import ScrewError
+from .._deferred import deferred
+from ..errors import ScrewError
 
-robots = deferred("screwcli.robots")  # deferred (screwcli/_deferred.py): a path needs no names table, ~5 ms
+robots = deferred("screwcli.model.robots")  # deferred (screwcli/_deferred.py): a path needs no names table, ~5 ms
 
 MAX_BYTES = 64 * 1024 * 1024  # the largest URDF we read; real ones are well under 1 MB
 _MIB = MAX_BYTES // (1024 * 1024)

@@ -19,6 +19,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..kinematics.conditioning import (
+    R_EXACT,
+    ROWS,
+    RTOL,
+    Conditioning,
+    Manipulability,
+    check_tol,
+    conditioning,
+    default_tol,
+    manipulability,
+    rank,
+    singular_values,
+)
 from .cases import (
     ANGLE_TOL,
     CASES,
@@ -32,19 +45,6 @@ from .cases import (
     intersecting_revolute,
     parallel_axes,
     parallel_coplanar_revolute,
-)
-from .conditioning import (
-    R_EXACT,
-    ROWS,
-    RTOL,
-    Conditioning,
-    Manipulability,
-    check_tol,
-    conditioning,
-    default_tol,
-    manipulability,
-    rank,
-    singular_values,
 )
 
 __all__ = [

@@ -30,10 +30,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._deferred import deferred
+from ..errors import ScrewError, did_you_mean
 from . import cache as model_cache
-from ._deferred import deferred
 from .chain import Chain, Joint, Limits, TreeJoint
-from .errors import ScrewError, did_you_mean
 from .parse import number, numbers
 from .source import MAX_BYTES, Source, read_source  # noqa: F401  (re-exported: loader.read_source)
 

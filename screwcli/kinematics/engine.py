@@ -35,11 +35,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import se3
-from ._array import as_array, read_only
-from ._parallel import for_chunks
-from .constants import CHUNK, FRAMES
-from .errors import ScrewError
+from .._array import as_array, read_only
+from .._parallel import for_chunks
+from ..constants import CHUNK, FRAMES
+from ..errors import ScrewError
+from ..lie import se3
 
 
 class Kinematics(NamedTuple):

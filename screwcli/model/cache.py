@@ -41,7 +41,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import __version__
+from .. import __version__
 from .chain import Chain
 
 FORMAT = 2
@@ -49,7 +49,7 @@ MAX_ENTRY = 64 * 1024 * 1024  # bytes; an entry of a 10,000-joint chain is about
 KINDS = ("revolute", "continuous", "prismatic")
 TOL = 1e-9  # unit axes and rigid poses, as built: a product of rigid transforms is orthogonal to a few eps
 # The modules whose code decides what a chain is: an edit of any of them must miss every older entry.
-CODE = ("loader.py", "chain.py", "cache.py", "parse.py", "source.py", "_array.py")
+CODE = ("model/loader.py", "model/chain.py", "model/cache.py", "model/parse.py", "model/source.py", "_array.py")
 
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _CLOEXEC = getattr(os, "O_CLOEXEC", 0)
@@ -113,7 +113,7 @@ def code_digest() -> str:
     global _code
     if _code is None:
         h = hashlib.sha256()
-        here = Path(__file__).resolve().parent
+        here = Path(__file__).resolve().parent.parent  # screwcli/
         for name in CODE:
             try:
                 h.update(name.encode() + b"\0" + (here / name).read_bytes() + b"\0")

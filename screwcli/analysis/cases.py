@@ -27,8 +27,8 @@ from itertools import combinations
 
 import numpy as np
 
-from ._array import as_array
-from .errors import ScrewError
+from .._array import as_array
+from ..errors import ScrewError
 from .prefilter import could_hold
 
 ANGLE_TOL = 1e-9  # parallel axes: |omega_i x omega_j| <= ANGLE_TOL

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._array import as_array
+from ..errors import ScrewError
 from . import quaternion, so3
-from ._array import as_array
-from .errors import ScrewError
 
 __all__ = ["SEQUENCES", "from_matrix", "matrix_to_rpy", "rpy_to_matrix", "to_matrix"]
 

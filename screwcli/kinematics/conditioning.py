@@ -26,9 +26,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._parallel import for_chunks
-from .constants import CHUNK
-from .errors import ScrewError
+from .._parallel import for_chunks
+from ..constants import CHUNK
+from ..errors import ScrewError
 from .extremes import extreme_singular_values
 
 RTOL = 1e-9  # rank: sigma <= RTOL * max(1, sigma_max) counts as zero

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._array import as_array
 from . import se3, so3
-from ._array import as_array
 
 __all__ = [
     "body_angular_velocity",

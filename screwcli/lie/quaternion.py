@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._array import as_array, as_scalar_batch, require_unit
+from .._array import as_array, as_scalar_batch, require_unit
 
 __all__ = ["conjugate", "from_axis_angle", "from_matrix", "multiply", "norm", "rotate", "to_matrix"]
 

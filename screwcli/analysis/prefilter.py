@@ -11,7 +11,7 @@ from itertools import combinations
 
 import numpy as np
 
-from .errors import ScrewError
+from ..errors import ScrewError
 
 EPS = float(np.finfo(np.float64).eps)
 _RELIABLE = 1e-4  # sine of the angle between two axes above which their common perpendicular is well determined

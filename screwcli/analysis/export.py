@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ScrewError
+from ..errors import ScrewError
 
 COMMUTE_TOL = 1e-9  # |[xi_a, xi_b]| at most this (times the twists' sizes) counts as commuting
 

@@ -23,9 +23,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import loader
-from .errors import did_you_mean
-from .loader import Finding, URDFError, build_chain, leaves, walk  # noqa: F401  (Finding is part of this module's API)
+from ..errors import did_you_mean
+from ..model import loader
+from ..model.loader import Finding, URDFError, build_chain, leaves, walk  # noqa: F401  (Finding is part of this module's API)
 
 UNIT_TOL = 1e-6  # |axis| may differ from 1 by this much before we warn
 NEAR_AXIS_DEG = 1.0  # axes closer than this to a coordinate axis, but not on it, are suspicious

@@ -1,0 +1,3 @@
+"""Kinematics on arrays (MLS chapter 3), knowing nothing of URDF: the batched POE ``engine`` and its plain
+reference, the measures of a Jacobian (``conditioning``, ``extremes``), the Paden-Kahan ``subproblems`` and the
+numeric inverse kinematics (``ik``)."""
