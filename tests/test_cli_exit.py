@@ -53,16 +53,19 @@ def test_a_closed_pipe_exits_141_quietly_never_1(command, fmt, many_rows, env):
     assert "error" not in err and "Traceback" not in err and "Exception ignored" not in err
 
 
+DOCS = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
+
+
 def _idioms() -> list[str]:
-    """Every README line that tests an exit code with `[ $? -eq 1 ]` or `case $? in`."""
-    lines = [ln.split("  #")[0].strip() for ln in (REPO / "README.md").read_text().splitlines()]
+    """Every line of the README and docs/ that tests an exit code with `[ $? -eq 1 ]` or `case $? in`."""
+    lines = [ln.split("  #")[0].strip() for page in DOCS for ln in page.read_text().splitlines()]
     return [ln for ln in lines if ln.startswith("screw ") and re.search(r"; (\[ \$\? -eq 1 \]|case \$\? in)", ln)]
 
 
 def test_the_readme_has_idioms_that_tell_1_from_2():
     idioms = _idioms()
     assert len(idioms) >= 4, idioms
-    assert not [ln for ln in (REPO / "README.md").read_text().splitlines() if re.match(r"screw .*\|\| echo", ln)]
+    assert not [ln for page in DOCS for ln in page.read_text().splitlines() if re.match(r"screw .*\|\| echo", ln)]
 
 
 @pytest.mark.parametrize("line", _idioms())

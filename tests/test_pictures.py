@@ -359,14 +359,19 @@ print("MPL", "matplotlib" in sys.modules)
     assert r.stdout.strip().splitlines()[-1] == "MPL False"
 
 
-def test_readme_pictures_exist_are_small_and_are_made_by_the_commands_beside_them():
-    readme = (REPO / "README.md").read_text()
-    shown = re.findall(r'<img src="(docs/img/[^"]+)"', readme)
-    assert {Path(p).suffix for p in shown} >= {".png", ".svg"} and len(shown) >= 4
+def test_documented_pictures_exist_are_small_and_are_made_by_the_commands_beside_them():
+    """Each picture of the README and docs/ is under 100 kB, and the command that made it is on the same page."""
+    shown = []
+    for page in (REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))):
+        text = page.read_text()
+        for src in re.findall(r'<img src="([^"]+)"', text):
+            rel = (page.parent / src).resolve().relative_to(REPO).as_posix()  # docs/img/...
+            assert f"> {rel}" in text or f"-o {rel}" in text or f"--plot {rel}" in text, (page.name, rel)
+            shown.append(rel)
+    assert {Path(p).suffix for p in shown} >= {".png", ".svg"} and len(set(shown)) >= 4
     for rel in shown:
         path = REPO / rel
         assert path.stat().st_size < 100_000, rel
-        assert f"> {rel}" in readme or f"-o {rel}" in readme or f"--plot {rel}" in readme, rel
         if path.suffix == ".png":
             _png_size(path)
         else:

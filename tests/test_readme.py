@@ -1,4 +1,4 @@
-"""The README's Python examples run, as written, one block after another."""
+"""The Python examples of the README and of docs/library.md run, as written, one block after another."""
 
 from __future__ import annotations
 
@@ -7,15 +7,17 @@ from pathlib import Path
 
 import numpy as np
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+REPO = Path(__file__).resolve().parent.parent
+PAGES = [REPO / "README.md", REPO / "docs" / "library.md"]
 
 
 def test_python_examples_run():
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
-    assert len(blocks) >= 2
     scope: dict = {}
-    for block in blocks:
-        exec(compile(block, str(README), "exec"), scope)  # noqa: S102 - our own README
+    for page in PAGES:
+        blocks = re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S)
+        assert blocks, page
+        for block in blocks:
+            exec(compile(block, str(page), "exec"), scope)  # noqa: S102 - our own documentation
     # a few of the comments' claims
     assert scope["rates"].method == "damped"
     np.testing.assert_allclose(scope["velocity"].spatial_velocity(scope["g"], scope["g_dot"]), scope["xi"], atol=1e-12)
