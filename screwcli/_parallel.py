@@ -11,6 +11,7 @@ the engine, which would split it into chunks) runs right there, so the pool cann
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 from typing import TYPE_CHECKING
@@ -51,6 +52,18 @@ def on_pool_thread() -> bool:
 
 def _mark_worker() -> None:
     _WORKER.yes = True
+
+
+@contextlib.contextmanager
+def serial():
+    """Run the calling thread's work right there, as on a pool thread: for a thread that is already one of many
+    (a Dask worker's), where handing chunks to the pool would only put more threads on the same cores."""
+    was = on_pool_thread()
+    _WORKER.yes = True
+    try:
+        yield
+    finally:
+        _WORKER.yes = was
 
 
 def executor() -> ThreadPoolExecutor:

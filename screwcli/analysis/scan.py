@@ -13,25 +13,36 @@ whose size does not depend on ``N``:
   (:func:`screwcli.conditioning.conditioning`, without the middle singular values), for all rows and for the
   rows of the chosen measure; the four geometric cases of MLS sec. 3.4.3 (:func:`screwcli.cases.chain_cases`).
 - **Statistics.** Exact counts (singular, near-singular, each case and each set of joints); exact minimum,
-  maximum and mean of every measure; percentiles from a uniform random subsample of at most ``reservoir``
-  configurations (every configuration when ``N <= reservoir``, then they are exact); an exact histogram of
+  maximum and mean of every measure (exact sums); percentiles from a uniform random subsample of at most
+  ``reservoir`` configurations, those whose keys are smallest (key ``i`` is draw ``i`` of a stream of its own,
+  so the subsample is a function of the sample numbers alone; every configuration when ``N <= reservoir``,
+  then the percentiles are exact); an exact histogram of
   the chosen measure on ``[0, max]``; the ``worst`` configurations (lowest chosen measure, ties to the
   earlier sample), each with its full :func:`~screwcli.singularity.analyze` report.
 
 Memory is ``O(batch + reservoir + worst)`` whatever ``N``. Units: radians and metres.
+
+- **On a cluster** (``client=``, a ``dask.distributed.Client``): tasks of ``TASK`` samples (a multiple of the
+  sums' blocks) start their generators at their first sample (``PCG64.advance``) and return their tallies,
+  which merge exactly and in any order, so the report is the local one bit for bit (docs/scale.md).
 """
 
 from __future__ import annotations
 
 import difflib
+import hashlib
+import itertools
+import json
 import math
+import threading
 import time
+import uuid
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._parallel import cancel, executor, on_pool_thread, workers
+from .._parallel import cancel, executor, on_pool_thread, serial, workers
 from ..constants import CHUNK
 from ..errors import ScrewError
 from ..kinematics.conditioning import conditioning
@@ -48,6 +59,7 @@ BINS = 20  # most bars of the histogram
 PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
 _FINE = 4096  # bins of the exact histogram kept while scanning (a power of two)
 _BLOCK = 1024  # samples per block of the exact sums
+TASK = 1 << 18  # samples per task of a cluster scan (docs/scale.md: about 1 s of work, the scheduler's ~1 ms amortised)
 
 
 # ---------------------------------------------------------------------------------------------- what to measure
@@ -285,25 +297,45 @@ class ScanReport:
 
 # ---------------------------------------------------------------------------------------------- accumulators
 class _Reservoir:
-    """A uniform random subset of at most ``size`` rows: the rows with the smallest random keys."""
+    """A uniform random subset of at most ``size`` rows: the rows with the smallest random keys (ties to the lower
+    sample number), so the subset is a function of the keys alone, whatever the order the rows come in.
 
-    def __init__(self, size: int, width: int):
-        self.size = size
+    ``cutoff`` (a cluster scan's): only keys below it are kept, and ``below`` counts them; the merged subset is
+    exact when ``below`` reaches ``min(size, samples)`` (:func:`_cutoff`).
+    """
+
+    def __init__(self, size: int, width: int, cutoff: float = 1.0):
+        self.size, self.cutoff = size, cutoff
+        self.below = 0
         self.keys = np.empty(0)
+        self.samples = np.empty(0, dtype=np.int64)
         self.rows = np.empty((0, width))
 
-    def add(self, keys: np.ndarray, rows: np.ndarray) -> None:
+    def add(self, keys: np.ndarray, start: int, rows: np.ndarray) -> None:
+        take = keys < self.cutoff
         if len(self.keys) >= self.size:
-            take = keys < self.keys.max()  # only these can enter
-            keys, rows = keys[take], rows[take]
-            if not len(keys):
-                return
+            take &= keys <= self.keys.max()  # only these can enter
+        pick = np.flatnonzero(take)
+        self.below += int(np.count_nonzero(keys < self.cutoff))
+        self._keep(keys[pick], start + pick, rows[pick])
+
+    def merge(self, other: _Reservoir) -> None:
+        self.below += other.below
+        self._keep(other.keys, other.samples, other.rows)
+
+    def _keep(self, keys, samples, rows) -> None:
+        if not len(keys):
+            return
         keys = np.concatenate([self.keys, keys])
+        samples = np.concatenate([self.samples, samples])
         rows = np.concatenate([self.rows, rows])
         if len(keys) > self.size:
-            keep = np.argpartition(keys, self.size - 1)[: self.size]
-            keys, rows = keys[keep], rows[keep]
-        self.keys, self.rows = keys, rows
+            kth = np.partition(keys, self.size - 1)[self.size - 1]
+            less = np.flatnonzero(keys < kth)
+            tied = np.flatnonzero(keys == kth)
+            keep = np.concatenate([less, tied[np.argsort(samples[tied], kind="stable")][: self.size - len(less)]])
+            keys, samples, rows = keys[keep], samples[keep], rows[keep]
+        self.keys, self.samples, self.rows = keys, samples, rows
 
 
 class _Worst:
@@ -328,7 +360,14 @@ class _Worst:
         v = np.concatenate([self.values, values[pick]])
         s = np.concatenate([self.samples, start + pick])
         qq = np.concatenate([self.q, q[pick]])
-        order = np.lexsort((s, v))[:k]
+        self._keep(v, s, qq)
+
+    def merge(self, other: _Worst) -> None:
+        self._keep(np.concatenate([self.values, other.values]), np.concatenate([self.samples, other.samples]),
+                   np.concatenate([self.q, other.q]))
+
+    def _keep(self, v, s, qq) -> None:
+        order = np.lexsort((s, v))[: self.k]
         self.values, self.samples, self.q = v[order], s[order], qq[order]
 
 
@@ -364,6 +403,17 @@ class _Sum:
             x = hi
         partials[i:] = [x]
 
+    def merge(self, other: _Sum) -> None:
+        """Add another's sums: exact when at most one of the two has a partial block (a cluster scan's tasks
+        start at multiples of ``_BLOCK``, so only the last one does)."""
+        if len(self.carry) and len(other.carry):
+            raise AssertionError("two partial blocks: the tasks are not aligned to _BLOCK")
+        for mine, theirs in zip(self.partials, other.partials, strict=True):
+            for x in theirs:
+                self._grow(mine, x)
+        if len(other.carry):
+            self.carry = other.carry
+
     def total(self) -> list[float]:
         tail = self.carry.sum(axis=0) if len(self.carry) else np.zeros(len(self.partials))
         return [math.fsum([*p, float(t)]) for p, t in zip(self.partials, tail, strict=True)]
@@ -395,11 +445,35 @@ class _Histogram:
         if self.top == 0:
             self.top = top
             self.counts[0] += self.zeros
+        self._grow(top)
+        idx = np.minimum((x * (_FINE / self.top)).astype(np.int64), _FINE - 1)
+        self.counts += np.bincount(idx, minlength=_FINE)
+
+    def merge(self, other: _Histogram) -> None:
+        if other.top == 0:
+            if self.top == 0:
+                self.zeros += other.zeros
+            else:
+                self.counts[0] += other.zeros
+            return
+        if self.top == 0:
+            zeros = self.zeros
+            self.top, self.counts, self.zeros, self.max = other.top, other.counts.copy(), 0, other.max
+            self.counts[0] += zeros
+            return
+        self._grow(other.top)
+        counts = other.counts
+        top = other.top
+        while top < self.top:
+            counts = np.concatenate([counts.reshape(-1, 2).sum(axis=1), np.zeros(_FINE // 2, np.int64)])
+            top *= 2.0
+        self.counts = self.counts + counts
+        self.max = max(self.max, other.max)
+
+    def _grow(self, top: float) -> None:
         while self.top < top:
             self.counts = np.concatenate([self.counts.reshape(-1, 2).sum(axis=1), np.zeros(_FINE // 2, np.int64)])
             self.top *= 2.0
-        idx = np.minimum((x * (_FINE / self.top)).astype(np.int64), _FINE - 1)
-        self.counts += np.bincount(idx, minlength=_FINE)
 
     def result(self, bins: int) -> Histogram:
         if self.top == 0:
@@ -448,9 +522,9 @@ def _evaluate(chain, q, tol, measure: Measure, full: int, angle_tol: float, leng
 class _Tally:
     """Everything a scan keeps, folded one batch at a time, in sample order."""
 
-    def __init__(self, chain, labels, reservoir: int, worst: int, threshold: float):
+    def __init__(self, chain, labels, reservoir: int, worst: int, threshold: float, cutoff: float = 1.0):
         self.labels, self.threshold = labels, threshold
-        self.kept = _Reservoir(reservoir, len(labels))
+        self.kept = _Reservoir(reservoir, len(labels), cutoff)
         self.low = _Worst(worst, chain.n)
         self.hist = _Histogram()
         self.lo = np.full(len(labels), np.inf)
@@ -475,9 +549,27 @@ class _Tally:
         self.lo = np.minimum(self.lo, b.columns.min(axis=0))
         self.hi = np.maximum(self.hi, b.columns.max(axis=0))
         self.sums.add(b.columns)
-        self.kept.add(keys, b.columns)
+        self.kept.add(keys, start, b.columns)
         self.low.add(b.chosen, start, q)
         self.hist.add(b.chosen)
+
+    def merge(self, other: _Tally) -> None:
+        """Fold in another's tallies (of other samples): the result does not depend on the order of merging."""
+        self.singular += other.singular
+        self.near += other.near
+        self.bare += other.bare
+        for res, k in zip(other.table, other.per_result, strict=True):
+            if res not in self.index:
+                self.index[res] = len(self.table)
+                self.table.append(res)
+                self.per_result.append(0)
+            self.per_result[self.index[res]] += k
+        self.lo = np.minimum(self.lo, other.lo)
+        self.hi = np.maximum(self.hi, other.hi)
+        self.sums.merge(other.sums)
+        self.kept.merge(other.kept)
+        self.low.merge(other.low)
+        self.hist.merge(other.hist)
 
     def distributions(self, samples: int) -> dict[str, Distribution]:
         out = {}
@@ -500,17 +592,74 @@ class _Tally:
 
 
 # ---------------------------------------------------------------------------------------------- the scan
+@dataclass(frozen=True)
+class _Spec:
+    """What every batch of one scan needs besides the chain (small: shipped with each task of a cluster scan)."""
+
+    plan: Plan
+    labels: tuple[str, ...]
+    measure: Measure
+    tol: float | None
+    full: int
+    angle_tol: float
+    length_tol: float
+    threshold: float
+    reservoir: int
+    worst: int
+    batch: int
+    seed: int
+
+    @property
+    def args(self) -> tuple:
+        return self.tol, self.measure, self.full, self.angle_tol, self.length_tol
+
+    def tally(self, chain, cutoff: float = 1.0) -> _Tally:
+        return _Tally(chain, list(self.labels), self.reservoir, self.worst, self.threshold, cutoff)
+
+    def streams(self, start: int) -> tuple[np.random.Generator, np.random.Generator]:
+        """The configurations' generator and the subsample keys' generator, both at sample ``start``.
+
+        ``np.random.default_rng(seed)`` is ``Generator(PCG64(seed))`` and each uniform draw takes one 64-bit step,
+        so sample ``i`` starts ``i * k`` steps in, and its key ``i`` steps into the keys' own stream:
+        ``PCG64.advance`` jumps there in O(log i), and a task starting anywhere draws what a local scan draws.
+        """
+        rng = np.random.Generator(np.random.PCG64(self.seed))
+        keys = np.random.Generator(np.random.PCG64(np.random.SeedSequence(self.seed).spawn(1)[0]))
+        if start:
+            rng.bit_generator.advance(start * len(self.plan.varied))
+            keys.bit_generator.advance(start)
+        return rng, keys
+
+
+def _prepare(chain, samples, seed, tol, measure, threshold, vary, fixed, batch, worst, reservoir, bins,
+             angle_tol, length_tol) -> tuple[int, int, _Spec]:
+    m = Measure.parse(measure)
+    samples, seed, batch, worst, reservoir, bins = (
+        _count(samples, "samples", 1), _count(seed, "seed", 0), _count(batch, "batch", 1),
+        _count(worst, "worst", 0), _count(reservoir, "reservoir", 1), _count(bins, "bins", 1))
+    threshold = THRESHOLD if threshold is None else _nonnegative(threshold, "threshold")
+    if tol is not None:
+        tol = _nonnegative(tol, "tol")
+    p = plan(chain, vary, fixed)
+    spec = _Spec(p, tuple(_labels(m)), m, tol, min(6, chain.n), float(angle_tol), float(length_tol), threshold,
+                 reservoir, worst, batch, seed)
+    return samples, bins, spec
+
+
 def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = None,
          measure: str | Measure = "inverse_condition", threshold: float | None = None,
          vary: Iterable[str] | None = None, fixed: Mapping[str, float] | None = None, batch: int = BATCH,
          worst: int = WORST, reservoir: int = RESERVOIR, bins: int = BINS,
          progress: Callable[[int, int], None] | None = None,
-         angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL) -> ScanReport:
+         angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL, client=None, task: int = TASK) -> ScanReport:
     """Scan a chain's workspace: how often, where and how it is singular or badly conditioned.
 
     Batches are evaluated on a small thread pool (``SCREW_THREADS``, default the usable cores; numpy
     releases the GIL in its loops), as many in flight as threads, and folded into the statistics in sample
     order, so the report does not depend on the number of threads.
+
+    With ``client`` (a ``dask.distributed.Client``) the samples are cut into tasks of ``task`` samples that
+    run on the cluster's workers (:func:`_on_cluster`); the report is the local one, exactly.
 
     Args:
         chain: a :class:`~screwcli.chain.Chain`.
@@ -525,26 +674,101 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
         worst: how many of the worst configurations to keep.
         reservoir: the most configurations kept for the percentiles.
         bins: the most bars of the histogram.
-        progress: called as ``progress(done, samples)`` after each batch.
+        progress: called as ``progress(done, samples)`` after each batch (each task on a cluster).
         angle_tol, length_tol: tolerances of the geometric cases.
+        client: a ``dask.distributed.Client`` to run on, or None (this process).
+        task: samples per task on a cluster (rounded up to a multiple of 1024); default ``TASK``.
 
     Returns:
         ScanReport.
     """
     t0 = time.perf_counter()
-    m = Measure.parse(measure)
-    samples, seed, batch, worst, reservoir, bins = (
-        _count(samples, "samples", 1), _count(seed, "seed", 0), _count(batch, "batch", 1),
-        _count(worst, "worst", 0), _count(reservoir, "reservoir", 1), _count(bins, "bins", 1))
-    threshold = THRESHOLD if threshold is None else _nonnegative(threshold, "threshold")
-    if tol is not None:
-        tol = _nonnegative(tol, "tol")
-    p = plan(chain, vary, fixed)
-    labels = _labels(m)
-    tally = _Tally(chain, labels, reservoir, worst, threshold)
-    rng = np.random.default_rng(seed)
-    keys = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])  # the subsample's own stream
-    args = (tol, m, min(6, chain.n), float(angle_tol), float(length_tol))
+    samples, bins, spec = _prepare(chain, samples, seed, tol, measure, threshold, vary, fixed, batch, worst,
+                                   reservoir, bins, angle_tol, length_tol)
+    if client is None:
+        tally = _local(chain, spec, samples, progress)
+    else:
+        (tally,) = _on_cluster(client, [(chain, spec, samples)], _count(task, "task", 1), progress)
+    return _report(chain, spec, samples, bins, tally, t0)
+
+
+def scan_many(sources: Iterable, samples: int = 10_000, *, base: str | None = None, tip: str | None = None,
+              cache: bool | None = None, client=None, task: int = TASK,
+              progress: Callable[[int, int], None] | None = None, **options) -> list[ScanReport]:
+    """Scan several robots with the same options: one :class:`ScanReport` each, in the order of ``sources``.
+
+    Args:
+        sources: chains, or what :func:`screwcli.load` takes (paths, robot names), each loaded with ``base``,
+            ``tip`` and ``cache``.
+        samples, options: as :func:`scan` (the same seed for every robot).
+        client: a ``dask.distributed.Client``: every robot's tasks share the cluster at once; without one the
+            robots are scanned side by side on the thread pool (each report the same either way).
+        progress: ``progress(done, total)`` over all robots' samples.
+    """
+    from ..model import loader
+
+    t0 = time.perf_counter()
+    chains = [c if hasattr(c, "fk_jacobian_twists") else loader.load(c, base=base, tip=tip, cache=cache)
+              for c in sources]
+    if not chains:
+        raise ScrewError("scan_many: no robots to scan")
+    names = {"seed", "tol", "measure", "threshold", "vary", "fixed", "batch", "worst", "reservoir", "bins",
+             "angle_tol", "length_tol"}
+    unknown = sorted(set(options) - names)
+    if unknown:
+        raise TypeError(f"scan_many() got unexpected keyword arguments: {', '.join(unknown)}")
+    defaults = {"seed": 0, "tol": None, "measure": "inverse_condition", "threshold": None, "vary": None,
+                "fixed": None, "batch": BATCH, "worst": WORST, "reservoir": RESERVOIR, "bins": BINS,
+                "angle_tol": ANGLE_TOL, "length_tol": LENGTH_TOL}
+    o = {**defaults, **options}
+    jobs = []
+    for chain in chains:
+        n, bins, spec = _prepare(chain, samples, o["seed"], o["tol"], o["measure"], o["threshold"], o["vary"],
+                                 o["fixed"], o["batch"], o["worst"], o["reservoir"], o["bins"], o["angle_tol"],
+                                 o["length_tol"])
+        jobs.append((chain, spec, n))
+    if client is not None:
+        tallies = _on_cluster(client, jobs, _count(task, "task", 1), progress)
+    else:
+        tallies = _side_by_side(jobs, progress)
+    return [_report(chain, spec, n, bins, tally, t0) for (chain, spec, n), tally in zip(jobs, tallies, strict=True)]
+
+
+def _side_by_side(jobs, progress) -> list[_Tally]:
+    """Each job's tally, as many jobs at once as threads (each scanned serially on its thread)."""
+    total = sum(n for *_, n in jobs)
+    done = 0
+    lock = threading.Lock()
+
+    def one(job):
+        nonlocal done
+        chain, spec, n = job
+
+        def step(k, _n):
+            nonlocal done
+            with lock:
+                done += k - step.last
+                step.last = k
+                if progress is not None:
+                    progress(done, total)
+
+        step.last = 0
+        return _local(chain, spec, n, step)
+
+    threads = min(workers(), len(jobs))
+    if threads <= 1 or on_pool_thread():
+        return [one(job) for job in jobs]
+    pending = [executor().submit(one, job) for job in jobs]
+    try:
+        return [f.result() for f in pending]
+    finally:
+        cancel(pending)
+
+
+def _local(chain, spec: _Spec, samples: int, progress) -> _Tally:
+    tally = spec.tally(chain)
+    rng, keys = spec.streams(0)
+    batch = spec.batch
     threads = min(workers(), -(-samples // batch))
     pending: list = []  # (future or batch, q, start, keys), in sample order
     done = folded = 0
@@ -552,8 +776,8 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
     try:
         while folded < samples:
             while done < samples and len(pending) < max(1, threads):
-                q = p.sample(rng, min(batch, samples - done))
-                job = pool.submit(_evaluate, chain, q, *args) if pool else _evaluate(chain, q, *args)
+                q = spec.plan.sample(rng, min(batch, samples - done))
+                job = pool.submit(_evaluate, chain, q, *spec.args) if pool else _evaluate(chain, q, *spec.args)
                 pending.append((job, q, done, keys.random(len(q))))
                 done += len(q)
             job, q, start, k = pending.pop(0)
@@ -564,20 +788,140 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
     finally:
         if pool is not None:
             cancel([job for job, *_ in pending])
+    return tally
+
+
+def _report(chain, spec: _Spec, samples: int, bins: int, tally: _Tally, t0: float) -> ScanReport:
     counts, cases = tally.cases()
     low = tally.low
     worst_list = ()
     if len(low.values):
-        reports = singularity.analyze(chain, low.q, tol)
+        reports = singularity.analyze(chain, low.q, spec.tol)
         worst_list = tuple(Worst(int(s), low.q[i].copy(), float(v), reports.item(i))
                            for i, (s, v) in enumerate(zip(low.samples, low.values, strict=True)))
     return ScanReport(
-        robot=chain.robot, base=chain.base, tip=chain.tip, joints=tuple(chain.joint_names), plan=p, samples=samples,
-        seed=seed, batch=batch, tol=tol, measure=m, threshold=threshold, full_rank=min(6, chain.n),
-        singular=tally.singular, near_singular=tally.near, singular_without_case=tally.bare,
-        distributions=tally.distributions(samples), subsample=len(tally.kept.keys), histogram=tally.hist.result(bins),
-        case_counts=counts, cases=cases, worst=worst_list, seconds=time.perf_counter() - t0,
+        robot=chain.robot, base=chain.base, tip=chain.tip, joints=tuple(chain.joint_names), plan=spec.plan,
+        samples=samples, seed=spec.seed, batch=spec.batch, tol=spec.tol, measure=spec.measure,
+        threshold=spec.threshold, full_rank=spec.full, singular=tally.singular, near_singular=tally.near,
+        singular_without_case=tally.bare, distributions=tally.distributions(samples),
+        subsample=len(tally.kept.keys), histogram=tally.hist.result(bins), case_counts=counts, cases=cases,
+        worst=worst_list, seconds=time.perf_counter() - t0,
     )
+
+
+# ---------------------------------------------------------------------------------------------- on a cluster
+_CHAINS: dict[str, object] = {}  # a worker's chains, by the digest of their description (made once per worker)
+_KEPT_CHAINS = 64
+
+
+def _description(chain) -> tuple[str, dict]:
+    """``(digest, chain.to_dict())``: what a worker rebuilds the chain from, once (:func:`_worker_chain`)."""
+    d = chain.to_dict()
+    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest(), d
+
+
+def _worker_chain(desc: tuple[str, dict]):
+    digest, d = desc
+    chain = _CHAINS.get(digest)
+    if chain is None:
+        from ..model.chain import Chain
+
+        chain = Chain.from_dict(d)
+        while len(_CHAINS) >= _KEPT_CHAINS:
+            _CHAINS.pop(next(iter(_CHAINS)), None)
+        _CHAINS[digest] = chain
+    return chain
+
+
+def _task(desc, spec: _Spec, start: int, stop: int, cutoff: float) -> _Tally:
+    """One task of a cluster scan: samples ``start`` to ``stop`` in batches of ``spec.batch``, their tallies.
+
+    ``start`` is a multiple of ``_BLOCK`` (the exact sums' blocks), so the tallies merge into the local ones.
+    """
+    chain = _worker_chain(desc)
+    tally = spec.tally(chain, cutoff)
+    rng, keys = spec.streams(start)
+    with serial():  # the worker's threads are the parallelism: no pool inside a task
+        for s in range(start, stop, spec.batch):
+            q = spec.plan.sample(rng, min(spec.batch, stop - s))
+            tally.fold(_evaluate(chain, q, *spec.args), q, s, keys.random(len(q)))
+    return tally
+
+
+def _cutoff(samples: int, reservoir: int) -> float:
+    """The key below which a task keeps a sample for the subsample: about ``reservoir + 10 sqrt(reservoir)``
+    samples of ``samples`` fall below it (the keys are uniform), so the ``reservoir`` smallest almost surely do;
+    when fewer do (:attr:`_Reservoir.below` says), the scan is run again with no cutoff (the same report)."""
+    return min(1.0, (reservoir + 10 * math.sqrt(reservoir) + 100) / samples)
+
+
+def _on_cluster(client, jobs, task: int, progress) -> list[_Tally]:
+    """Run scans (``[(chain, spec, samples)]``) as tasks on a ``dask.distributed`` cluster; their tallies.
+
+    - The chain goes to every worker once, as its description (``client.scatter(..., broadcast=True)``).
+    - Each task covers ``task`` samples (rounded up to a multiple of ``_BLOCK``) and returns its tallies:
+      counts, the exact sums and histogram, its worst, and its subsample candidates below :func:`_cutoff`
+      (about ``reservoir`` rows in all, not per task).
+    - At most twice as many tasks as the cluster has threads are in flight: the scheduler never holds more,
+      whatever ``samples``; each result is merged as it arrives and dropped, so the client holds the merged
+      tallies alone.
+    - A task lost with its worker is run again by Dask (the same samples, so the same tallies).
+    """
+    span = -(-task // _BLOCK) * _BLOCK
+    total = sum(n for *_, n in jobs)
+    descs = {}
+    for chain, *_ in jobs:
+        digest, d = _description(chain)
+        if digest not in descs:
+            descs[digest] = client.scatter([(digest, d)], broadcast=True, hash=False)[0]
+    order = [_description(chain)[0] for chain, *_ in jobs]
+    tallies: list[_Tally] = [spec.tally(chain) for chain, spec, _ in jobs]
+    todo = list(range(len(jobs)))
+    cutoffs = {j: _cutoff(jobs[j][2], jobs[j][1].reservoir) for j in todo}
+    done = [0, total]
+    while todo:
+        pieces = [(j, s, min(s + span, jobs[j][2])) for j in todo for s in range(0, jobs[j][2], span)]
+        _run(client, pieces, lambda j, s, e: (descs[order[j]], jobs[j][1], s, e, cutoffs[j]), tallies, done,
+             progress)
+        todo = [j for j in todo if tallies[j].kept.below < min(jobs[j][1].reservoir, jobs[j][2])]
+        for j in todo:  # too few keys below the cutoff (about e^-50): once more, keeping every key
+            tallies[j] = jobs[j][1].tally(jobs[j][0])
+            cutoffs[j] = 1.0
+            done[1] += jobs[j][2]
+    return tallies
+
+
+def _run(client, pieces, arguments, tallies, done, progress) -> None:
+    """Submit ``_task(*arguments(j, start, stop))`` for each piece, a window at a time; merge each result."""
+    from distributed import as_completed  # only a cluster scan needs Dask (the screw[dask] extra)
+
+    token = uuid.uuid4().hex[:12]
+    pieces = iter(pieces)
+    slots = max(4, 2 * sum(client.nthreads().values()))
+    live: dict = {}
+    ready = as_completed()
+
+    def submit(piece):
+        j, s, _ = piece
+        f = client.submit(_task, *arguments(*piece), key=f"screw-scan-{token}-{j}-{s}")
+        live[f.key] = (f, piece)
+        ready.add(f)
+
+    try:
+        for piece in itertools.islice(pieces, slots):
+            submit(piece)
+        for f in ready:
+            _, (j, s, e) = live.pop(f.key)
+            tallies[j].merge(f.result())
+            done[0] += e - s
+            if progress is not None:
+                progress(*done)
+            piece = next(pieces, None)
+            if piece is not None:
+                submit(piece)
+    finally:
+        if live:
+            client.cancel([f for f, _ in live.values()])
 
 
 def _count(x, what: str, least: int) -> int:
