@@ -59,7 +59,8 @@ BINS = 20  # most bars of the histogram
 PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
 _FINE = 4096  # bins of the exact histogram kept while scanning (a power of two)
 _BLOCK = 1024  # samples per block of the exact sums
-TASK = 1 << 18  # samples per task of a cluster scan (docs/scale.md: about 1 s of work, the scheduler's ~1 ms amortised)
+TASK = 1 << 16  # the fewest samples per task of a cluster scan (docs/scale.md: ~0.5 s of a core, the ~1 ms per task
+TASK_MOST = 1 << 22  # of the scheduler amortised), and the most (~30 s); between them 1/16 of a thread's share
 
 
 # ---------------------------------------------------------------------------------------------- what to measure
@@ -307,6 +308,8 @@ class _Reservoir:
     def __init__(self, size: int, width: int, cutoff: float = 1.0):
         self.size, self.cutoff = size, cutoff
         self.below = 0
+        self.waiting: list[tuple] = []  # merged results not yet sorted in, and how many rows they hold
+        self.count = 0
         self.keys = np.empty(0)
         self.samples = np.empty(0, dtype=np.int64)
         self.rows = np.empty((0, width))
@@ -320,8 +323,21 @@ class _Reservoir:
         self._keep(keys[pick], start + pick, rows[pick])
 
     def merge(self, other: _Reservoir) -> None:
+        """Take another's rows as candidates; they are sorted out when more than ``size`` wait (:meth:`flush`), so
+        merging many small results costs what their rows do, not ``size`` each."""
         self.below += other.below
-        self._keep(other.keys, other.samples, other.rows)
+        if len(other.keys):
+            self.waiting.append((other.keys, other.samples, other.rows))
+            self.count += len(other.keys)
+            if self.count > self.size:
+                self.flush()
+
+    def flush(self) -> None:
+        """Sort the waiting candidates in: afterwards ``keys``, ``samples`` and ``rows`` are the subsample."""
+        if self.waiting:
+            keys, samples, rows = (np.concatenate(parts) for parts in zip(*self.waiting, strict=True))
+            self.waiting, self.count = [], 0
+            self._keep(keys, samples, rows)
 
     def _keep(self, keys, samples, rows) -> None:
         if not len(keys):
@@ -572,6 +588,7 @@ class _Tally:
         self.hist.merge(other.hist)
 
     def distributions(self, samples: int) -> dict[str, Distribution]:
+        self.kept.flush()
         out = {}
         sums = self.sums.total()
         for j, label in enumerate(self.labels):
@@ -651,7 +668,8 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
          vary: Iterable[str] | None = None, fixed: Mapping[str, float] | None = None, batch: int = BATCH,
          worst: int = WORST, reservoir: int = RESERVOIR, bins: int = BINS,
          progress: Callable[[int, int], None] | None = None,
-         angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL, client=None, task: int = TASK) -> ScanReport:
+         angle_tol: float = ANGLE_TOL, length_tol: float = LENGTH_TOL, client=None,
+         task: int | None = None) -> ScanReport:
     """Scan a chain's workspace: how often, where and how it is singular or badly conditioned.
 
     Batches are evaluated on a small thread pool (``SCREW_THREADS``, default the usable cores; numpy
@@ -677,7 +695,8 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
         progress: called as ``progress(done, samples)`` after each batch (each task on a cluster).
         angle_tol, length_tol: tolerances of the geometric cases.
         client: a ``dask.distributed.Client`` to run on, or None (this process).
-        task: samples per task on a cluster (rounded up to a multiple of 1024); default ``TASK``.
+        task: samples per task on a cluster (rounded up to a multiple of 1024); default a sixteenth of each
+            worker thread's share, within ``TASK`` and ``TASK_MOST`` (:func:`_span`).
 
     Returns:
         ScanReport.
@@ -688,12 +707,12 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
     if client is None:
         tally = _local(chain, spec, samples, progress)
     else:
-        (tally,) = _on_cluster(client, [(chain, spec, samples)], _count(task, "task", 1), progress)
+        (tally,) = _on_cluster(client, [(chain, spec, samples)], task, progress)
     return _report(chain, spec, samples, bins, tally, t0)
 
 
 def scan_many(sources: Iterable, samples: int = 10_000, *, base: str | None = None, tip: str | None = None,
-              cache: bool | None = None, client=None, task: int = TASK,
+              cache: bool | None = None, client=None, task: int | None = None,
               progress: Callable[[int, int], None] | None = None, **options) -> list[ScanReport]:
     """Scan several robots with the same options: one :class:`ScanReport` each, in the order of ``sources``.
 
@@ -728,7 +747,7 @@ def scan_many(sources: Iterable, samples: int = 10_000, *, base: str | None = No
                                  o["length_tol"])
         jobs.append((chain, spec, n))
     if client is not None:
-        tallies = _on_cluster(client, jobs, _count(task, "task", 1), progress)
+        tallies = _on_cluster(client, jobs, task, progress)
     else:
         tallies = _side_by_side(jobs, progress)
     return [_report(chain, spec, n, bins, tally, t0) for (chain, spec, n), tally in zip(jobs, tallies, strict=True)]
@@ -792,6 +811,7 @@ def _local(chain, spec: _Spec, samples: int, progress) -> _Tally:
 
 
 def _report(chain, spec: _Spec, samples: int, bins: int, tally: _Tally, t0: float) -> ScanReport:
+    tally.kept.flush()
     counts, cases = tally.cases()
     low = tally.low
     worst_list = ()
@@ -848,6 +868,15 @@ def _task(desc, spec: _Spec, start: int, stop: int, cutoff: float) -> _Tally:
     return tally
 
 
+def _span(task: int | None, samples: int, threads: int) -> int:
+    """Samples per task: ``task``, or a sixteenth of a thread's share within ``[TASK, TASK_MOST]`` (enough tasks
+    for the last to end close to the others; few enough that the scheduler's per-task cost stays below 1 %),
+    rounded up to a multiple of ``_BLOCK`` (the exact sums' blocks must not straddle two tasks)."""
+    if task is None:
+        task = min(TASK_MOST, max(TASK, samples // (16 * max(1, threads))))
+    return -(-task // _BLOCK) * _BLOCK
+
+
 def _cutoff(samples: int, reservoir: int) -> float:
     """The key below which a task keeps a sample for the subsample: about ``reservoir + 10 sqrt(reservoir)``
     samples of ``samples`` fall below it (the keys are uniform), so the ``reservoir`` smallest almost surely do;
@@ -859,7 +888,7 @@ def _on_cluster(client, jobs, task: int, progress) -> list[_Tally]:
     """Run scans (``[(chain, spec, samples)]``) as tasks on a ``dask.distributed`` cluster; their tallies.
 
     - The chain goes to every worker once, as its description (``client.scatter(..., broadcast=True)``).
-    - Each task covers ``task`` samples (rounded up to a multiple of ``_BLOCK``) and returns its tallies:
+    - Each task covers :func:`_span` samples and returns its tallies:
       counts, the exact sums and histogram, its worst, and its subsample candidates below :func:`_cutoff`
       (about ``reservoir`` rows in all, not per task).
     - At most twice as many tasks as the cluster has threads are in flight: the scheduler never holds more,
@@ -867,7 +896,10 @@ def _on_cluster(client, jobs, task: int, progress) -> list[_Tally]:
       tallies alone.
     - A task lost with its worker is run again by Dask (the same samples, so the same tallies).
     """
-    span = -(-task // _BLOCK) * _BLOCK
+    if task is not None:
+        task = _count(task, "task", 1)
+    threads = sum(client.nthreads().values())
+    spans = [_span(task, n, threads) for *_, n in jobs]
     total = sum(n for *_, n in jobs)
     descs = {}
     for chain, *_ in jobs:
@@ -880,7 +912,7 @@ def _on_cluster(client, jobs, task: int, progress) -> list[_Tally]:
     cutoffs = {j: _cutoff(jobs[j][2], jobs[j][1].reservoir) for j in todo}
     done = [0, total]
     while todo:
-        pieces = [(j, s, min(s + span, jobs[j][2])) for j in todo for s in range(0, jobs[j][2], span)]
+        pieces = [(j, s, min(s + spans[j], jobs[j][2])) for j in todo for s in range(0, jobs[j][2], spans[j])]
         _run(client, pieces, lambda j, s, e: (descs[order[j]], jobs[j][1], s, e, cutoffs[j]), tallies, done,
              progress)
         todo = [j for j in todo if tallies[j].kept.below < min(jobs[j][1].reservoir, jobs[j][2])]
