@@ -1,8 +1,14 @@
-"""CSV: a header row, then one row per configuration; full precision, radians and metres, empty for none."""
+"""CSV: a header row, then one row per configuration; full precision, radians and metres, empty for none.
+
+Cells are quoted as Python's csv module does (a comma, quote or line break inside), and a bare carriage return
+too (which csv leaves unquoted when the line ends in ``\\n``). A cell that a spreadsheet would take for a
+formula, one starting with ``=``, ``+``, ``-``, ``@``, a tab or a carriage return, is written with a leading
+apostrophe (``'=1+2``), unless it is a number or numbers separated by spaces (``-0.5``, ``-inf``, ``-1 0 0``),
+which stay as they are: a number is not a formula, and every number screw writes stays one (docs/safety.md).
+"""
 
 from __future__ import annotations
 
-import csv
 import math
 
 from ...constants import JACOBIAN_ROWS as ROWS
@@ -20,17 +26,53 @@ def cell(x) -> str:
     return str(x)
 
 
+FORMULA = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _number(word: str) -> bool:
+    if not word.isascii() or "_" in word:
+        return False
+    try:
+        float(word)
+    except ValueError:
+        return False
+    return True
+
+
+def guard(text: str) -> str:
+    """``text`` as a cell no spreadsheet takes for a formula: a leading apostrophe where it would (see above).
+
+    >>> guard("=1+2"), guard("-0.5"), guard("-1 0 0"), guard("-x"), guard("x=1")
+    ("'=1+2", '-0.5', '-1 0 0', "'-x", 'x=1')
+    """
+    if text.startswith(FORMULA) and not all(_number(w) for w in text.split(" ")):
+        return "'" + text
+    return text
+
+
+def _field(text: str) -> str:
+    if any(c in text for c in ',"\r\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def line(cells) -> str:
+    """One CSV line (with its newline) of string cells, each guarded and quoted as above."""
+    fields = [_field(guard(str(c))) for c in cells]
+    return (",".join(fields) if fields != [""] else '""') + "\n"
+
+
 class CsvRenderer(Renderer):
     def __init__(self, out=None, **kw):
         super().__init__(out, **kw)
         self._header_done = False
 
     def _write(self, header, rows) -> None:
-        w = csv.writer(self.out, lineterminator="\n")
         if not self._header_done:
-            w.writerow(header)
+            self.out.write(line(header))
             self._header_done = True
-        w.writerows([cell(x) for x in row] for row in rows)
+        for row in rows:
+            self.out.write(line([cell(x) for x in row]))
 
     def robots(self, result) -> None:
         self._write(

@@ -39,6 +39,42 @@ def render_json(e) -> str:
 
 
 # ---------------------------------------------------------------------------------------------- python
+# The generated file is pure ASCII and its first lines are fixed, so its encoding is Python's default (UTF-8,
+# PEP 3120) whatever the URDF says: no user text can reach the two lines where a coding declaration is read
+# (PEP 263). Every name is a string literal in which only the characters of _PLAIN stand for themselves and
+# every other one is an escape: no quote, backslash or line break of a name can end its literal or comment, and
+# no '+' is left for a UTF-7 decoder to read as a shift. docs/safety.md states the promise; tests/test_export.py
+# parses every generated file and allows nothing but assignments of constants.
+HEADER = (
+    "# Modern Robotics' Slist, Blist and M of one chain, made by screw export (numpy constants only).",
+    f"# {ORDER}.",
+    "# T = mr.FKinSpace(M, Slist, thetalist) = mr.FKinBody(M, Blist, thetalist); thetalist in radians and metres.",
+)
+_PLAIN = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789 _-.,:;/()[]{}<>=!?@#$%^&*|~")
+
+
+def py_string(text: str) -> str:
+    """``text`` as a double-quoted Python string literal of printable ASCII: every character outside a small
+    safe set (quotes, backslashes, '+', controls, anything not ASCII, lone surrogates) as an ``\\x``, ``\\u``
+    or ``\\U`` escape. ``ast.literal_eval(py_string(s)) == s`` for every str ``s``.
+
+    >>> print(py_string('a"b\\n+\u4e2d'))
+    "a\\x22b\\x0a\\x2b\\u4e2d"
+    """
+    out = []
+    for c in str(text):
+        o = ord(c)
+        if c in _PLAIN:
+            out.append(c)
+        elif o < 0x100:
+            out.append(f"\\x{o:02x}")
+        elif o < 0x10000:
+            out.append(f"\\u{o:04x}")
+        else:
+            out.append(f"\\U{o:08x}")
+    return '"' + "".join(out) + '"'
+
+
 def _py(x: float) -> str:
     x = float(x)
     if math.isinf(x):
@@ -51,23 +87,26 @@ def _py_row(values) -> str:
 
 
 def render_python(e) -> str:
-    """numpy code that defines ``joints``, ``M``, ``Slist``, ``Blist`` and the limits, ready to paste."""
+    """numpy code that defines ``robot``, ``base``, ``tip``, ``joints``, ``kinds``, ``M``, ``Slist``, ``Blist``
+    and the limits, ready to paste or import: a fixed header, then assignments of constants (see above)."""
     lines = [
-        f"# {_safe(_title(e))} (made by screw export)",
-        f"# {ORDER}.",
-        "# T = mr.FKinSpace(M, Slist, thetalist) = mr.FKinBody(M, Blist, thetalist); thetalist in radians and metres.",
+        *HEADER,
         "import numpy as np",
         "",
-        "joints = [" + ", ".join(repr(name) for name in e.joints) + "]",
-        "M = np.array([",
+        f"robot = {py_string(e.robot)}",
+        f"base = {py_string(e.base)}",
+        f"tip = {py_string(e.tip)}",
+        "joints = [" + ", ".join(py_string(name) for name in e.joints) + "]",
+        "kinds = [" + ", ".join(py_string(kind) for kind in e.kinds) + "]",
+        "M = np.array([  # the tool pose at thetalist = 0",
         *(f"    {_py_row(row)}," for row in e.M),
         "])",
     ]
     for name, axes, frame in (("Slist", e.Slist, "space frame"), ("Blist", e.Blist, "tool frame")):
         lines.append(f"{name} = np.array([  # one row per joint here, transposed to (6, n) below; {frame}")
         lines.append(f"    # {', '.join(ROWS)}")
-        for i, joint in enumerate(e.joints):
-            lines.append(f"    {_py_row(axes[:, i])},  # {i + 1} {_safe(repr(joint))} ({e.kinds[i]})")
+        for i in range(e.n):
+            lines.append(f"    {_py_row(axes[:, i])},  # joints[{i}] ({e.kinds[i]})")
         lines.append("]).reshape(-1, 6).T")
     lines += [
         "# limits per joint: position (-np.inf, np.inf where none), velocity (rad/s or m/s), effort (N m or N)",

@@ -12,6 +12,37 @@ import shlex
 from dataclasses import dataclass
 
 
+def shell_word(text: str) -> str:
+    """``text`` as one shell word on one line: ``shlex.quote`` where every character is printable, else
+    ANSI-C quoting (``$'...'``, bash, zsh and ksh; POSIX sh since 2024) with each unprintable character escaped,
+    so no line break, terminal escape or quote in a name can end the word or the line.
+
+    >>> print(shell_word("panda"), shell_word("a b"), shell_word("it's"), shell_word("a\\nb"))
+    panda 'a b' 'it'"'"'s' $'a\\nb'
+    """
+    text = str(text)
+    if text.isprintable():
+        return shlex.quote(text)
+    out = []
+    for c in text:
+        o = ord(c)
+        if c in "\\'":
+            out.append("\\" + c)
+        elif c == "\n":
+            out.append("\\n")
+        elif c == "\t":
+            out.append("\\t")
+        elif 0xDC80 <= o <= 0xDCFF:  # a byte of a file name that is not UTF-8 (os.fsdecode's surrogateescape)
+            out.append(f"\\x{o - 0xDC00:02x}")
+        elif c.isprintable():
+            out.append(c)
+        elif o < 0x80:
+            out.append(f"\\x{o:02x}")
+        else:
+            out.append(f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}")
+    return "$'" + "".join(out) + "'"
+
+
 @dataclass(frozen=True)
 class Invocation:
     """The parts of the command line that a reproducing ``screw singular`` needs."""
@@ -39,11 +70,11 @@ class Invocation:
 
     def words(self, q) -> list[str]:
         """The shell words of :meth:`command`, each quoted."""
-        words = ["screw", "singular", shlex.quote(self.robot), *(repr(float(x)) for x in q)]
+        words = ["screw", "singular", shell_word(self.robot), *(repr(float(x)) for x in q)]
         if self.base is not None:
-            words += ["--base", shlex.quote(self.base)]
+            words += ["--base", shell_word(self.base)]
         if self.tip is not None:
-            words += ["--tip", shlex.quote(self.tip)]
+            words += ["--tip", shell_word(self.tip)]
         if self.tol is not None:
             words += ["--tol", repr(float(self.tol))]
         return words
