@@ -19,7 +19,7 @@ import click
 
 from .. import __version__
 from ..errors import ScrewError
-from .messages import error, flag_words
+from .messages import error, flag_words, warn
 
 USAGE = 2  # exit code for bad usage or bad input
 INTERRUPTED = 130  # 128 + SIGINT, as shells report it
@@ -249,7 +249,7 @@ def _exit_for(signum: int):
     """Leave as the signal asks: SIGINT with one line and exit code 130, SIGTERM and SIGHUP by the signal itself
     (a shell reports 143 and 129), as any process that cleans up and then lets the signal kill it."""
     if signum == signal.SIGINT:
-        click.echo("screw: error: interrupted", err=True)
+        error("interrupted")
         sys.exit(INTERRUPTED)
     for stream in (sys.stdout, sys.stderr):
         try:
@@ -265,7 +265,18 @@ def _exit_for(signum: int):
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
     """A library warning (an unsafe cache directory, ...) as one line, like every other message."""
-    click.echo(f"screw: warning: {_one_line(message)}", err=True)
+    warn(_one_line(message))
+
+
+def escape_unencodable(stream) -> None:
+    """Characters that ``stream``'s encoding lacks (CJK names under ``PYTHONIOENCODING=latin-1``) are written as
+    ``\\uXXXX`` escapes instead of failing the run; JSON switches to its own ``\\u`` escapes there
+    (:func:`screwcli.cli.render.jsonout.dumps`), so it stays the same data."""
+    if stream is not None and getattr(stream, "errors", None) == "strict" and hasattr(stream, "reconfigure"):
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (OSError, ValueError):
+            pass
 
 
 def main(pending: int | None = None):
@@ -273,6 +284,7 @@ def main(pending: int | None = None):
     import warnings
 
     warnings.showwarning = _show_warning
+    escape_unencodable(sys.stdout)  # standard error escapes already (Python's default for it)
     install_signal_handlers()
     try:
         try:

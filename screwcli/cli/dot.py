@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import click
 
 from ..errors import ScrewError
@@ -27,4 +29,5 @@ def show(robot, base: str | None, tip: str | None) -> None:
             raise
         warn(f"no chain highlighted ({e})")
         chain = None
-    click.echo(to_dot(tree, chain), nl=False)
+    # to sys.stdout itself: click would re-encode an ASCII stream as UTF-8 rather than escape (docs/safety.md)
+    click.echo(to_dot(tree, chain), nl=False, file=sys.stdout)

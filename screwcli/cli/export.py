@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import click
 
 from .. import load
@@ -38,4 +40,5 @@ def export(robot, fmt, base, tip, no_cache, precision, debug):
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
     e = modern_robotics(chain)
     text = {"json": render.render_json, "python": render.render_python}.get(fmt)
-    click.echo(text(e) if text else render.render_mr(e, precision), nl=False)
+    # to sys.stdout itself: click would re-encode an ASCII stream as UTF-8 rather than escape (docs/safety.md)
+    click.echo(text(e) if text else render.render_mr(e, precision), nl=False, file=sys.stdout)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import codecs
+import functools
 import json
 import math
+import sys
 
 from ...constants import JACOBIAN_ROWS as ROWS
 from . import Renderer
@@ -30,12 +33,27 @@ def _plain(x):
     raise TypeError(f"{type(x).__name__} is not JSON serialisable")
 
 
+@functools.cache
+def _unicode(encoding: str) -> bool:
+    try:
+        return codecs.lookup(encoding).name.startswith("utf")
+    except LookupError:
+        return False
+
+
+def _ascii() -> bool:
+    """Whether names must be ``\\u`` escapes: standard output's encoding cannot write all of Unicode (latin-1,
+    ascii). Then the JSON is ASCII and still the same data; in UTF-8 names are written as they are."""
+    return not _unicode(getattr(sys.stdout, "encoding", None) or "utf-8")
+
+
 def dumps(obj) -> str:
     """One line of JSON; non-finite floats become null (the fast path assumes there are none)."""
+    ascii_only = _ascii()
     try:
-        return json.dumps(obj, allow_nan=False, default=_plain, ensure_ascii=False)
+        return json.dumps(obj, allow_nan=False, default=_plain, ensure_ascii=ascii_only)
     except ValueError:
-        return json.dumps(clean(obj), allow_nan=False, ensure_ascii=False)
+        return json.dumps(clean(obj), allow_nan=False, ensure_ascii=ascii_only)
 
 
 class JsonRenderer(Renderer):

@@ -12,7 +12,6 @@ import math
 import os
 import textwrap
 
-import click
 from rich import box
 from rich.console import Console, Group
 from rich.table import Table
@@ -20,6 +19,7 @@ from rich.text import Text
 from rich.tree import Tree
 
 from ...constants import JACOBIAN_ROWS as ROWS
+from ..messages import note
 from . import Renderer
 from .scan_table import ScanTable
 
@@ -249,8 +249,8 @@ class TableRenderer(Renderer):
         return self._stream
 
     def _dropped(self, names) -> None:
-        click.echo(f"screw: note: {', '.join(names)} left out to fit {self.console.width} columns; a wider terminal "
-                   "shows them, --csv and --json always have them", err=True)
+        note(f"note: {', '.join(names)} left out to fit {self.console.width} columns; a wider terminal "
+             "shows them, --csv and --json always have them")
 
     # ------------------------------------------------------------------ commands
     def robots(self, result) -> None:
