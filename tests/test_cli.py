@@ -216,7 +216,8 @@ def test_base_and_tip():
     assert out["joints"] == ["panda_joint3", "panda_joint4", "panda_joint5"]
     fails("fk", PANDA, "--tip", "panda_hnd", "--home", match="no link named 'panda_hnd' (for --tip); did you mean "
           "panda_hand")
-    fails("fk", PANDA, "--base", "panda_link5", "--tip", "panda_link2", "--home", match="is not an ancestor")
+    up = js("fk", PANDA, "--base", "panda_link5", "--tip", "panda_link2", "0", "0", "0")  # the tip above the base
+    assert up["joints"] == ["panda_joint5", "panda_joint4", "panda_joint3"]
 
 
 def test_precision_shapes_tables_only():

@@ -207,9 +207,12 @@ def test_unknown_tip_names_close_matches():
         screwcli.load(PANDA, base="panda_link00", tip="panda_hand")
 
 
-def test_base_must_be_an_ancestor_of_the_tip():
-    with pytest.raises(screwcli.ScrewError, match="'panda_leftfinger' is not an ancestor of 'panda_rightfinger'"):
-        screwcli.load(PANDA, base="panda_leftfinger", tip="panda_rightfinger")
+def test_a_base_that_is_not_an_ancestor_climbs_to_the_common_ancestor():
+    chain = screwcli.load(PANDA, base="panda_leftfinger", tip="panda_rightfinger")
+    assert chain.links == ("panda_leftfinger", "panda_hand", "panda_rightfinger")
+    assert chain.joint_names == ("panda_finger_joint1",)  # the climbed master; joint2 mimics it going down
+    assert [(j.name, j.reversed) for j in chain.joints] == [("panda_finger_joint1", True),
+                                                            ("panda_finger_joint2", False)]
 
 
 def test_several_tips_need_a_choice(tmp_path):

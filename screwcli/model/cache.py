@@ -316,7 +316,8 @@ def check_payload(d: dict) -> None:
 
     Counts agree (n variables, m joints, L links), every number is finite, axes are unit vectors, ``home`` and
     each link pose are rigid, link 0 is the base at the identity and the last link is the tip at ``home``,
-    joints connect consecutive links, each joint sits on its child link's origin, variable indices are in range
+    joints connect consecutive links (child first where the chain climbs them, ``reversed``), each joint sits on
+    its child link's origin, variable indices are in range
     and each variable is driven by a joint of its own kind, continuous variables have no position limits, and each
     joint and variable is the one of that name in the URDF's tree (kind, parent, child).
     """
@@ -388,17 +389,20 @@ def check_payload(d: dict) -> None:
         if depths[i] == depths[i - 1]:
             continue
         j = joints[depths[i - 1]]
-        if not isinstance(j, list) or len(j) != 10:
-            raise ValueError("joints: not ten fields")
-        name, kind, axis, point, parent, child, var, mult, off, mimic = j
+        if not isinstance(j, list) or len(j) != 11:
+            raise ValueError("joints: not eleven fields")
+        name, kind, axis, point, parent, child, var, mult, off, mimic, climbed = j
         strings([name, kind, parent, child], "joint")
-        if kind not in KINDS or parent != links[i - 1] or child != links[i]:
+        if type(climbed) is not bool:
+            raise ValueError(f"joint {name!r}: reversed is not a bool")
+        ends = (links[i], links[i - 1]) if climbed else (links[i - 1], links[i])
+        if kind not in KINDS or (parent, child) != ends:
             raise ValueError(f"joint {name!r}: unknown kind, or not between consecutive links")
         a = np.array([real(x, "axis") for x in axis]) if isinstance(axis, list) and len(axis) == 3 else None
         p = np.array([real(x, "point") for x in point]) if isinstance(point, list) and len(point) == 3 else None
         if a is None or p is None or abs(np.linalg.norm(a) - 1.0) > TOL:
             raise ValueError(f"joint {name!r}: axis or point malformed, or axis not a unit vector")
-        if not np.array_equal(p, homes[i, :3, 3]):
+        if not np.array_equal(p, homes[i - 1 if climbed else i, :3, 3]):
             raise ValueError(f"joint {name!r}: not at its child link's origin")
         if type(var) is not int or not 0 <= var < n:
             raise ValueError(f"joint {name!r}: variable index out of range")

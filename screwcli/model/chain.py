@@ -39,7 +39,9 @@ class Joint:
     """One physical moving joint of the chain, at the home configuration, in base coordinates.
 
     ``axis`` is ``omega`` (revolute, continuous) or ``v`` (prismatic), a unit vector; ``point`` is a point on the
-    axis (the joint's origin); ``twist`` is ``(-omega x q, omega)`` or ``(v, 0)`` (MLS eq. 3.2).
+    axis (the joint's origin); ``twist`` is ``(-omega x q, omega)`` or ``(v, 0)`` (MLS eq. 3.2). A ``reversed``
+    joint lies between the base and the common ancestor of base and tip: the chain climbs it from its child to its
+    parent, so ``axis`` is the URDF's negated (``parent`` and ``child`` stay the URDF's, as does the variable's sign).
     """
 
     name: str
@@ -52,6 +54,7 @@ class Joint:
     multiplier: float = 1.0
     offset: float = 0.0
     mimic: str | None = None  # the joint this one mimics (the URDF's <mimic joint>), if any
+    reversed: bool = False  # traversed child to parent (between the base and the common ancestor): axis negated
 
     @property
     def twist(self) -> np.ndarray:
@@ -301,7 +304,7 @@ class Chain:
             "limits": [[lim.lower, lim.upper, lim.velocity, lim.effort] for lim in self.limits],
             "joints": [
                 [j.name, j.kind, list(j.axis), list(j.point), j.parent, j.child, j.variable, j.multiplier, j.offset,
-                 j.mimic]
+                 j.mimic, j.reversed]
                 for j in self.joints
             ],
             "home": self.home.tolist(),
@@ -330,7 +333,7 @@ class Chain:
                 Joint(
                     name=j[0], kind=j[1], axis=tuple(float(x) for x in j[2]), point=tuple(float(x) for x in j[3]),
                     parent=j[4], child=j[5], variable=int(j[6]), multiplier=float(j[7]), offset=float(j[8]),
-                    mimic=None if j[9] is None else str(j[9]),
+                    mimic=None if j[9] is None else str(j[9]), reversed=bool(j[10]),
                 )
                 for j in d["joints"]
             ),

@@ -619,23 +619,8 @@ def is_sensor(link: str) -> bool:
     return any(w in SENSOR_WORDS for w in re.split(r"[^a-z]+", link.lower()))
 
 
-def tip_candidates(tree: Tree, base: str) -> tuple[str | None, tuple[tuple[str, int], ...]]:
-    """The default tip below ``base`` (or None) and the candidates, ``((link, joints), ...)`` best first.
-
-    A conventional flange or TCP name (``tool0``, ``flange``, ``ee_link``, ``*_tcp``, ``*_hand``, ...) wins
-    when exactly one link below ``base`` has the best-ranked such name, leaf or not; otherwise the one leaf
-    whose chain has a variable and that is not obviously a sensor (a sensor frame fixed to a link stands for
-    that link).
-    """
-    below = walk(tree, base)
-    order = _subtree(tree.children, base)
-    ranked = [(r, x) for x in order if below[x][0] > 0 and (r := _tip_rank(x)) is not None]
-    if ranked:
-        best = min(r for r, _ in ranked)
-        top = [x for r, x in ranked if r == best]
-        if len(top) == 1:
-            return top[0], ()
-    all_leaves = [x for x in order if not tree.children[x]]
+def _useful_leaves(tree: Tree, base: str, below: dict, all_leaves: list[str]) -> list[str]:
+    """The leaves a person means by a tip: sensors skipped, and leaves no moving joint separates from ``base``."""
     # a sensor frame fixed to a link stands for that link (a camera at the end of an arm points at its end)
     # (unless other leaves hang below that link too); links with a leaf that is not a sensor below them:
     real: set[str] = set()
@@ -653,7 +638,44 @@ def tip_candidates(tree: Tree, base: str) -> tuple[str | None, tuple[tuple[str, 
             if x in real:
                 continue
         ends.append(x)
-    useful = list(dict.fromkeys(x for x in ends if below[x][0] > 0 and not is_sensor(x)))
+    return list(dict.fromkeys(x for x in ends if below[x][0] > 0 and not is_sensor(x)))
+
+
+def leaf_tips(tree: Tree, base: str) -> list[str]:
+    """Every tip below ``base`` that the default-tip rules would consider, in file order (``--tips leaves``).
+
+    The leaves of the subtree under ``base``, except sensor frames (a sensor fixed to a link stands for that
+    link, unless another leaf hangs below it) and leaves with no moving joint between them and ``base``.
+    """
+    if base not in tree.children:
+        raise URDFError(f"{tree.label}: no link named {base!r} (for base){did_you_mean(base, tree.links)}",
+                        code="unknown_link", link=base, param="base")
+    below = walk(tree, base)
+    tips = _useful_leaves(tree, base, below, [x for x in _subtree(tree.children, base) if not tree.children[x]])
+    if not tips:
+        raise URDFError(f"{tree.label}: no leaf below {base!r} has a moving joint on its way (tips=leaves)",
+                        code="no_leaves", link=base, param="tip")
+    return tips
+
+
+def tip_candidates(tree: Tree, base: str) -> tuple[str | None, tuple[tuple[str, int], ...]]:
+    """The default tip below ``base`` (or None) and the candidates, ``((link, joints), ...)`` best first.
+
+    A conventional flange or TCP name (``tool0``, ``flange``, ``ee_link``, ``*_tcp``, ``*_hand``, ...) wins
+    when exactly one link below ``base`` has the best-ranked such name, leaf or not; otherwise the one leaf
+    whose chain has a variable and that is not obviously a sensor (a sensor frame fixed to a link stands for
+    that link).
+    """
+    below = walk(tree, base)
+    order = _subtree(tree.children, base)
+    ranked = [(r, x) for x in order if below[x][0] > 0 and (r := _tip_rank(x)) is not None]
+    if ranked:
+        best = min(r for r, _ in ranked)
+        top = [x for r, x in ranked if r == best]
+        if len(top) == 1:
+            return top[0], ()
+    all_leaves = [x for x in order if not tree.children[x]]
+    useful = _useful_leaves(tree, base, below, all_leaves)
     if len(useful) == 1:
         return useful[0], ()
     if not useful and len(all_leaves) == 1:
@@ -702,12 +724,13 @@ def choose(tree: Tree, base: str | None, tip: str | None, default_tip: str | Non
             raise URDFError(f"{label}: the chain has several possible tips: {shown}{more}; choose one with tip=LINK",
                             code="several_tips", param="tip", candidates=cands, link=base)
         return base, tip
-    if not _is_ancestor(tree, base, tip):
+    if _root_of(tree, base) != _root_of(tree, tip):
         own = _root_of(tree, tip)
         if explicit_base:
             raise URDFError(
-                f"{label}: link {base!r} is not an ancestor of {tip!r}; a chain runs from a base down to a tip "
-                f"(the root of {tip!r} is {own!r})", code="not_below", link=tip, param="base")
+                f"{label}: links {base!r} and {tip!r} are not connected: {base!r} hangs from the root "
+                f"{_root_of(tree, base)!r}, {tip!r} from {own!r} (a joint missing?)", code="not_below", link=tip,
+                param="base")
         raise URDFError(
             f"{label}: link {tip!r} is not below the root {base!r}: it hangs from {own!r}, which no joint connects "
             f"to the robot (a joint missing?); give base={own} for the chain from there", code="not_below", link=tip,
@@ -715,47 +738,87 @@ def choose(tree: Tree, base: str | None, tip: str | None, default_tip: str | Non
     return base, tip
 
 
+def route(tree: Tree, base: str, tip: str) -> tuple[list[RawJoint], list[RawJoint]]:
+    """The joints from ``base`` up to the common ancestor of ``base`` and ``tip``, then down from it to ``tip``.
+
+    Both lists are in the order the chain traverses them (``up`` starts at ``base``'s parent joint); ``up`` is
+    empty when ``base`` is an ancestor of ``tip``. The two links must share a root (:func:`choose` checks it).
+    """
+    above = {base}
+    cur = base
+    while cur in tree.parent_joint:
+        cur = tree.parent_joint[cur].parent
+        above.add(cur)
+    down: list[RawJoint] = []
+    cur = tip
+    while cur not in above:
+        rj = tree.parent_joint[cur]
+        down.append(rj)
+        cur = rj.parent
+    down.reverse()
+    up: list[RawJoint] = []
+    top, cur = cur, base
+    while cur != top:
+        rj = tree.parent_joint[cur]
+        up.append(rj)
+        cur = rj.parent
+    return up, down
+
+
+def _inverse_origin(g: np.ndarray) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, :3] = g[:3, :3].T
+    out[:3, 3] = -g[:3, :3].T @ g[:3, 3]
+    return out
+
+
 def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, default_tip: str | None = None) -> Chain:
-    """Walk ``base -> tip`` and compute each moving joint's unit twist and ``g_st(0)``."""
+    """Walk ``base -> tip`` (through their common ancestor) and compute each moving joint's twist and ``g_st(0)``.
+
+    Joints between ``base`` and the common ancestor are traversed in reverse (:attr:`Joint.reversed`): their
+    twists are negated and expressed in the base's frame, in the order the chain meets them, so that
+    ``g_st(q) = g_{ancestor,base}(q)^-1 g_{ancestor,tip}(q)`` keeps the product-of-exponentials form.
+    """
     label = tree.label
     base, tip = choose(tree, base, tip, default_tip)
-    path: list[RawJoint] = []
-    cur = tip
-    while cur != base:
-        rj = tree.parent_joint[cur]
-        path.append(rj)
-        cur = rj.parent
-    path.reverse()
+    up, down = route(tree, base, tip)
+    path = up + down
     for rj in path:
         block = joint_block(tree, rj)
         if block is not None:
             raise block
-    # poses of the links at home, base to tip
+    # poses of the links at home in the base's frame, base to tip: climbing a joint is its origin inverted
     homes = np.empty((len(path) + 1, 4, 4))
     homes[0] = np.eye(4)
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below, naming its joint
-        for i, rj in enumerate(path):
+        for i, rj in enumerate(up):
+            homes[i + 1] = homes[i] @ _inverse_origin(rj.origin)
+        for i, rj in enumerate(down, start=len(up)):
             homes[i + 1] = homes[i] @ rj.origin
     if not np.all(np.isfinite(homes)):
         bad = path[int(np.argmax(~np.isfinite(homes[1:]).all(axis=(1, 2))))]
         raise URDFError(f"{label}: joint {bad.name!r}: g_st(0) is not finite there (origins too large?)",
                         code="non_finite", joint=bad.name)
     # each moving joint's axis in the base frame (scaled first: no overflow for 1e200, no underflow for 1e-200)
+    # A joint's frame is its child link's: link i + 1 going down, link i climbing (the child comes first there).
+    # A climbed joint moves the base by exp(-xi theta): its axis is negated, its variable keeps the URDF's sign.
     moving = [i for i, rj in enumerate(path) if rj.kind in MOVING]
+    frame_of = np.array([i + (i >= len(up)) for i in moving], dtype=int)
+    sign = np.array([-1.0 if i < len(up) else 1.0 for i in moving]).reshape(len(moving), 1)
     axes = np.array([path[i].axis for i in moving], dtype=float).reshape(len(moving), 3)
     if len(moving):
         axes = axes / np.max(np.abs(axes), axis=1, keepdims=True)
         axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
-        axes = np.einsum("kij,kj->ki", homes[np.array(moving) + 1, :3, :3], axes)
-        axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
-    points = homes[np.array(moving, dtype=int) + 1, :3, 3]
+        axes = np.einsum("kij,kj->ki", homes[frame_of, :3, :3], axes)
+        axes = sign * axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    points = homes[frame_of, :3, 3]
     # variables: chain joints that mimic nothing, and the joints that chain joints mimic, base to tip
     var_index: dict[str, int] = {}
     var_joints: list[RawJoint] = []
     joints: list[Joint] = []
     depths = [0]
     k = 0
-    for rj in path:
+    for i, rj in enumerate(path):
         if rj.kind in MOVING:
             master, mult, off = tree.mimics.get(rj.name, (rj.name, 1.0, 0.0)) if rj.mimic else (rj.name, 1.0, 0.0)
             if master not in var_index:
@@ -773,11 +836,12 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
                     multiplier=float(mult),
                     offset=float(off),
                     mimic=rj.mimic[0] if rj.mimic else None,
+                    reversed=i < len(up),
                 )
             )
             k += 1
         depths.append(len(joints))
-    links = [base] + [rj.child for rj in path]
+    links = [base] + [rj.parent for rj in up] + [rj.child for rj in down]
     T = homes[-1]
     limits = []
     for vj in var_joints:

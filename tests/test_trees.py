@@ -1,0 +1,200 @@
+"""Chains between any two links of a tree, and several tips at once, against Pinocchio and finite differences.
+
+The reference for a chain from link A to link B is Pinocchio's ``oMf[A]^-1 oMf[B]``; its Jacobians are derived
+here from Pinocchio's WORLD frame Jacobians of A and B alone (never from screw's code):
+
+- spatial (velocity of B relative to A, in A's frame): ``J^s = Ad_{oMf[A]^-1} (J^W_B - J^W_A)``;
+- body: ``J^b = Ad_{g_AB}^-1 J^s``;
+- hybrid: ``[[I, -hat(p_AB)], [0, I]] J^s`` (the velocity of B's origin, and omega, in A's axes).
+
+Adjoints come from Pinocchio's ``SE3.action``.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from conftest import erd
+
+import screwcli
+from screwcli.model import loader
+from screwcli.model.source import read_source
+
+pin = pytest.importorskip("pinocchio")
+
+TALOS = "talos_data/robots/talos_full_v2.urdf"
+G1 = "g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf"
+SOLO = "solo_description/robots/solo12.urdf"
+ANYMAL = "anymal_b_simple_description/robots/anymal.urdf"
+ALLEGRO = "allegro_hand_description/urdf/allegro_right_hand.urdf"
+PANDA = "panda_description/urdf/panda.urdf"
+
+# (robot, base, tip): hand to hand, foot to hand, camera to foot, tip above the base, finger to finger, mimics
+PAIRS = [
+    (TALOS, "gripper_left_fingertip_1_link", "gripper_right_fingertip_3_link"),  # mimics on both sides
+    (TALOS, "left_sole_link", "gripper_right_base_link"),
+    (TALOS, "rgbd_optical_frame", "right_sole_link"),
+    (TALOS, "gripper_left_base_link", "torso_2_link"),  # the tip is an ancestor of the base: every joint climbed
+    (G1, "left_hand_index_1_link", "right_hand_thumb_2_link"),
+    (G1, "left_ankle_roll_link", "head_link"),
+    (SOLO, "FL_FOOT", "HR_FOOT"),
+    (SOLO, "HL_FOOT", "base_link"),
+    (ANYMAL, "LF_FOOT", "RH_FOOT"),
+    (ANYMAL, "imu_link", "LH_FOOT"),
+    (ALLEGRO, "link_3.0_tip", "link_15.0_tip"),
+    (ALLEGRO, "link_7.0_tip", "link_11.0_tip"),
+    (PANDA, "panda_leftfinger", "panda_rightfinger"),  # the master climbed, its mimic descended
+    (PANDA, "panda_rightfinger", "panda_link3"),  # a mimic climbed, its master off the chain
+]
+
+
+def _ids(pairs):
+    return [f"{r.split('/')[0]}:{b}->{t}" for r, b, t in pairs]
+
+
+@functools.cache
+def _model(rel):
+    model = pin.buildModelFromUrdf(erd(rel))
+    return model, model.createData()
+
+
+def _chain(rel, base, tip):
+    return screwcli.load(erd(rel), base=base, tip=tip, cache=False)
+
+
+def _put(model, qp, name, value):
+    jm = model.joints[model.getJointId(name)]
+    if jm.nq == 1:
+        qp[jm.idx_q] = value
+    else:  # continuous joints: (cos, sin)
+        qp[jm.idx_q : jm.idx_q + 2] = (np.cos(value), np.sin(value))
+
+
+def _pin_q(model, chain, q, names=None):
+    """Pinocchio's configuration for our variables (Pinocchio reads mimic joints as free joints)."""
+    qp = pin.neutral(model)
+    for name, value in zip(names or chain.joint_names, q, strict=True):
+        _put(model, qp, name, value)
+    for j in chain.joints:
+        if j.mimic is not None:
+            _put(model, qp, j.name, j.multiplier * q[j.variable] + j.offset)
+    return qp
+
+
+def _columns(model, chain, J):
+    """Pinocchio's velocity columns summed into our variables, each physical joint's with its multiplier."""
+    out = np.zeros((6, chain.n))
+    for j in chain.joints:
+        out[:, j.variable] += j.multiplier * J[:, model.joints[model.getJointId(j.name)].idx_v]
+    return out
+
+
+def _hat(p):
+    return np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
+
+
+def reference(model, data, qp, base, tip):
+    """``(g_AB, J^s, J^b, J^hybrid)`` from Pinocchio's frame placements and WORLD Jacobians (columns: idx_v)."""
+    pin.computeJointJacobians(model, data, qp)
+    pin.updateFramePlacements(model, data)
+    a, b = model.getFrameId(base), model.getFrameId(tip)
+    assert a < model.nframes and b < model.nframes
+    oMa, oMb = data.oMf[a], data.oMf[b]
+    g = oMa.inverse() * oMb
+    Jw = pin.getFrameJacobian(model, data, b, pin.WORLD) - pin.getFrameJacobian(model, data, a, pin.WORLD)
+    Js = oMa.inverse().action @ Jw
+    Jb = g.inverse().action @ Js
+    shift = np.eye(6)
+    shift[:3, 3:] = -_hat(g.translation)
+    return g.homogeneous, Js, Jb, shift @ Js
+
+
+@pytest.mark.parametrize(("rel", "base", "tip"), PAIRS, ids=_ids(PAIRS))
+def test_any_two_links_agree_with_pinocchio(rel, base, tip):
+    """fk and the spatial, body and hybrid Jacobians equal Pinocchio's oMf[A]^-1 oMf[B] and its Jacobians."""
+    model, data = _model(rel)
+    chain = _chain(rel, base, tip)
+    assert chain.base == base and chain.tip == tip and chain.n > 0
+    tree = loader.read_tree(read_source(erd(rel)), with_model=False)
+    assert chain.links[1] == tree.parent_joint[base].parent  # the chain climbs from the base
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q = rng.uniform(-1.2, 1.2, chain.n)
+        qp = _pin_q(model, chain, q)
+        g, Js, Jb, Jh = reference(model, data, qp, base, tip)
+        np.testing.assert_allclose(chain.fk(q), g, atol=1e-12, rtol=0)
+        for frame, J in (("spatial", Js), ("body", Jb), ("hybrid", Jh)):
+            np.testing.assert_allclose(chain.jacobian(q, frame), _columns(model, chain, J), atol=1e-11, rtol=0)
+
+
+def _vee(M):
+    return np.stack([M[..., 0, 3], M[..., 1, 3], M[..., 2, 3], M[..., 2, 1], M[..., 0, 2], M[..., 1, 0]], axis=-1)
+
+
+@pytest.mark.parametrize(("rel", "base", "tip"), PAIRS[::2], ids=_ids(PAIRS[::2]))
+def test_any_two_links_jacobians_are_derivatives(rel, base, tip):
+    """Central differences of fk: J^s = (dg g^-1)^vee, J^b = (g^-1 dg)^vee, hybrid linear rows = dp/dq."""
+    chain = _chain(rel, base, tip)
+    q = np.random.default_rng(8).uniform(-1, 1, chain.n)
+    h = 1e-6
+    steps = np.eye(chain.n) * h
+    dg = (chain.fk(q + steps) - chain.fk(q - steps)) / (2 * h)
+    g = chain.fk(q)
+    ginv = np.linalg.inv(g)
+    np.testing.assert_allclose(chain.jacobian(q, "spatial"), _vee(dg @ ginv).T, atol=1e-7, rtol=0)
+    np.testing.assert_allclose(chain.jacobian(q, "body"), _vee(ginv @ dg).T, atol=1e-7, rtol=0)
+    np.testing.assert_allclose(chain.jacobian(q, "hybrid")[:3], dg[:, :3, 3].T, atol=1e-7, rtol=0)
+
+
+def test_reversed_joints_are_those_between_the_base_and_the_common_ancestor():
+    chain = _chain(SOLO, "FL_FOOT", "HR_FOOT")
+    assert chain.joint_names == ("FL_KFE", "FL_HFE", "FL_HAA", "HR_HAA", "HR_HFE", "HR_KFE")
+    assert [j.reversed for j in chain.joints] == [True] * 3 + [False] * 3
+    assert chain.links[0] == "FL_FOOT" and chain.links[-1] == "HR_FOOT" and "base_link" in chain.links
+    # the URDF's parent and child are kept; the axis is the URDF's negated (in the base's frame at home)
+    down = _chain(SOLO, "base_link", "FL_FOOT")
+    up = {j.name: j for j in chain.joints}
+    R = np.linalg.inv(down.home)[:3, :3]  # base_link axes -> FL_FOOT axes
+    for j in down.joints:
+        assert (up[j.name].parent, up[j.name].child) == (j.parent, j.child)
+        np.testing.assert_allclose(up[j.name].axis, -R @ np.array(j.axis), atol=1e-15)
+
+
+def test_limits_keep_the_urdf_sign():
+    chain = _chain(SOLO, "FL_FOOT", "HR_FOOT")
+    down = _chain(SOLO, "base_link", "FL_FOOT")
+    for name, lim in zip(down.joint_names, down.limits, strict=True):
+        assert chain.limits[chain.joint_names.index(name)] == lim
+
+
+def test_unconnected_links_are_refused(tmp_path):
+    urdf = ('<robot name="two"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>'
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+            '<limit lower="-1" upper="1"/></joint>'
+            '<joint name="j2" type="revolute"><parent link="c"/><child link="d"/><axis xyz="0 0 1"/>'
+            '<limit lower="-1" upper="1"/></joint></robot>')
+    path = tmp_path / "two.urdf"
+    path.write_text(urdf)
+    with pytest.raises(screwcli.ScrewError, match="'b' and 'd' are not connected"):
+        screwcli.load(str(path), base="b", tip="d", cache=False)
+
+
+def test_the_cache_keeps_reversed_joints(tmp_path, monkeypatch):
+    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path))
+    first = screwcli.load(erd(SOLO), base="FL_FOOT", tip="HR_FOOT", cache=True)
+    monkeypatch.setattr(loader, "read_tree", lambda *a, **k: pytest.fail("not served by the cache"))
+    second = screwcli.load(erd(SOLO), base="FL_FOOT", tip="HR_FOOT", cache=True)
+    assert [j.reversed for j in second.joints] == [j.reversed for j in first.joints]
+    q = np.linspace(-1, 1, first.n)
+    np.testing.assert_array_equal(second.fk(q), first.fk(q))
+
+
+def test_leaves_follow_the_default_tip_rules():
+    tree = loader.read_tree(read_source(erd(ANYMAL)), with_model=False)
+    assert loader.leaf_tips(tree, tree.root) == ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"]  # no imu, no inertia
+    tree = loader.read_tree(read_source(erd(TALOS)), with_model=False)
+    tips = loader.leaf_tips(tree, tree.root)
+    assert "imu_link" not in tips and not any("optical" in x for x in tips)
+    assert {"left_sole_link", "right_sole_link", "gripper_left_fingertip_1_link"} <= set(tips)
