@@ -198,3 +198,61 @@ def test_leaves_follow_the_default_tip_rules():
     tips = loader.leaf_tips(tree, tree.root)
     assert "imu_link" not in tips and not any("optical" in x for x in tips)
     assert {"left_sole_link", "right_sole_link", "gripper_left_fingertip_1_link"} <= set(tips)
+
+
+# ---------------------------------------------------------------------------------------------- several tips
+MULTI = [
+    (SOLO, None, None),  # every foot from the base
+    (ANYMAL, "LF_FOOT", ["RF_FOOT", "LH_FOOT", "RH_FOOT"]),  # the other feet from one foot: reversed chains
+    (ALLEGRO, None, None),
+    (TALOS, "torso_2_link", ["gripper_left_fingertip_1_link", "gripper_right_fingertip_3_link", "left_sole_link"]),
+]
+
+
+@pytest.mark.parametrize(("rel", "base", "tips"), MULTI, ids=[r.split("/")[0] for r, _, _ in MULTI])
+def test_several_tips_agree_with_pinocchio(rel, base, tips):
+    """Each tip's block of fk and of the Jacobian over the union's variables is Pinocchio's, zero off its chain."""
+    model, data = _model(rel)
+    multi = (screwcli.load(erd(rel), base=base, tip=tips, cache=False) if tips else
+             screwcli.load(erd(rel), base=base, leaves=True, cache=False))
+    assert isinstance(multi, screwcli.MultiChain) and len(multi) == len(tips or multi.tips) > 1
+    start = multi.base
+    rng = np.random.default_rng(6)
+    q = rng.uniform(-1, 1, (2, multi.n))
+    g, J = multi.fk_jacobian(q, "body")
+    assert g.shape == (2, len(multi), 4, 4) and J.shape == (2, len(multi), 6, multi.n)
+    for frame in ("spatial", "body", "hybrid"):
+        Jf = multi.jacobian(q, frame)
+        for s in range(2):
+            for k, chain in enumerate(multi):
+                qp = _pin_q(model, chain, q[s, multi.columns[k]])
+                ref_g, *refs = reference(model, data, qp, start, chain.tip)
+                np.testing.assert_allclose(g[s, k], ref_g, atol=1e-12, rtol=0)
+                expected = np.zeros((6, multi.n))
+                expected[:, multi.columns[k]] = _columns(model, chain, refs[("spatial", "body", "hybrid").index(frame)])
+                np.testing.assert_allclose(Jf[s, k], expected, atol=1e-11, rtol=0)
+
+
+def test_the_union_is_base_first_in_the_order_of_the_tips():
+    multi = screwcli.load(erd(TALOS), base="torso_2_link", tip=["gripper_left_base_link", "left_sole_link"],
+                          cache=False)
+    arm = [f"arm_left_{i}_joint" for i in range(1, 8)]
+    leg = [f"leg_left_{i}_joint" for i in range(1, 7)]
+    assert multi.joint_names == (*arm, "torso_2_joint", "torso_1_joint", *leg)  # the leg's chain climbs the torso
+    assert [j.reversed for j in multi["left_sole_link"].joints] == [True, True] + [False] * 6
+    feet = screwcli.load(erd(SOLO), tip=["FL_FOOT", "FR_FOOT"], cache=False)
+    assert feet.joint_names == ("FL_HAA", "FL_HFE", "FL_KFE", "FR_HAA", "FR_HFE", "FR_KFE")
+    assert feet.tips == ("FL_FOOT", "FR_FOOT") and feet["FR_FOOT"].tip == "FR_FOOT"
+    assert [list(c) for c in feet.columns] == [[0, 1, 2], [3, 4, 5]]
+
+
+def test_several_tips_refuse_bad_requests():
+    with pytest.raises(screwcli.ScrewError, match="tip 'FL_FOOT' is given twice"):
+        screwcli.load(erd(SOLO), tip=["FL_FOOT", "FL_FOOT"], cache=False)
+    with pytest.raises(screwcli.ScrewError, match="empty list"):
+        screwcli.load(erd(SOLO), tip=[], cache=False)
+    with pytest.raises(screwcli.ScrewError, match="no link named 'FL_FOT'"):
+        screwcli.load(erd(SOLO), tip=["FL_FOOT", "FL_FOT"], cache=False)
+    multi = screwcli.load(erd(SOLO), leaves=True, cache=False)
+    with pytest.raises(screwcli.ScrewError, match=r"expected 12 joint values \(FL_HAA, "):
+        multi.fk(np.zeros(6))

@@ -34,6 +34,7 @@ from .._deferred import deferred
 from ..errors import ScrewError, did_you_mean
 from . import cache as model_cache
 from .chain import Chain, Joint, Limits, TreeJoint
+from .multichain import MultiChain
 from .parse import number, numbers
 from .source import MAX_BYTES, Source, read_source  # noqa: F401  (re-exported: loader.read_source)
 
@@ -932,17 +933,40 @@ def yourdfpy_model(tree: Tree):
                         code="yourdfpy") from None
 
 
-def load(robot, base: str | None = None, tip: str | None = None, *, cache: bool | None = None) -> Chain:
-    """Load a chain; see :func:`screwcli.load`."""
+def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cache: bool | None = None):
+    """Load a chain, or one chain per tip (a :class:`~screwcli.multichain.MultiChain`); see :func:`screwcli.load`."""
     src = read_source(robot)
+    trees: list[Tree] = []  # read at most once, on the first cache miss
+
+    def tree() -> Tree:
+        if not trees:
+            trees.append(read_tree(src))
+        return trees[0]
+
+    if not leaves and (tip is None or isinstance(tip, str)):
+        return _load_one(src, base, tip, cache, tree)
+    if leaves:
+        if tip is not None:
+            raise ScrewError("give tip or leaves=True, not both", param="tip")
+        structure = trees[0] if trees else read_tree(src, with_model=False)
+        tips = leaf_tips(structure, main_root(structure) if base is None else base)
+    else:
+        tips = list(tip)
+        bad = next((x for x in tips if not isinstance(x, str)), None)
+        if bad is not None or not tips:
+            raise ScrewError(f"tip must be a link name or a list of them, not {bad!r}" if tips else
+                             "tip: an empty list; give at least one link", param="tip")
+    return MultiChain(tuple(_load_one(src, base, t, cache, tree) for t in tips))
+
+
+def _load_one(src: Source, base: str | None, tip: str | None, cache: bool | None, tree) -> Chain:
     use_cache = model_cache.enabled(cache)
     key = model_cache.key(src.digest, base, tip, src.default_tip, src.name or src.label) if use_cache else None
     if use_cache:
         hit = model_cache.get(key)
         if hit is not None:
             return hit
-    tree = read_tree(src)
-    chain = build_chain(tree, base, tip, source=src.name or src.label, default_tip=src.default_tip)
+    chain = build_chain(tree(), base, tip, source=src.name or src.label, default_tip=src.default_tip)
     if use_cache:
         model_cache.put(key, chain)
     return chain
