@@ -60,12 +60,16 @@ def variable_index(chain, name: str, what: str) -> int:
     """Index of the variable ``name``, or a ScrewError with close matches (and the master of a mimic joint)."""
     if name in chain.joint_names:
         return chain.joint_names.index(name)
-    for j in chain.joints:
-        if j.name == name and j.mimic is not None:
-            master = chain.joint_names[j.variable]
-            raise ScrewError(f"{what}: joint {name!r} mimics {master!r}; set {master} instead")
+    chains = getattr(chain, "chains", (chain,))  # a MultiChain: its variables are the union of its chains'
+    for c in chains:
+        for j in c.joints:
+            if j.name == name and j.mimic is not None:
+                master = c.joint_names[j.variable]
+                raise ScrewError(f"{what}: joint {name!r} mimics {master!r}; set {master} instead")
+    which = (f"the chain {chain.base} -> {chain.tip}" if len(chains) == 1 else
+             f"the chains {chain.base} -> {', '.join(c.tip for c in chains)}")
     raise ScrewError(
-        f"{what}: {name!r} is not a joint of the chain {chain.base} -> {chain.tip}"
+        f"{what}: {name!r} is not a joint of {which}"
         f"{did_you_mean(name, chain.joint_names)}"
         f" (joints: {', '.join(chain.joint_names) or 'none'})"
     )

@@ -95,7 +95,11 @@ def complete_joint(ctx, param, incomplete):
     if not robot or robot == "-":
         return []
     try:
-        names = load(robot, base=ctx.params.get("base"), tip=ctx.params.get("tip")).joint_names
+        tip = ctx.params.get("tip")
+        if isinstance(tip, tuple):  # --tip repeatable: the union of the chains' joints
+            tip = list(tip) if len(tip) > 1 else (tip[0] if tip else None)
+        names = load(robot, base=ctx.params.get("base"), tip=tip, leaves=ctx.params.get("tips") == "leaves"
+                     ).joint_names
     except Exception:  # completion must never fail loudly
         return []
     if param is not None and param.name == "vary":
@@ -137,6 +141,29 @@ chain_options = _compose(
         shell_complete=complete_link,
         help="Tip link (default: the only leaf, or the robot name's registered tip).",
     ),
+    click.option("--no-cache", is_flag=True, help="Do not read or write the model cache."),
+)
+
+def _leaves(ctx, param, value):
+    if value is not None and value != "leaves":
+        raise click.BadParameter(f"{value!r}: the one value is leaves (every leaf below --base)", ctx=ctx,
+                                 param=param)
+    return value
+
+
+# fk, jacobian, singular: --tip may repeat, and --tips leaves asks for every leaf (one block per tip)
+tips_options = _compose(
+    click.option("--base", metavar="LINK", shell_complete=complete_link, help="Base link (default: the URDF root)."),
+    click.option(
+        "--tip",
+        metavar="LINK",
+        multiple=True,
+        shell_complete=complete_link,
+        help="Tip link (default: the only leaf, or the robot name's registered tip); repeat it for several tips, "
+             "one block each.",
+    ),
+    click.option("--tips", metavar="leaves", callback=_leaves,
+                 help="--tips leaves: every leaf below --base (sensor frames and leaves no joint moves skipped)."),
     click.option("--no-cache", is_flag=True, help="Do not read or write the model cache."),
 )
 
