@@ -66,6 +66,57 @@ def serial():
         _WORKER.yes = was
 
 
+_MALLOC = {"users": 0}  # threads inside large_allocations()
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's mallopt parameters
+
+
+@contextlib.contextmanager
+def large_allocations():
+    """Let glibc keep freed memory while the calling thread runs batches, then give it back.
+
+    A Dask worker starts with ``MALLOC_TRIM_THRESHOLD_=65536`` (so that freed memory goes back to the system),
+    which also pins glibc's mmap threshold at 128 kB: each batch's arrays (megabytes) are then mapped and
+    unmapped afresh, page faults and all, and a batch costs about twice its time in a plain process (measured
+    in tests/benchmarks/bench_dask.py). Inside this context both thresholds are raised; when the last thread
+    leaves, they are put back as that variable set them and the freed memory is trimmed. Nothing happens where
+    the variable is unset (glibc then adapts by itself) or the C library is not glibc.
+    """
+    env = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    libc = _glibc() if env is not None else None
+    if libc is None:
+        yield
+        return
+    with _LOCK:
+        _MALLOC["users"] += 1
+        if _MALLOC["users"] == 1:
+            libc.mallopt(_M_MMAP_THRESHOLD, 32 << 20)
+            libc.mallopt(_M_TRIM_THRESHOLD, 256 << 20)
+    try:
+        yield
+    finally:
+        with _LOCK:
+            _MALLOC["users"] -= 1
+            if _MALLOC["users"] == 0:
+                try:
+                    trim = int(env)
+                except ValueError:
+                    trim = 128 << 10
+                libc.mallopt(_M_MMAP_THRESHOLD, 128 << 10)  # glibc's default, fixed once the variable is set
+                libc.mallopt(_M_TRIM_THRESHOLD, trim)
+                libc.malloc_trim(0)
+
+
+def _glibc():
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        libc.mallopt, libc.malloc_trim  # noqa: B018 - both exist in glibc alone
+        return libc
+    except (OSError, AttributeError):
+        return None
+
+
 def executor() -> ThreadPoolExecutor:
     """The library's one thread pool, made on first need."""
     global _POOL

@@ -22,8 +22,8 @@ whose size does not depend on ``N``:
 
 Memory is ``O(batch + reservoir + worst)`` whatever ``N``. Units: radians and metres.
 
-- **On a cluster** (``client=``, a ``dask.distributed.Client``): tasks of ``TASK`` samples (a multiple of the
-  sums' blocks) start their generators at their first sample (``PCG64.advance``) and return their tallies,
+- **On a cluster** (``client=``, a ``dask.distributed.Client``): tasks of :func:`_span` samples (a multiple of
+  the sums' blocks) start their generators at their first sample (``PCG64.advance``) and return their tallies,
   which merge exactly and in any order, so the report is the local one bit for bit (docs/scale.md).
 """
 
@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._parallel import cancel, executor, on_pool_thread, serial, workers
+from .._parallel import cancel, executor, large_allocations, on_pool_thread, serial, workers
 from ..constants import CHUNK
 from ..errors import ScrewError
 from ..kinematics.conditioning import conditioning
@@ -59,8 +59,9 @@ BINS = 20  # most bars of the histogram
 PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
 _FINE = 4096  # bins of the exact histogram kept while scanning (a power of two)
 _BLOCK = 1024  # samples per block of the exact sums
-TASK = 1 << 16  # the fewest samples per task of a cluster scan (docs/scale.md: ~0.5 s of a core, the ~1 ms per task
-TASK_MOST = 1 << 22  # of the scheduler amortised), and the most (~30 s); between them 1/16 of a thread's share
+TASK = 1 << 14  # the fewest samples per task of a cluster scan (~0.1 s of a core), and the most (~30 s): between
+TASK_MOST = 1 << 22  # them 1/16 of a thread's share, and at least PER_THREAD per thread of the cluster (_span)
+PER_THREAD = 1 << 11  # ~15 ms of a core per thread: tasks 10x the ~1 ms the scheduler spends on each (docs/scale.md)
 
 
 # ---------------------------------------------------------------------------------------------- what to measure
@@ -696,7 +697,8 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
         angle_tol, length_tol: tolerances of the geometric cases.
         client: a ``dask.distributed.Client`` to run on, or None (this process).
         task: samples per task on a cluster (rounded up to a multiple of 1024); default a sixteenth of each
-            worker thread's share, within ``TASK`` and ``TASK_MOST`` (:func:`_span`).
+            worker thread's share, at least ``PER_THREAD`` times the cluster's threads, within ``TASK`` and
+            ``TASK_MOST`` (:func:`_span`).
 
     Returns:
         ScanReport.
@@ -861,7 +863,7 @@ def _task(desc, spec: _Spec, start: int, stop: int, cutoff: float) -> _Tally:
     chain = _worker_chain(desc)
     tally = spec.tally(chain, cutoff)
     rng, keys = spec.streams(start)
-    with serial():  # the worker's threads are the parallelism: no pool inside a task
+    with serial(), large_allocations():  # the worker's threads are the parallelism: no pool inside a task
         for s in range(start, stop, spec.batch):
             q = spec.plan.sample(rng, min(spec.batch, stop - s))
             tally.fold(_evaluate(chain, q, *spec.args), q, s, keys.random(len(q)))
@@ -869,11 +871,13 @@ def _task(desc, spec: _Spec, start: int, stop: int, cutoff: float) -> _Tally:
 
 
 def _span(task: int | None, samples: int, threads: int) -> int:
-    """Samples per task: ``task``, or a sixteenth of a thread's share within ``[TASK, TASK_MOST]`` (enough tasks
-    for the last to end close to the others; few enough that the scheduler's per-task cost stays below 1 %),
-    rounded up to a multiple of ``_BLOCK`` (the exact sums' blocks must not straddle two tasks)."""
+    """Samples per task: ``task``, else a sixteenth of a thread's share (so the last tasks end close together),
+    but at least ``PER_THREAD`` per thread of the cluster (so the scheduler, ~1 ms per task, is busy a tenth
+    of the time at most, however many threads ask it for work), within ``[TASK, TASK_MOST]``; rounded up to a multiple
+    of ``_BLOCK`` (the exact sums' blocks must not straddle two tasks)."""
     if task is None:
-        task = min(TASK_MOST, max(TASK, samples // (16 * max(1, threads))))
+        threads = max(1, threads)
+        task = min(TASK_MOST, max(TASK, samples // (16 * threads), PER_THREAD * threads))
     return -(-task // _BLOCK) * _BLOCK
 
 

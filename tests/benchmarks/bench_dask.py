@@ -103,6 +103,18 @@ def main(argv=None) -> int:
             rows.append((f"cluster: scan(panda, {n:,}), {k} tasks",
                          best_of(lambda n=n: module.scan(chain, n, client=client), args.repeat), n))
         overhead = per_task_overhead(client, 2000)
+        # What the client spends on each task's result: unpickling it and merging it into the tallies.
+        import pickle
+
+        n_, _, spec = module._prepare(chain, N, 0, None, "inverse_condition", None, None, None, module.BATCH,
+                                      module.WORST, module.RESERVOIR, module.BINS, module.ANGLE_TOL, module.LENGTH_TOL)
+        span = module._span(None, N, threads)
+        part = pickle.dumps(module._task(module._description(chain), spec, 0, span, module._cutoff(N, spec.reservoir)))
+        whole = spec.tally(chain)
+        t = time.perf_counter()
+        for _ in range(200):
+            whole.merge(pickle.loads(part))
+        merge = (time.perf_counter() - t) / 200
 
     print(f"Panda (tip panda_hand, {chain.n} joints), uniform within limits; {cpu()}, {os.cpu_count()} cpus, "
           f"python {platform.python_version()}, dask {distributed.__version__}, "
@@ -115,6 +127,7 @@ def main(argv=None) -> int:
     print(f"scheduler overhead per task (2,000 empty tasks, window of {2 * threads}): {overhead * 1e3:.2f} ms")
     print(f"cluster scan above the local one, per task: {(t_cluster - t_local) / tasks * 1e3:.1f} ms "
           f"(default task: {module._span(None, N, threads):,} samples here)")
+    print(f"the client's share per task: unpickle + merge {merge * 1e3:.2f} ms, {len(part) / 1e3:.0f} kB")
     print(f"throughput per core: local {N / t_local / (os.cpu_count() or 1):,.0f} samples/s, "
           f"cluster {N / t_cluster / threads:,.0f} samples/s")
     return 0
