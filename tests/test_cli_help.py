@@ -95,7 +95,7 @@ print("LOADED", [m for m in ("screwcli.cli.scan", "screwcli.analysis.scan", "ric
     assert python(code).stdout.strip().splitlines()[-1] == "LOADED []"
 
 
-def test_a_warm_call_uses_the_model_cache_and_skips_yourdfpy(tmp_path):
+def test_no_call_imports_yourdfpy(tmp_path):
     code = """
 import sys
 from screwcli.cli import cli
@@ -104,7 +104,7 @@ print("YOURDFPY", "yourdfpy" in sys.modules)
 """
     env = {"SCREW_CACHE_DIR": str(tmp_path)}
     first, second = python(code, env), python(code, env)
-    assert first.stdout.splitlines()[-1] == "YOURDFPY True"
+    assert first.stdout.splitlines()[-1] == "YOURDFPY False"
     assert second.stdout.splitlines()[-1] == "YOURDFPY False"
     assert first.stdout.splitlines()[0] == second.stdout.splitlines()[0]
 

@@ -50,7 +50,7 @@ def _parse(text: str) -> pydot.Dot:
 
 
 def _tree(robot):
-    return loader.read_tree(loader.read_source(robot), with_model=False)
+    return loader.read_tree(loader.read_source(robot))
 
 
 def _check(text: str, tree, chain):

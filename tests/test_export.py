@@ -222,7 +222,7 @@ def _leaf_chains():
 
     for path in ERD_URDFS:
         try:
-            tree = loader.read_tree(loader.read_source(str(path)), with_model=False)
+            tree = loader.read_tree(loader.read_source(str(path)))
         except screwcli.ScrewError:
             continue  # the files the loader refuses on purpose (tests/test_kinematics.py)
         for root in tree.roots:

@@ -163,7 +163,7 @@ def test_mutants_raise_only_screw_error_and_check_agrees_with_load(tmp_path, chu
 
 
 FILE_CODES = {"not_xml", "doctype", "entity", "not_urdf", "xacro_file", "no_links", "no_name", "duplicate_link",
-              "duplicate_joint", "no_parent_or_child", "unknown_link", "cycle", "two_parents", "yourdfpy"}
+              "duplicate_joint", "no_parent_or_child", "unknown_link", "cycle", "two_parents"}
 
 
 def _links(data: bytes) -> list[str]:

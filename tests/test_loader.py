@@ -290,12 +290,12 @@ def test_cache_entry_is_exact_json():
     assert chain.joints == a.joints
 
 
-def test_warm_load_never_imports_yourdfpy(tmp_path):
+def test_no_load_imports_yourdfpy(tmp_path):
     env = dict(os.environ, SCREW_CACHE_DIR=str(tmp_path))
     code = f"import sys, screwcli; screwcli.load({UR5!r}, tip='tool0'); print('yourdfpy' in sys.modules)"
     cold = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     warm = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    assert cold.stdout.strip() == "True" and warm.stdout.strip() == "False"
+    assert cold.stdout.strip() == "False" and warm.stdout.strip() == "False"
 
 
 @pytest.mark.parametrize(

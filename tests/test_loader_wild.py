@@ -313,12 +313,7 @@ def test_typo_warnings(tmp_path):
     assert "unknown attribute 'xzy'" in unknown.message and "did you mean xyz" in unknown.message
 
 
-def test_no_exception_but_screw_error_from_yourdfpy(tmp_path, monkeypatch):
-    def broken(*a, **k):
-        raise KeyError("boom")
-
-    monkeypatch.setattr(yourdfpy.URDF, "load", broken)
-    refused(tmp_path, robot(ARM), "yourdfpy cannot read it: KeyError")
+def test_a_urdf_error_is_a_screw_error():
     assert isinstance(loader.URDFError("x", code="c"), screwcli.ScrewError)
 
 

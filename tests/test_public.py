@@ -37,7 +37,7 @@ def test_a_warm_load_imports_none_of_the_deferred_modules(tmp_path):
     code = f"import sys, screwcli; screwcli.load('ur5'); print(sorted(m for m in {heavy} if m in sys.modules))"
     cold = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
     warm = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
-    assert "yourdfpy" in cold and warm.strip() == "[]"
+    assert "lxml" in cold and "yourdfpy" not in cold and warm.strip() == "[]"
 
 
 def test_every_public_module_is_listed():

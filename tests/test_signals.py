@@ -73,8 +73,10 @@ main()
 """
 
 
-@pytest.mark.parametrize("module", ["trimesh.voxel", "yourdfpy"])
-def test_sigint_during_an_import_that_swallows_it(module):
+@pytest.mark.parametrize("module", ["numpy.linalg", "lxml.etree"])
+def test_sigint_during_an_import(module):
+    """A kinematic command imports neither yourdfpy nor trimesh (whose import swallowed the signal: see
+    test_sigint_during_an_import_that_swallows_it); a signal during the imports it does make is one line too."""
     code = TRIP.format(module=module, args=["info", "planar_2r"])
     r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=TIMEOUT,
                        preexec_fn=_default_signals)
@@ -84,12 +86,13 @@ def test_sigint_during_an_import_that_swallows_it(module):
 def test_sigint_at_any_moment_of_a_cold_start():
     """The issue's case: SIGINT 0.3-0.7 s after start used to be swallowed by trimesh's import (exit 0).
 
-    A cold start of Talos imports yourdfpy and trimesh and parses a large URDF, well over 0.7 s. A signal sent
-    as the process was already exiting (killed by SIGINT after its work was done) tells nothing and is skipped.
+    A cold scan of Talos imports numpy, lxml and rich, parses a large URDF and scans 200,000 configurations,
+    well over 0.7 s (about 0.3 s to the first configuration). A signal sent as the process was already exiting
+    (killed by SIGINT after its work was done) tells nothing and is skipped.
     """
     samples = []
     for delay in (0.3, 0.5, 0.7):
-        running, code, out, err = _interrupt_after([SCREW, "info", TALOS], delay, env=_env())
+        running, code, out, err = _interrupt_after([SCREW, "scan", "talos", "-n", "200000"], delay, env=_env())
         if running and code != -signal.SIGINT:
             samples.append((delay, code, err))
     assert len(samples) >= 2, "the command ended before the signals; use a slower one"

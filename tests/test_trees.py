@@ -117,7 +117,7 @@ def test_any_two_links_agree_with_pinocchio(rel, base, tip):
     model, data = _model(rel)
     chain = _chain(rel, base, tip)
     assert chain.base == base and chain.tip == tip and chain.n > 0
-    tree = loader.read_tree(read_source(erd(rel)), with_model=False)
+    tree = loader.read_tree(read_source(erd(rel)))
     assert chain.links[1] == tree.parent_joint[base].parent  # the chain climbs from the base
     rng = np.random.default_rng(4)
     for _ in range(3):
@@ -192,9 +192,9 @@ def test_the_cache_keeps_reversed_joints(tmp_path, monkeypatch):
 
 
 def test_leaves_follow_the_default_tip_rules():
-    tree = loader.read_tree(read_source(erd(ANYMAL)), with_model=False)
+    tree = loader.read_tree(read_source(erd(ANYMAL)))
     assert loader.leaf_tips(tree, tree.root) == ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"]  # no imu, no inertia
-    tree = loader.read_tree(read_source(erd(TALOS)), with_model=False)
+    tree = loader.read_tree(read_source(erd(TALOS)))
     tips = loader.leaf_tips(tree, tree.root)
     assert "imu_link" not in tips and not any("optical" in x for x in tips)
     assert {"left_sole_link", "right_sole_link", "gripper_left_fingertip_1_link"} <= set(tips)

@@ -16,12 +16,12 @@ from .render.dot import to_dot
 def show(robot, base: str | None, tip: str | None) -> None:
     """Print the DOT of ``robot``'s tree (``render.dot``), the chain ``base -> tip`` highlighted.
 
-    The tree is read without yourdfpy or the model cache (its joints' axes as written are what the edges show).
+    The tree is read without the model cache (its joints' axes as written are what the edges show).
     When neither ``base`` nor ``tip`` is given and the URDF has no default chain (several leaves), the whole
     tree is drawn with nothing highlighted and a warning says how to choose a chain.
     """
     src = read_source(robot)
-    tree = read_tree(src, with_model=False)
+    tree = read_tree(src)
     try:
         chain = build_chain(tree, base, tip, source=src.name or src.label, default_tip=src.default_tip)
     except ScrewError as e:

@@ -82,7 +82,7 @@ def complete_link(ctx, param, incomplete):
     if not robot or robot == "-":
         return []
     try:
-        tree = read_tree(read_source(robot), with_model=False)
+        tree = read_tree(read_source(robot))
     except Exception:
         return []
     return [name for name in tree.links if name.startswith(incomplete)]

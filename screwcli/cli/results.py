@@ -195,7 +195,7 @@ def tree(robot, base, error) -> TreeResult:
     """The tree of ``robot`` and the candidates of a "several possible tips" error from loading it."""
     from ..model.chain import TreeJoint
 
-    t = loader.read_tree(loader.read_source(robot), with_model=False)
+    t = loader.read_tree(loader.read_source(robot))
     joints = tuple(TreeJoint(j.name, j.kind, j.parent, j.child) for j in t.joints.values())
     return TreeResult(t.robot, t.label, error.link or t.root, t.root, joints, tuple(error.candidates))
 
@@ -237,7 +237,7 @@ def robots() -> RobotsResult:
         label = _label(e.description)
         try:
             src = loader.read_source(str(e.path))
-            tree = loader.read_tree(src, with_model=False)
+            tree = loader.read_tree(src)
             chain = loader.build_chain(tree, None, e.tip, source=e.name, default_tip=e.tip)
         except ScrewError as err:
             reason = " ".join(str(err).split()).replace(str(e.path), e.name)

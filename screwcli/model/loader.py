@@ -1,4 +1,4 @@
-"""URDF -> :class:`~screwcli.chain.Chain`: a strict, safe parser, then yourdfpy, then twists and g_st(0).
+"""URDF -> :class:`~screwcli.chain.Chain`: a strict, safe parser, then twists and g_st(0).
 
 Strict where safety or kinematics need it, tolerant everywhere else (the README's "Reading URDFs safely"):
 
@@ -11,9 +11,9 @@ Strict where safety or kinematics need it, tolerant everywhere else (the README'
   and any unknown tag are never looked at, so nothing in them can break loading.
 - A defect in one joint refuses only the chains through it (:attr:`Tree.defects`); what the loader tolerates
   but a person should know is a :class:`Finding` in :attr:`Tree.notes`, reported by ``screw check``.
-- yourdfpy is the URDF model: it is handed a stripped copy holding only what the chain needs (links and the
-  sound joints' names, kinds, parents, children, origins and axes) and composes each joint's origin. Any
-  exception from it is a :class:`~screwcli.ScrewError`.
+- The chain is built from this parse alone: each joint's origin is composed here (:func:`origin_matrix`, URDF's
+  fixed-axis roll-pitch-yaw), and kinematics never imports yourdfpy or trimesh, which serve the visual model
+  (meshes) only. tests/test_loader_oracle.py checks every origin and link pose against yourdfpy's transform graph.
 
 Everything here is linear in the size of the file: children, roots and mimic resolution are computed once.
 """
@@ -21,11 +21,10 @@ Everything here is linear in the size of the file: children, roots and mimic res
 from __future__ import annotations
 
 import difflib
-import io
 import math
 import os
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
@@ -40,8 +39,6 @@ from .source import MAX_BYTES, Source, read_source  # noqa: F401  (re-exported: 
 
 # Deferred (screwcli/_deferred.py): a warm call, served by the model cache, needs none of these.
 etree = deferred("lxml.etree")  # ~5 ms
-saxutils = deferred("xml.sax.saxutils")  # imports urllib.request: ~20 ms
-yourdfpy = deferred("yourdfpy")  # ~1 s
 
 MOVING = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar", "spherical")  # joints with no single twist: chains through them are refused
@@ -194,7 +191,7 @@ class RawJoint:
     kind: str
     parent: str
     child: str
-    origin: np.ndarray  # (4, 4) joint frame in the parent link's frame, as yourdfpy composes it
+    origin: np.ndarray  # (4, 4) joint frame in the parent link's frame (:func:`origin_matrix`)
     axis: np.ndarray  # as written (not normalised)
     limits: Limits | None  # as written (reversed limits included)
     mimic: tuple[str, float, float] | None  # (joint, multiplier, offset)
@@ -444,7 +441,7 @@ class _Reader:
                             "attribute")
             else:
                 mimic = (master, 1.0 if mult is None else mult, 0.0 if off is None else off)
-        origin = _origin_matrix(xyz, rpy)
+        origin = origin_matrix(xyz, rpy)
         return RawJoint(name, kind or "", parent, child, origin, np.array(axis), limits, mimic, el.sourceline or 0,
                         a is not None, tuple(rpy), tuple(xyz))
 
@@ -454,7 +451,7 @@ def check_tree(root, label: str, fallback_name: str = "robot") -> Tree:
 
     A structural defect (no links, a link with two parents, a cycle, an unknown link, duplicate names) refuses
     the file; a defect in one joint is recorded in :attr:`Tree.defects` and refuses only the chains through
-    it. Origins are composed here; :func:`read_tree` takes them from yourdfpy's model.
+    it. Each joint's origin is composed here.
     """
     robot = root.get("name") or fallback_name
     reader = _Reader(root, label)
@@ -869,24 +866,14 @@ def build_chain(tree: Tree, base: str | None, tip: str | None, source: str, defa
     )
 
 
-def read_tree(src: Source, *, with_model: bool = True) -> Tree:
-    """Strictly parse and check a source, then read it with yourdfpy (only once it is known to be sound)."""
+def read_tree(src: Source) -> Tree:
+    """Strictly parse and check a source: its links, its joints with their origins composed, defects and notes."""
     root = parse_xml(src.data, src.label)
     fallback = src.name or (os.path.splitext(os.path.basename(src.path))[0] if src.path else "robot")
-    tree = check_tree(root, src.label, fallback)
-    if not with_model:
-        return tree
-    model = yourdfpy_model(tree)
-    joints = {}
-    for name, rj in tree.joints.items():
-        if name in model.joint_map:
-            origin = model.joint_map[name].origin
-            rj = replace(rj, origin=np.eye(4) if origin is None else np.asarray(origin, dtype=float))
-        joints[name] = rj
-    return replace(tree, joints=joints, parent_joint={rj.child: rj for rj in joints.values()})
+    return check_tree(root, src.label, fallback)
 
 
-def _origin_matrix(xyz, rpy) -> np.ndarray:
+def origin_matrix(xyz, rpy) -> np.ndarray:
     """URDF's origin: translation ``xyz`` and fixed-axis roll-pitch-yaw ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
     r, p, y = (float(v) for v in rpy)
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
@@ -899,44 +886,10 @@ def _origin_matrix(xyz, rpy) -> np.ndarray:
     ])
 
 
-def stripped_urdf(tree: Tree) -> bytes:
-    """A URDF holding only what kinematics reads: the links, and each sound joint's kind, links, origin, axis."""
-    quoteattr = saxutils.quoteattr
-    out = [f"<robot name={quoteattr(tree.robot)}>"]
-    out.extend(f"<link name={quoteattr(x)}/>" for x in tree.links)
-    for rj in tree.joints.values():
-        if rj.name in tree.defects or rj.kind not in MOVING + ("fixed", "floating", "planar"):
-            continue
-        axis = f"<axis xyz=\"{' '.join(repr(float(v)) for v in rj.axis)}\"/>" if rj.kind in MOVING else ""
-        out.append(
-            f"<joint name={quoteattr(rj.name)} type=\"{rj.kind}\"><parent link={quoteattr(rj.parent)}/>"
-            f"<child link={quoteattr(rj.child)}/><origin xyz=\"{' '.join(repr(v) for v in rj.xyz)}\" "
-            f"rpy=\"{' '.join(repr(v) for v in rj.rpy)}\"/>{axis}</joint>"
-        )
-    out.append("</robot>")
-    return "".join(out).encode()
-
-
-def yourdfpy_model(tree: Tree):
-    """The yourdfpy model of a checked tree, from its stripped copy; its failures are :class:`URDFError`."""
-    try:
-        return yourdfpy.URDF.load(
-            io.BytesIO(stripped_urdf(tree)),
-            build_scene_graph=False,
-            load_meshes=False,
-            build_collision_scene_graph=False,
-            load_collision_meshes=False,
-            filename_handler=yourdfpy.filename_handler_null,
-        )
-    except Exception as e:  # yourdfpy has no exception type of its own
-        raise URDFError(f"{tree.label}: yourdfpy cannot read it: {type(e).__name__}: {_one_line(e)}",
-                        code="yourdfpy") from None
-
-
 def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cache: bool | None = None):
     """Load a chain, or one chain per tip (a :class:`~screwcli.multichain.MultiChain`); see :func:`screwcli.load`."""
     src = read_source(robot)
-    trees: list[Tree] = []  # read at most once, on the first cache miss
+    trees: list[Tree] = []  # read at most once, on the first cache miss (or for leaves=True)
 
     def tree() -> Tree:
         if not trees:
@@ -948,7 +901,7 @@ def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cach
     if leaves:
         if tip is not None:
             raise ScrewError("give tip or leaves=True, not both", param="tip")
-        structure = trees[0] if trees else read_tree(src, with_model=False)
+        structure = tree()
         tips = leaf_tips(structure, main_root(structure) if base is None else base)
     else:
         tips = list(tip)
