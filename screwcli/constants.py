@@ -13,6 +13,11 @@ FRAMES = ("spatial", "body", "hybrid")
 #: The rows of a Jacobian and the components of a twist ``(v, omega)``: linear first, as in MLS.
 JACOBIAN_ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 
+#: The largest magnitude of a length or a joint value screw takes: URDF origins, limits and mimic terms (metres
+#: or radians), joint values (metres for prismatic joints, radians for revolute ones) and target positions. No
+#: robot is that large, and products and sums of such numbers stay far from float64's overflow (1.8e308).
+MAX_MAGNITUDE = 1e100
+
 #: Configurations per sweep of the engine, per pass of the singular-value kernels, per call the command line
 #: makes for many configurations and per batch of a scan: large enough to amortise numpy's call overhead,
 #: small enough that the work arrays stay in the cache.

@@ -17,7 +17,10 @@ Jacobian column already holds their twist. Prismatic joints are in metres.
 
 A target that is not reached from the first start is retried from seeded random starts within the limits.
 Start ``k`` is the same for every target (drawn from ``(seed, k)`` alone), and every target is solved on its
-own, so the answer for a target does not depend on the batch it came in or on the thread count.
+own, so the answer for a target does not depend on the batch it came in or on the thread count. The starts of
+all targets run together in one pool of at most ``CHUNK`` (target, start) pairs, refilled at every iteration
+(:class:`_Schedule`): a batch never waits on its worst target, and the memory depends on neither the batch nor
+the number of restarts.
 
 Conventions: twists ``(v, omega)``; targets ``(..., 4, 4)`` poses in the base frame (or ``(..., 3)`` positions
 with ``position_only``); ``q`` ``(..., n)`` in radians and metres.
@@ -30,6 +33,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._array import as_array
+from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError
 from ..lie import euler, quaternion, se3
 from .subproblems import wrap_angle
@@ -37,7 +41,13 @@ from .subproblems import wrap_angle
 RESTARTS = 50  # random starts after the first, for targets not yet solved
 MAX_ITER = 50  # damped Newton iterations per start
 TOL = 1e-9  # position tolerance in metres times max(1, chain size); rotation tolerance in radians
-CHUNK = 8192  # targets solved together at most (memory is bounded by it)
+CHUNK = 8192  # (target, start) pairs descended together at most: the working memory is bounded by it
+TARGETS = 2 * CHUNK  # targets scheduled together at most (their bookkeeping is O(targets))
+WIDTH = 64  # starts of one target descended at once at most (all 51 of the default)
+FLOOR = 512  # the pool is filled with further starts up to this many rows: few rows cost about as much as these
+BLOCK = 64  # random starts drawn from one generator
+MAX_RESTARTS = 10**6  # the most restarts one call may ask for (each costs up to MAX_ITER iterations)
+MAX_ITERATIONS = 10**4  # the most iterations per start one call may ask for
 
 LAMBDA0 = 1e-1  # initial damping, relative to the mean eigenvalue of J J^T
 LAMBDA_MIN = 1e-12  # the least damping (relative), so J J^T + lambda s I stays definite
@@ -94,6 +104,7 @@ class _Problem:
         self.position_only = position_only
         self.max_iter = max_iter
         self.tol_p, self.tol_r = tol
+        self.width = 3 if position_only else 6  # rows of the error twist
         kinds = np.array(chain.variable_kinds)
         lo, hi = chain.lower, chain.upper
         revolute = kinds != "prismatic"
@@ -142,26 +153,33 @@ class _Problem:
         return np.where(finite, 0.5 * (np.where(finite, self.lo, 0.0) + np.where(finite, self.hi, 0.0)), 0.0)
 
     def start(self, seed: int, k: int) -> np.ndarray:
-        """Start ``k >= 1``, the same for every target: uniform in a box about the centre of the ranges that
-        grows from a quarter of each range (k = 1) to all of it (k >= 11). Near the centre a start succeeds
-        more often (on the Panda 82% against 50%), far from it it reaches the targets near the limits."""
+        """Start ``k >= 1``, the same for every target, drawn from ``(seed, k)`` alone: uniform in a box about
+        the centre of the ranges that grows from a quarter of each range (k = 1) to all of it (k >= 11). Near
+        the centre a start succeeds more often (on the Panda 82% against 50%), far from it it reaches the
+        targets near the limits."""
         rng = np.random.default_rng([seed, k])
         frac = min(1.0, 0.25 + 0.075 * (k - 1))
         mid = 0.5 * (self.start_lo + self.start_hi)
         return mid + frac * (rng.uniform(self.start_lo, self.start_hi) - mid)
 
     def evaluate(self, q, target):
-        """``(error twist e (N, r), J (N, r, n), position error, rotation error)`` at ``q``.
+        """``(error twist e (r, N), J (r, n, N), position error (N,), rotation error (N,))`` at ``q`` ``(N, n)``
+        for ``target`` ``(4, 4, N)`` (or ``(3, N)`` with ``position_only``): batch-last, as the engine computes.
 
         Full pose: ``e = V_b = log(g^-1 g_d)^vee`` and the body Jacobian (MLS eq. 3.55). Position only: the
         base-frame position error ``p_d - p`` and the linear rows of the hybrid Jacobian.
         """
+        frame = "hybrid" if self.position_only else "body"
+        chain = self.chain
+        if chain._derived.one_to_one:  # q is finite and within bounds (it is projected): straight to the engine
+            g, J = chain.engine.evaluate(q, frame)[:2]
+        else:
+            g, J = chain.fk_jacobian(q, frame)
+        # the engine fills (4, 4, N) and (6, n, N) and returns batch-first views of them: these are those arrays
+        g, J = np.ascontiguousarray(np.moveaxis(g, 0, -1)), np.ascontiguousarray(np.moveaxis(J, 0, -1))
         if self.position_only:
-            g, J = self.chain.fk_jacobian(q, "hybrid")
-            e = target - g[:, :3, 3]
-            perr = np.linalg.norm(e, axis=-1)
-            return e, J[:, :3, :], perr, np.full(len(q), np.nan)
-        g, J = self.chain.fk_jacobian(q, "body")
+            e = target - g[:3, 3]
+            return e, J[:3], np.sqrt(_sum("in,in->n", *_pad(e, e))[: len(q)]), np.full(len(q), np.nan)
         e, perr, rerr = body_error(g, target)
         return e, J, perr, rerr
 
@@ -172,174 +190,420 @@ class _Problem:
         return ok
 
 
+def _sum(spec: str, *operands) -> np.ndarray:
+    """``np.einsum(spec, *operands)`` over batch-last operands of two columns or more (the batch the last axis of
+    each, and of the result), with the same arithmetic for every column whatever the batch: einsum orders its
+    sums by the operands' layout, so they are made C-contiguous (a batch of one is laid out, and summed,
+    otherwise: :func:`_pad` makes it two)."""
+    return np.einsum(spec, *(np.ascontiguousarray(x) for x in operands))
+
+
+def _pad(*arrays):
+    """Batch-last ``arrays`` of one column as two (the same twice), for :func:`_sum`; others as they are."""
+    return tuple(np.concatenate([x, x], axis=-1) for x in arrays) if arrays[0].shape[-1] == 1 else arrays
+
+
+_NEXT, _AFTER = [1, 2, 0], [2, 0, 1]
+
+
+def _cross(a, b):
+    """``a x b`` over the first axis of ``(3, N)`` arrays."""
+    return a[_NEXT] * b[_AFTER] - a[_AFTER] * b[_NEXT]
+
+
 def body_error(g, target):
-    """The body twist error ``V_b = log(g^-1 g_d)^vee`` ``(N, 6)``, ``|p_d - p|`` and the rotation angle ``(N,)``.
+    """The body twist error ``V_b = log(g^-1 g_d)^vee`` ``(6, N)``, ``|p_d - p|`` and the rotation angle ``(N,)``
+    for poses ``g`` and ``target`` ``(4, 4, N)`` (batch-last).
 
     With ``R_e = R^T R_d``, ``p_e = R^T (p_d - p)`` and the rotation vector ``w = omega theta`` of ``R_e``,
     ``V_b = (p_e - w x p_e / 2 + beta w x (w x p_e), w)``, ``beta = (1 - (theta/2) cot(theta/2)) / theta^2``
     (``se3.log`` times ``theta``, MLS sec. 2.3.2), written out for the batch (as in ``so3.log``, the axis of a
     rotation beyond a quarter turn is read from the symmetric part of ``R_e``).
     """
-    R, p = g[:, :3, :3], g[:, :3, 3]
-    Re = np.einsum("nji,njk->nik", R, target[:, :3, :3])
-    pe = np.einsum("nji,nj->ni", R, target[:, :3, 3] - p)
-    s = 0.5 * np.stack([Re[:, 2, 1] - Re[:, 1, 2], Re[:, 0, 2] - Re[:, 2, 0], Re[:, 1, 0] - Re[:, 0, 1]], axis=-1)
-    sin = np.linalg.norm(s, axis=-1)
-    cos = 0.5 * (Re[:, 0, 0] + Re[:, 1, 1] + Re[:, 2, 2] - 1.0)
+    N = g.shape[-1]
+    if N == 1:  # the same arithmetic as in any batch (_sum)
+        e, perr, theta = body_error(*_pad(g, target))
+        return e[:, :1], perr[:1], theta[:1]
+    R, p = g[:3, :3], g[:3, 3]
+    Re = _sum("jin,jkn->ikn", R, target[:3, :3])
+    pe = _sum("jin,jn->in", R, target[:3, 3] - p)
+    s = 0.5 * (Re[_AFTER, _NEXT] - Re[_NEXT, _AFTER])  # the vee of the skew part: (R32 - R23, R13 - R31, R21 - R12)
+    sin = np.sqrt(_sum("in,in->n", s, s))
+    cos = 0.5 * (Re[0, 0] + Re[1, 1] + Re[2, 2] - 1.0)
     theta = np.arctan2(sin, cos)
-    ratio = np.where(sin > 0, theta / np.where(sin > 0, sin, 1.0), 1.0)  # theta / sin(theta), 1 at 0
-    w = s * ratio[:, None]
-    t2 = theta * theta
-    small = theta < 1e-2
-    half = 0.5 * np.where(small, 1.0, theta)
-    beta = np.where(small, 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
-                    (1.0 - half * np.cos(half) / np.sin(half)) / np.where(small, 1.0, t2))
-    wxp = np.cross(w, pe)
-    e = np.concatenate([pe - 0.5 * wxp + beta[:, None] * np.cross(w, wxp), w], axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = s * np.divide(theta, sin, out=np.ones(N), where=sin > 0)  # theta / sin(theta), 1 at 0
+        t2 = theta * theta
+        half = 0.5 * theta
+        beta = np.where(theta < 1e-2, 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
+                        (1.0 - half * np.cos(half) / np.sin(half)) / t2)
+    wxp = _cross(w, pe)
+    e = np.empty((6, N))
+    e[:3] = pe - 0.5 * wxp + beta * _cross(w, wxp)
+    e[3:] = w
     far = np.flatnonzero(cos < 0.0)
     if far.size:  # beyond a quarter turn the axis comes from (R + R^T)/2 - cos I = (1 - cos) omega omega^T
-        B = 0.5 * (Re[far] + np.swapaxes(Re[far], -1, -2)) - cos[far, None, None] * np.eye(3)
-        col = np.take_along_axis(B, np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)[:, None, None], -1)[..., 0]
-        axis = col / np.linalg.norm(col, axis=-1, keepdims=True)
-        axis *= np.where(np.sum(axis * s[far], axis=-1) < 0.0, -1.0, 1.0)[:, None]
-        wf = axis * theta[far, None]
-        half = 0.5 * theta[far]
-        beta = (1.0 - half * np.cos(half) / np.sin(half)) / theta[far] ** 2
-        wxp = np.cross(wf, pe[far])
-        e[far] = np.concatenate([pe[far] - 0.5 * wxp + beta[:, None] * np.cross(wf, wxp), wf], axis=-1)
-    return e, np.linalg.norm(pe, axis=-1), theta
+        Rf, cf = Re[:, :, far], cos[far]
+        B = 0.5 * (Rf + Rf.transpose(1, 0, 2))
+        B[0, 0] -= cf
+        B[1, 1] -= cf
+        B[2, 2] -= cf
+        col = B[:, np.argmax(B[[0, 1, 2], [0, 1, 2]], axis=0), np.arange(far.size)]
+        sf = s[:, far]
+        col, sf = _pad(col, sf)
+        axis = col / np.sqrt(_sum("in,in->n", col, col))
+        axis *= np.where(_sum("in,in->n", axis, sf) < 0.0, -1.0, 1.0)
+        tf = theta[far]
+        wf = axis[:, : far.size] * tf
+        half = 0.5 * tf
+        beta = (1.0 - half * np.cos(half) / np.sin(half)) / (tf * tf)
+        pf = pe[:, far]
+        wxp = _cross(wf, pf)
+        e[:3, far] = pf - 0.5 * wxp + beta * _cross(wf, wxp)
+        e[3:, far] = wf
+    return e, np.sqrt(_sum("in,in->n", pe, pe)), theta
 
 
 def _step(J, e, lam, free=None):
-    """The damped Newton step over the free joints, ``(N, n)``: ``J^T (J J^T + lambda s I)^-1 e`` for ``n >= r``
-    rows, else ``(J^T J + lambda s I)^-1 J^T e`` (the same step, on the smaller matrix); ``s`` is the mean
-    eigenvalue of that matrix, so ``lambda`` is relative. Computed batch-last: numpy's batched matrix products
-    and solves of 6 x 6 matrices cost more in calls than in arithmetic."""
-    Jt = np.moveaxis(J, 0, -1)  # (r, n, N)
+    """The damped Newton step over the free joints, ``(N, n)``, for ``J`` ``(r, n, N)`` and ``e`` ``(r, N)``
+    (batch-last: numpy's batched matrix products and solves of 6 x 6 matrices cost more in calls than in
+    arithmetic): ``J^T (J J^T + lambda s I)^-1 e`` for ``n >= r`` rows, else ``(J^T J + lambda s I)^-1 J^T e``
+    (the same step, on the smaller matrix); ``s`` is the mean eigenvalue of that matrix, so ``lambda`` is
+    relative. ``free`` ``(N, n)``: the joints that may move (the others' columns are zeroed)."""
+    if J.shape[-1] == 1:  # the same arithmetic as in any batch (_sum)
+        J, e = _pad(J, e)
+        lam = np.concatenate([lam, lam])
+        free = None if free is None else np.concatenate([free, free])
+        return _step(J, e, lam, free)[:1]
     if free is not None:
-        Jt = Jt * free.T[None, :, :]
-    r, n, N = Jt.shape
-    et = e.T  # (r, N)
+        J = J * free.T
+    r, n, N = J.shape
     if n >= r:
-        A = np.einsum("ikn,jkn->ijn", Jt, Jt)
-        b = et
+        A = _sum("ikn,jkn->ijn", J, J)
+        b = e
     else:
-        A = np.einsum("kin,kjn->ijn", Jt, Jt)
-        b = np.einsum("kin,kn->in", Jt, et)
+        A = _sum("kin,kjn->ijn", J, J)
+        b = _sum("kin,kn->in", J, e)
     k = A.shape[0]
     diag = np.arange(k)
     scale = A[diag, diag].sum(axis=0) / k
     A[diag, diag] += lam * np.where(scale > 0, scale, 1.0)
     x = _cholesky_solve(A, b)
-    dq = np.einsum("kin,kn->in", Jt, x) if n >= r else x
-    dq = dq.T
+    dq = (_sum("kin,kn->in", J, x) if n >= r else x).T
     return np.where(np.isfinite(dq), dq, 0.0)
 
 
 def _cholesky_solve(A, b):
     """``A^-1 b`` for symmetric positive definite ``A`` ``(k, k, N)`` and ``b`` ``(k, N)``, batch-last: Cholesky
-    over the whole batch at once, one small loop over the matrix entries."""
+    ``A = L L^T`` over the whole batch at once, right-looking (each column of ``L``, once known, is taken out of
+    the rest of ``A`` and of ``b`` in one operation), so that a 6 x 6 system costs a few dozen numpy calls."""
     k, N = b.shape
-    L = np.zeros_like(A)
+    S = A.copy()
+    L = np.empty_like(A)
     inv = np.empty((k, N))
+    x = b.copy()
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        for j in range(k):
-            col = A[j:, j].copy()
-            for m in range(j):
-                col -= L[j, m] * L[j:, m]
-            d = np.sqrt(np.maximum(col[0], 1e-300))
+        for j in range(k):  # the factor, and L y = b
+            d = np.sqrt(np.maximum(S[j, j], 1e-300))
             inv[j] = 1.0 / d
-            L[j, j] = d
-            L[j + 1 :, j] = col[1:] * inv[j]
-        x = b.copy()
-        for i in range(k):  # L y = b
-            for m in range(i):
-                x[i] -= L[i, m] * x[m]
-            x[i] *= inv[i]
+            col = S[j + 1 :, j] * inv[j]
+            S[j + 1 :, j + 1 :] -= col[:, None] * col[None, :]
+            L[j + 1 :, j] = col
+            x[j] *= inv[j]
+            x[j + 1 :] -= col * x[j]
         for i in reversed(range(k)):  # L^T x = y
-            for m in range(i + 1, k):
-                x[i] -= L[m, i] * x[m]
             x[i] *= inv[i]
+            x[:i] -= L[i, :i] * x[i]
     return x
 
 
-def _descend(prob: _Problem, target, q):
-    """Damped Newton from ``q`` for each target: ``(q, success, position error, rotation error, iterations)``.
+class _Rows:
+    """The (target, start) pairs under descent, one row each, in compact arrays: ``t`` the target, ``k`` the
+    start, ``T`` the target's pose (or position), ``q`` the iterate, ``e``, ``J`` and ``cost`` the error twist,
+    the Jacobian and ``|e|^2`` there, ``lam`` the damping, ``mark`` the cost at the last window, ``it`` the
+    iterations spent, ``perr`` and ``rerr`` the position and rotation errors. ``T``, ``e`` and ``J`` are
+    batch-last (``(4, 4, R)``, ``(r, R)``, ``(r, n, R)``), the others batch-first."""
 
-    Every target is independent; it leaves the working set when it converges, when no damping makes a step
-    lower its error, or when ``|V_b|^2`` has not halved over the last ``WINDOW`` iterations (a local minimum,
-    often against a limit: a fresh start does better than more iterations).
+    FIELDS = ("t", "k", "T", "q", "e", "J", "cost", "lam", "mark", "it", "perr", "rerr")
+    LAST = frozenset(("T", "e", "J"))
+    __slots__ = FIELDS
+
+    def __init__(self, *values):
+        for name, value in zip(self.FIELDS, values, strict=True):
+            setattr(self, name, value)
+
+    @classmethod
+    def empty(cls, prob: _Problem) -> _Rows:
+        n, r = prob.chain.n, prob.width
+        f, i = np.empty(0), np.empty(0, dtype=np.int64)
+        T = np.empty((3, 0) if prob.position_only else (4, 4, 0))
+        return cls(i, i, T, np.empty((0, n)), np.empty((r, 0)), np.empty((r, n, 0)), f, f, f, i, f, f)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def take(self, index) -> _Rows:
+        return _Rows(*(getattr(self, name)[..., index] if name in self.LAST else getattr(self, name)[index]
+                       for name in self.FIELDS))
+
+    def join(self, other: _Rows) -> _Rows:
+        if not len(self):
+            return other
+        return _Rows(*(np.concatenate([getattr(self, name), getattr(other, name)], axis=-1 if name in self.LAST else 0)
+                       for name in self.FIELDS))
+
+
+def _iterate(prob: _Problem, rows: _Rows, fresh=None):
+    """One damped Newton iteration of every row, and the first evaluation of the ``fresh`` starts ``(t, k, q,
+    T)`` (``T`` batch-last), in one call of the kinematics: ``(rows, finished, success)``, the fresh rows
+    appended.
+
+    A row is finished when it reaches its target, when no damping makes a step lower its error, when
+    ``|V_b|^2`` has not halved over its last ``WINDOW`` iterations (a local minimum, often against a limit: a
+    fresh start does better than more iterations), or after ``max_iter`` iterations. Every row is computed
+    on its own: what happens to it does not depend on the other rows.
     """
-    N, n = q.shape
-    q = prob.project(q)[0]
-    e, J, perr, rerr = prob.evaluate(q, target)
-    cost = np.sum(e * e, axis=-1)
-    success = prob.done(perr, rerr)
-    iters = np.zeros(N, dtype=np.int64)
-    lam = np.full(N, LAMBDA0)
-    mark = cost.copy()
-    live = np.flatnonzero(~success)
-    for it in range(1, prob.max_iter + 1):
-        if live.size == 0 or n == 0:
-            break
-        ql, Jl, el, laml = q[live], J[live], e[live], lam[live]
-        dq = _step(Jl, el, laml)
-        qn, clipped = prob.project(ql + dq)
-        blocked = clipped & (qn == ql)  # pressed against a limit it already sits on
+    R = len(rows)
+    qn = rows.q
+    if R:
+        dq = _step(rows.J, rows.e, rows.lam)
+        qn, clipped = prob.project(rows.q + dq)
+        blocked = clipped & (qn == rows.q)  # pressed against a limit it already sits on
         again = np.flatnonzero(np.any(blocked, axis=-1))
         if again.size:  # freeze those joints and solve again, so that the others still move
-            dq2 = _step(Jl[again], el[again], laml[again], ~blocked[again])
-            qn[again] = prob.project(ql[again] + dq2)[0]
-        en, Jn, pn, rn = prob.evaluate(qn, target[live])
-        cn = np.sum(en * en, axis=-1)
-        iters[live] += 1
-        better = cn < cost[live]
-        take = live[better]
-        q[take], e[take], J[take], cost[take] = qn[better], en[better], Jn[better], cn[better]
-        perr[take], rerr[take] = pn[better], rn[better]
-        lam[live] = np.where(better, np.maximum(laml * SHRINK, LAMBDA_MIN), laml * GROW)
-        success[take] = prob.done(pn[better], rn[better])
-        keep = ~success[live] & (lam[live] <= LAMBDA_MAX)
-        if it % WINDOW == 0:
-            keep &= cost[live] < 0.5 * mark[live]
-            mark[live] = cost[live]
-        live = live[keep]
-    return q, success, perr, rerr, iters
+            dq2 = _step(rows.J[..., again], rows.e[:, again], rows.lam[again], ~blocked[again])
+            qn[again] = prob.project(rows.q[again] + dq2)[0]
+    if fresh is None:
+        q_at, T_at = qn, rows.T
+    else:
+        t, k, q0, T0 = fresh
+        q0 = prob.project(q0)[0]
+        q_at, T_at = (np.concatenate([qn, q0]), np.concatenate([rows.T, T0], axis=-1)) if R else (q0, T0)
+    en, Jn, pn, rn = prob.evaluate(q_at, T_at)
+    cn = _sum("in,in->n", *_pad(en, en))[: len(q_at)]
+    if R:
+        better = cn[:R] < rows.cost
+        rows.q = np.where(better[:, None], qn, rows.q)
+        rows.e = np.where(better, en[:, :R], rows.e)
+        rows.J = np.where(better, Jn[..., :R], rows.J)
+        rows.cost = np.where(better, cn[:R], rows.cost)
+        rows.perr = np.where(better, pn[:R], rows.perr)
+        rows.rerr = np.where(better, rn[:R], rows.rerr)
+        rows.lam = np.where(better, np.maximum(rows.lam * SHRINK, LAMBDA_MIN), rows.lam * GROW)
+        rows.it = rows.it + 1
+    if fresh is not None:
+        m = len(t)
+        rows = rows.join(_Rows(t, k, T0, q0, en[:, R:], Jn[..., R:], cn[R:], np.full(m, LAMBDA0), cn[R:],
+                               np.zeros(m, dtype=np.int64), pn[R:], rn[R:]))
+    success = prob.done(rows.perr, rows.rerr)
+    window = (rows.it % WINDOW == 0) & (rows.it > 0)
+    stalled = window & ~(rows.cost < 0.5 * rows.mark)
+    rows.mark = np.where(window, rows.cost, rows.mark)
+    finished = success | (rows.lam > LAMBDA_MAX) | stalled | (rows.it >= prob.max_iter)
+    if prob.chain.n == 0:
+        finished[:] = True
+    return rows, finished, success
+
+
+def _descend(prob: _Problem, target, q):
+    """Damped Newton from each row of ``q`` towards the same row of ``target`` (batch-first), every row at
+    once: ``(q, success, position error, rotation error, iterations)``."""
+    N = len(q)
+    out_q = np.empty_like(q)
+    out_s, out_p, out_r = np.zeros(N, dtype=bool), np.empty(N), np.empty(N)
+    out_i = np.zeros(N, dtype=np.int64)
+    fresh = (np.arange(N), np.zeros(N, dtype=np.int64), q, _last(target))
+    rows, finished, success = _iterate(prob, _Rows.empty(prob), fresh)
+    while True:
+        f = np.flatnonzero(finished)
+        if f.size:
+            t = rows.t[f]
+            out_q[t], out_s[t], out_p[t], out_r[t], out_i[t] = (rows.q[f], success[f], rows.perr[f],
+                                                                  rows.rerr[f], rows.it[f])
+            rows = rows.take(~finished)
+        if not len(rows):
+            return out_q, out_s, out_p, out_r, out_i
+        rows, finished, success = _iterate(prob, rows)
+
+
+def _last(target):
+    """Targets ``(N, 4, 4)`` or ``(N, 3)`` batch-last, contiguous."""
+    return np.ascontiguousarray(np.moveaxis(target, 0, -1))
+
+
+class _Starts:
+    """The starts of :meth:`_Problem.start` (``k = 0``: the centre), ``k <= last``, each drawn once and kept
+    ``BLOCK`` at a time while in use (so their memory does not grow with the number of restarts)."""
+
+    def __init__(self, prob: _Problem, seed: int, last: int):
+        self.prob, self.seed, self.last, self.blocks = prob, seed, last, {}
+
+    def __call__(self, k: np.ndarray) -> np.ndarray:
+        out = np.empty((len(k), self.prob.chain.n))
+        block = k // BLOCK
+        for b in np.unique(block):
+            b = int(b)
+            rows = self.blocks.get(b)
+            if rows is None:
+                if len(self.blocks) >= 8:
+                    self.blocks.clear()
+                rows = np.empty((BLOCK, self.prob.chain.n))
+                for j in range(b * BLOCK, min((b + 1) * BLOCK, self.last + 1)):
+                    rows[j - b * BLOCK] = self.prob.start(self.seed, j) if j else self.prob.centre()
+                self.blocks[b] = rows
+            here = block == b
+            out[here] = rows[k[here] - b * BLOCK]
+        return out
+
+
+class _Schedule:
+    """Which (target, start) pairs are descended at each iteration, and what each target's answer is.
+
+    A target takes its first successful start, else its best one (least badness, the first of equals), and is
+    charged the iterations of the starts up to the one it took: the answer and the count of trying its starts
+    one by one. Here they run together instead: the pairs under descent form one pool of at most ``CHUNK``
+    rows, advanced one iteration at a time; finished rows leave and new ones enter at every iteration: start
+    0 of the targets not begun, in order, then further starts of the targets not yet solved. A target runs up
+    to ``WIDTH`` starts at once: ``2^f`` of them after ``f`` failed, and more while the pool holds fewer than
+    ``FLOOR`` rows (an iteration then costs about the same whatever its rows). Starts after one that succeeded
+    are dropped; those before it run to their end, since one of them could succeed, and would be the answer.
+    """
+
+    def __init__(self, prob: _Problem, target, q0, seed: int, restarts: int):
+        N, n = q0.shape
+        self.prob, self.target, self.q0, self.N = prob, _last(target), q0, N
+        self.none = restarts + 1  # "no start": past the last one
+        self.win = np.full(N, self.none, dtype=np.int64)  # the first start that succeeded
+        self.next = np.zeros(N, dtype=np.int64)  # the next start to launch
+        self.charged_to = np.zeros(N, dtype=np.int64)  # the starts before it are finished and charged
+        self.flying = np.zeros(N, dtype=np.int64)  # rows under descent
+        self.failed = np.zeros(N, dtype=np.int64)  # starts finished without success
+        self.ring = np.full((N, WIDTH), -1, dtype=np.int32)  # iterations of finished starts not charged, at k % WIDTH
+        self.iterations = np.zeros(N, dtype=np.int64)
+        self.closed = np.zeros(N, dtype=bool)  # the answer is known
+        self.best = np.full(N, np.inf)
+        self.best_k = np.full(N, self.none, dtype=np.int64)
+        self.q = np.empty((N, n))
+        self.success = np.zeros(N, dtype=bool)
+        self.perr, self.rerr = np.full(N, np.inf), np.full(N, np.inf)
+        self.begun = 0
+        self.starts = _Starts(prob, seed, restarts)
+
+    def launch(self, rows: int):
+        """The starts to begin at the next iteration, ``(t, k, q, T)``, or None; ``rows`` are under descent."""
+        free = CHUNK - rows
+        if free <= 0:
+            return None
+        parts = []
+        if self.begun < self.N:
+            t = np.arange(self.begun, min(self.N, self.begun + free))
+            self.begun += t.size
+            self.next[t] = 1
+            self.flying[t] += 1
+            free -= t.size
+            parts.append((t, np.zeros(t.size, dtype=np.int64), self.q0[t]))
+        if free > 0:
+            open_ = np.flatnonzero(~self.closed[: self.begun] & (self.win[: self.begun] == self.none)
+                                   & (self.next[: self.begun] < self.none))
+            if open_.size:
+                wide = np.minimum(2 ** np.minimum(self.failed[open_], 20), WIDTH)
+                wide = np.maximum(wide, min(WIDTH, max(1, FLOOR // open_.size)))
+                count = np.minimum(wide - self.flying[open_], self.none - self.next[open_])
+                count = np.minimum(count, self.charged_to[open_] + WIDTH - self.next[open_])
+                count = np.maximum(count, 0)
+                over = np.cumsum(count) - free
+                count = np.maximum(count - np.maximum(over, 0), 0)
+                if count.any():
+                    t = np.repeat(open_, count)
+                    first = np.cumsum(count) - count
+                    k = self.next[t] + np.arange(t.size) - np.repeat(first, count)
+                    self.next[open_] += count
+                    self.flying[open_] += count
+                    parts.append((t, k, self.starts(k)))
+        if not parts:
+            return None
+        t = np.concatenate([p[0] for p in parts])
+        k = np.concatenate([p[1] for p in parts])
+        return t, k, np.concatenate([p[2] for p in parts]), self.target[..., t]
+
+    def retire(self, rows: _Rows, finished, success) -> _Rows:
+        """Record the finished rows, close the targets whose answer is known, and return the rows that go on."""
+        f = np.flatnonzero(finished)
+        t, k = rows.t[f], rows.k[f]
+        self.ring[t, k % WIDTH] = rows.it[f]
+        np.subtract.at(self.flying, t, 1)
+        ok = success[f]
+        s = f[ok]
+        if s.size:  # the first success of each target, if sooner than one before
+            s = self._first_per_target(s, rows.t[s], rows.k[s])
+            ts = rows.t[s]
+            s, ts = s[rows.k[s] < self.win[ts]], ts[rows.k[s] < self.win[ts]]
+            self.win[ts] = rows.k[s]
+            self.q[ts], self.success[ts], self.perr[ts], self.rerr[ts] = rows.q[s], True, rows.perr[s], rows.rerr[s]
+        x = f[~ok]
+        if x.size:  # the best failure of each target still without a success, if better than one before
+            np.add.at(self.failed, rows.t[x], 1)
+            x = x[self.win[rows.t[x]] == self.none]
+            b = _badness(self.prob, rows.perr[x], rows.rerr[x])
+            order = np.lexsort((rows.k[x], b, rows.t[x]))
+            x, b = x[order], b[order]
+            first = np.ones(x.size, dtype=bool)
+            first[1:] = rows.t[x][1:] != rows.t[x][:-1]
+            x, b = x[first], b[first]
+            tx, kx = rows.t[x], rows.k[x]
+            better = (b < self.best[tx]) | ((b == self.best[tx]) & (kx < self.best_k[tx]))
+            x, tx = x[better], tx[better]
+            self.best[tx], self.best_k[tx] = b[better], kx[better]
+            self.q[tx], self.perr[tx], self.rerr[tx] = rows.q[x], rows.perr[x], rows.rerr[x]
+        self._charge(np.unique(t))
+        go_on = ~finished & (rows.k < self.win[rows.t])
+        dropped = ~finished & ~go_on  # after a success: never tried when the starts go one by one
+        if dropped.any():
+            np.subtract.at(self.flying, rows.t[dropped], 1)
+        return rows.take(go_on)
+
+    @staticmethod
+    def _first_per_target(i, t, k):
+        order = np.lexsort((k, t))
+        i, t = i[order], t[order]
+        first = np.ones(i.size, dtype=bool)
+        first[1:] = t[1:] != t[:-1]
+        return i[first]
+
+    def _charge(self, u):
+        """Charge the iterations of the finished starts of targets ``u`` in order (up to a success), and close
+        the targets whose starts are all charged."""
+        w = u
+        while w.size:  # one start of each target at a time: most have one finished start, few have several
+            c = self.charged_to[w]
+            slot = c % WIDTH
+            v = self.ring[w, slot]
+            go = (v >= 0) & (c < self.win[w])
+            w, c, slot, v = w[go], c[go], slot[go], v[go]
+            self.iterations[w] += v
+            self.ring[w, slot] = -1
+            self.charged_to[w] = c + 1
+        solved = (self.win[u] < self.none) & (self.charged_to[u] == self.win[u])
+        us = u[solved]
+        self.iterations[us] += self.ring[us, self.win[us] % WIDTH]
+        self.closed[us] = True
+        self.closed[u[(self.win[u] == self.none) & (self.charged_to[u] == self.none)]] = True
+
+    def result(self) -> IKResult:
+        return IKResult(self.q, self.success, self.perr, self.rerr, self.iterations)
 
 
 def _solve_chunk(prob: _Problem, target, q0, seed: int, restarts: int) -> IKResult:
-    """Start 0 (``q0``) for every target, then starts ``1, 2, ...`` for those not solved yet, in rounds of
-    growing size (1, 1, 1, 2, 4, ... starts at once). A target takes its first successful start, else its best one,
-    and is charged the iterations of the starts up to the one it took: the same answer and count as trying the
-    starts one by one, whatever the rounds were."""
-    N, n = q0.shape
-    q, success, perr, rerr, iters = _descend(prob, target, q0)
-    best = _badness(prob, perr, rerr)
-    k, width = 1, 1
-    while k <= restarts:
-        todo = np.flatnonzero(~success)
-        if todo.size == 0:
-            break
-        K = min(width, restarts + 1 - k)
-        starts = np.stack([prob.start(seed, k + j) for j in range(K)])  # (K, n)
-        T = np.repeat(target[todo], K, axis=0)
-        S = np.tile(starts, (todo.size, 1))
-        qk, sk, pk, rk, ik = (x.reshape((todo.size, K) + x.shape[1:]) for x in _descend(prob, T, S))
-        bk = _badness(prob, pk, rk)
-        solved = sk.any(axis=1)
-        pick = np.where(solved, np.argmax(sk, axis=1), np.argmin(bk, axis=1))
-        # charge the starts tried: up to the first success, else all of them
-        upto = np.where(solved[:, None], np.arange(K)[None, :] <= pick[:, None], True)
-        iters[todo] += np.sum(ik * upto, axis=1)
-        rows = np.arange(todo.size)
-        better = solved | (bk[rows, pick] < best[todo])
-        up = todo[better]
-        r, c = rows[better], pick[better]
-        q[up], success[up], perr[up], rerr[up], best[up] = qk[r, c], sk[r, c], pk[r, c], rk[r, c], bk[r, c]
-        k += K
-        if k > 3:  # most targets need one or two restarts; the few left take many at once, in fewer rounds
-            width *= 2
-    return IKResult(q, success, perr, rerr, iters)
+    """Start 0 (``q0``) for every target, then starts ``1, 2, ...`` for those not solved yet (:class:`_Schedule`)."""
+    plan = _Schedule(prob, target, q0, seed, restarts)
+    rows = _Rows.empty(prob)
+    while True:
+        fresh = plan.launch(len(rows))
+        if fresh is None and not len(rows):
+            return plan.result()
+        rows, finished, success = _iterate(prob, rows, fresh)
+        if finished.any():
+            rows = plan.retire(rows, finished, success)
 
 
 def _badness(prob, perr, rerr):
@@ -365,12 +629,14 @@ def check_targets(target, position_only: bool = False) -> np.ndarray:
             raise ScrewError(f"target must be positions (..., 3) or poses (..., 4, 4), got shape {t.shape}")
         if not np.all(np.isfinite(t)):
             raise ScrewError("target contains nan or inf")
+        _bounded(t, "target position")
         return t
     if t.ndim < 2 or t.shape[-2:] != (4, 4):
         hint = " (positions (..., 3) need position_only=True)" if t.ndim >= 1 and t.shape[-1] == 3 else ""
         raise ScrewError(f"target must be poses of shape (..., 4, 4), got {t.shape}{hint}")
     if not np.all(np.isfinite(t)):
         raise ScrewError("target contains nan or inf")
+    _bounded(t[..., :3, 3], "target position")
     rigid = se3.is_rigid(t, tol=1e-6)
     if not np.all(rigid):
         first = tuple(int(i) for i in np.argwhere(~rigid)[0]) if t.ndim > 2 else ()
@@ -380,10 +646,23 @@ def check_targets(target, position_only: bool = False) -> np.ndarray:
     return t
 
 
+def _bounded(p, what: str) -> None:
+    """Raise unless every coordinate of the positions ``p`` ``(..., 3)`` is within ``±MAX_MAGNITUDE`` metres."""
+    far = ~(np.abs(p) <= MAX_MAGNITUDE)
+    if far.any():
+        i = tuple(int(x) for x in np.argwhere(far)[0])
+        at = f" {list(i[:-1])}" if len(i) > 1 else ""
+        raise ScrewError(f"{what}{at}: {'xyz'[i[-1]]} = {float(p[i]):g} m is beyond ±{MAX_MAGNITUDE:g} m, the "
+                         "largest length screw takes (no robot is that large)")
+
+
 def _check_counts(seed, restarts, max_iter) -> None:
-    for name, value, least in (("restarts", restarts, 0), ("max_iter", max_iter, 1), ("seed", seed, 0)):
+    for name, value, least, most in (("restarts", restarts, 0, MAX_RESTARTS), ("max_iter", max_iter, 1, MAX_ITERATIONS),
+                                     ("seed", seed, 0, 2**64 - 1)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
             raise ScrewError(f"{name} must be a whole number >= {least}, got {value!r}")
+        if value > most:
+            raise ScrewError(f"{name} must be at most {most:,}, got {value:,}")
 
 
 def solve(chain, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS, tol=None, max_iter: int = MAX_ITER,
@@ -433,14 +712,13 @@ def solve(chain, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS, to
     perr, rerr = np.empty(N), np.empty(N)
     iters = np.empty(N, dtype=np.int64)
 
-    def run(s: int, e: int) -> None:
+    # One chunk of targets after another, each through one pool of at most CHUNK rows: threads do not pay here
+    # (bench_ik: 2 threads no faster than 1, slower on a busy machine), since the many small numpy calls of a
+    # damped Newton step hold the GIL between them.
+    for s in range(0, N, TARGETS):
+        e = min(N, s + TARGETS)
         r = _solve_chunk(prob, flat_t[s:e], flat_q0[s:e], int(seed), int(restarts))
         q[s:e], success[s:e], perr[s:e], rerr[s:e], iters[s:e] = r
-
-    # One chunk after another: threads do not pay here (bench_ik: 2 threads no faster than 1, slower on a busy
-    # machine), since the many small numpy calls of a damped Newton step hold the GIL between them.
-    for s in range(0, N, CHUNK):
-        run(s, min(N, s + CHUNK))
     return IKResult(q.reshape(batch + (n,)), success.reshape(batch), perr.reshape(batch), rerr.reshape(batch),
                     iters.reshape(batch))
 
@@ -467,23 +745,27 @@ def distinct(chain, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS,
     _check_counts(seed, restarts, max_iter)
     prob = _Problem(chain, position_only, limits, tolerances(chain, tol), int(max_iter))
     first = prob.centre() if q0 is None else chain.check_q(q0).reshape(chain.n)
-    starts = np.array([first] + [prob.start(int(seed), k) for k in range(1, int(restarts) + 1)]).reshape(-1, chain.n)
-    T = np.broadcast_to(t, (len(starts),) + t.shape).copy()
-    q, success, perr, rerr, iters = _descend(prob, T, starts)
-    kept: list[int] = []
-    for i in np.flatnonzero(success):
-        d = q[kept] - q[i]
-        d[:, prob.revolute] = wrap_angle(d[:, prob.revolute])
-        if not np.any(np.all(np.abs(d) <= 1e-6, axis=-1)):
-            kept.append(int(i))
-    k = np.array(kept, dtype=np.intp)
-    return IKResult(q[k], success[k], perr[k], rerr[k], iters[k])
+    found = [np.empty((0, chain.n)), np.empty(0, dtype=bool), np.empty(0), np.empty(0), np.empty(0, dtype=np.int64)]
+    source = _Starts(prob, int(seed), int(restarts))
+    for s in range(0, int(restarts) + 1, CHUNK):  # CHUNK starts at a time: the memory does not grow with restarts
+        k = np.arange(s, min(int(restarts) + 1, s + CHUNK))
+        starts = source(k)
+        starts[k == 0] = first
+        q, success, perr, rerr, iters = _descend(prob, np.broadcast_to(t, (len(k),) + t.shape), starts)
+        for i in np.flatnonzero(success):
+            d = found[0] - q[i]
+            d[:, prob.revolute] = wrap_angle(d[:, prob.revolute])
+            if not np.any(np.all(np.abs(d) <= 1e-6, axis=-1)):
+                for j, x in enumerate((q, success, perr, rerr, iters)):
+                    found[j] = np.concatenate([found[j], x[i : i + 1]])
+    return IKResult(*found)
 
 
 def pose(position, *, quaternion_wxyz=None, rpy=None) -> np.ndarray:
     """A target pose ``(..., 4, 4)`` from a position and a quaternion ``(w, x, y, z)`` or URDF roll-pitch-yaw.
 
-    The quaternion need not be unit (it is normalised; a zero one is refused); roll-pitch-yaw is URDF's
+    The quaternion need not be unit (it is normalised, scaled first so that neither 1e300 nor 1e-300 overflows
+    or underflows; only a zero one is refused); roll-pitch-yaw is URDF's
     ``R = R_z(yaw) R_y(pitch) R_x(roll)`` in radians; with neither, the rotation is the identity.
 
     Args:
@@ -495,14 +777,16 @@ def pose(position, *, quaternion_wxyz=None, rpy=None) -> np.ndarray:
         ScrewError: shapes, non-finite numbers, a zero quaternion, or both orientations given.
     """
     p = as_array(position, (3,), "position")
+    _bounded(p, "position")
     if quaternion_wxyz is not None and rpy is not None:
         raise ScrewError("give the orientation as a quaternion or as roll-pitch-yaw, not both")
     if quaternion_wxyz is not None:
         Q = as_array(quaternion_wxyz, (4,), "quaternion")
-        norm = np.linalg.norm(Q, axis=-1, keepdims=True)
-        if np.any(norm < 1e-12):
+        big = np.max(np.abs(Q), axis=-1, keepdims=True)  # scaled before squaring: 1e300 and 1e-300 are fine
+        if np.any(big == 0):
             raise ScrewError("quaternion has zero norm: a rotation needs w, x, y, z not all 0 (e.g. 1 0 0 0)")
-        R = quaternion.to_matrix(Q / norm)
+        Q = Q / big
+        R = quaternion.to_matrix(Q / np.linalg.norm(Q, axis=-1, keepdims=True))
     elif rpy is not None:
         R = euler.rpy_to_matrix(as_array(rpy, (3,), "rpy"))
     else:
@@ -519,4 +803,4 @@ def starts(chain, restarts: int = RESTARTS, *, seed: int = 0, limits: bool = Tru
     """
     _check_counts(seed, restarts, 1)
     prob = _Problem(chain, False, limits, (1.0, 1.0), 1)
-    return np.array([prob.centre()] + [prob.start(int(seed), k) for k in range(1, int(restarts) + 1)])
+    return _Starts(prob, int(seed), int(restarts))(np.arange(int(restarts) + 1))

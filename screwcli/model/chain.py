@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._array import as_array, read_only
+from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError
 from ..kinematics.engine import Engine, Kinematics, resolved_rates
 from ..kinematics.ik import solve as solve_ik
@@ -211,8 +212,16 @@ class Chain:
             got = 0 if a.ndim == 0 else a.shape[-1]
             names = ", ".join(self.joint_names) if self.joint_names else "(none)"
             raise ScrewError(f"expected {self.n} joint values ({names}), got {got}", param="q")
-        if not np.all(np.isfinite(a)):
-            raise ScrewError("joint values must be finite (no nan or inf)", param="q")
+        bad = ~(np.abs(a) <= MAX_MAGNITUDE)  # nan and inf too
+        if bad.any():
+            where = tuple(int(i) for i in np.argwhere(bad)[0])
+            at = f"configuration {list(where[:-1])}: " if len(where) > 1 else ""
+            name, x = self.joint_names[where[-1]], float(a[where])
+            unit = "m" if self.variable_kinds[where[-1]] == "prismatic" else "rad"
+            why = "is not a finite number" if not np.isfinite(x) else (f"is beyond ±{MAX_MAGNITUDE:g} {unit}, the "
+                                                                     "largest joint value screw takes (no robot is "
+                                                                     "that large)")
+            raise ScrewError(f"{at}joint {name!r} = {x:g} {why}", param="q")
         return a
 
     def expand(self, q) -> np.ndarray:

@@ -30,6 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._deferred import deferred
+from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError, did_you_mean
 from . import cache as model_cache
 from .chain import Chain, Joint, Limits, TreeJoint
@@ -43,9 +44,8 @@ etree = deferred("lxml.etree")  # ~5 ms
 MOVING = ("revolute", "continuous", "prismatic")
 UNSUPPORTED = ("floating", "planar", "spherical")  # joints with no single twist: chains through them are refused
 JOINT_TYPES = MOVING + ("fixed",) + UNSUPPORTED
-# lengths, angles and limits (not axes: directions) beyond this are refused: no robot is that large, and the
-# products of such numbers overflow a double (sampling a range of 1e308 already does)
-MAX_MAGNITUDE = 1e100
+# lengths, angles and limits (not axes: directions) beyond MAX_MAGNITUDE (constants.py) are refused: no robot is
+# that large, and the products of such numbers overflow a double (sampling a range of 1e308 already does)
 XACRO_DIRECTIVES = frozenset(
     "macro include property arg if unless insert_block call element attribute eval-comment".split()
 )

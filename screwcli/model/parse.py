@@ -117,3 +117,51 @@ def expression(text: str, what: str = "value") -> float:
     if not math.isfinite(x):
         raise ScrewError(f"{what}: {text} is not a finite number")
     return x
+
+
+# ---------------------------------------------------------------------------------------------- counts and lists
+WHOLE = re.compile(r"\+?[0-9]+\Z", re.ASCII)
+_LONGEST = 40  # characters of a count: more is refused before it is read (int() of a million digits is slow)
+
+
+def whole(text: str, what: str = "value", *, least: int = 0, most: int | None = None) -> int:
+    """A count, strictly: ASCII digits (``1000``), or a strict number whose value is whole (``1e6``), at least
+    ``least`` and at most ``most``.
+
+    >>> whole("1e3", "--samples")
+    1000
+
+    Raises:
+        ScrewError: naming ``what`` and the text: not a whole number, or outside ``[least, most]``.
+    """
+    if not isinstance(text, str):
+        raise ScrewError(f"{what}: {text!r} is not a whole number")
+    bound = f"a whole number >= {least:,}" + ("" if most is None else f" and <= {most:,}")
+    if len(text) > _LONGEST and (WHOLE.match(text) or DECIMAL.match(text)):
+        raise ScrewError(f"{what}: {text[:20]}... is too large: expected {bound}")
+    if WHOLE.match(text):
+        n = int(text)
+    elif DECIMAL.match(text) or NON_FINITE.match(text):
+        x = number(text, what)
+        if not x.is_integer():
+            raise ScrewError(f"{what}: {text} is not a whole number: expected {bound}")
+        n = int(x)
+    else:
+        raise ScrewError(f"{what}: {text!r} is not a whole number: expected {bound}")
+    if n < least or (most is not None and n > most):
+        raise ScrewError(f"{what}: {text} is out of range: expected {bound}")
+    return n
+
+
+def fields(text: str, what: str = "value", *, count: int | None = None) -> list[str]:
+    """The fields of a list written in one argument, separated by commas and/or white space (``25,-60``,
+    ``'0 -1.57 0'``), optionally exactly ``count`` of them; an empty field (``1,,2``) is an error."""
+    if not isinstance(text, str):
+        raise ScrewError(f"{what}: {text!r} is not a list of numbers")
+    body = text.strip(SEPARATORS)
+    parts = re.split(r"[ \t\n\r]*,[ \t\n\r]*|[ \t\n\r]+", body) if body else []
+    if any(p == "" for p in parts):
+        raise ScrewError(f"{what}: {text!r} has an empty field; separate the numbers by one comma or by spaces")
+    if count is not None and len(parts) != count:
+        raise ScrewError(f"{what}: {text!r} must have {count} numbers, has {len(parts)}")
+    return parts

@@ -1,7 +1,10 @@
-"""Benchmark: 10,000 reachable Panda targets solved by chain.ik (one batched call) and by per-target peers.
+"""Benchmark: 10,000 reachable Panda targets solved by chain.ik (one batched call, and the first 1,000 of them in
+another) and by per-target peers.
 
-Run: ``.venv/bin/python tests/benchmarks/bench_ik.py [--n 10000] [--pin-n 2000]``. The targets are the poses of
-random configurations within the joint limits, so every one has a solution. The peers, measured in the same run:
+Run: ``.venv/bin/python tests/benchmarks/bench_ik.py [--n 10000] [--small 1000] [--pin-n 2000]``. The targets are
+the poses of random configurations within the joint limits, so every one has a solution. A batch of 1,000 should
+cost per target no more than about 1.5x a batch of 10,000 (the restarts of the targets still unsolved run
+together, so the batch does not wait on its worst target). The peers, measured in the same run:
 
 - a per-target Pinocchio loop of the same damped Newton method (error ``log6(oMf^-1 oMdes)``, the ``LOCAL``
   frame Jacobian, the same adaptive damping, limits, stopping rules, starts and tolerance), on the first
@@ -186,6 +189,8 @@ def cpu() -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=10_000, help="targets for chain.ik (default 10000)")
+    ap.add_argument("--small", type=int, default=1_000, help="the first of them, as a small batch (default 1000)")
+    ap.add_argument("--repeat", type=int, default=3, help="chain.ik calls timed, the fastest kept (default 3)")
     ap.add_argument("--pin-n", type=int, default=2_000, help="of them, for the Pinocchio loop (default 2000)")
     ap.add_argument("--doc-n", type=int, default=200, help="of them, for Pinocchio's documented loop (default 200)")
     ap.add_argument("--rtb-n", type=int, default=1_000, help="targets for the Robotics Toolbox (default 1000)")
@@ -202,10 +207,25 @@ def main(argv=None) -> int:
 
     threads = _parallel.workers()
     rows = []
-    t = time.perf_counter()
-    r = chain.ik(T, seed=args.seed)
-    rows.append(Row(f"screw  chain.ik(T), one call (SCREW_THREADS={threads})", args.n, time.perf_counter() - t,
-                    r.success, r.position_error, r.rotation_error))
+
+    def timed(targets):  # the fastest of --repeat calls (the answers are the same each time)
+        best = float("inf")
+        for _ in range(args.repeat):
+            t = time.perf_counter()
+            r = chain.ik(targets, seed=args.seed)
+            best = min(best, time.perf_counter() - t)
+        return r, best
+
+    r, seconds = timed(T)
+    rows.append(Row(f"screw  chain.ik(T), {args.n:,} targets in one call", args.n, seconds, r.success,
+                    r.position_error, r.rotation_error))
+    big = rows[-1]
+    s = min(args.small, args.n)
+    small_r, seconds = timed(T[:s])
+    rows.append(Row(f"screw  chain.ik(T[:{s:,}]), {s:,} targets in one call", s, seconds, small_r.success,
+                    small_r.position_error, small_r.rotation_error))
+    small = rows[-1]
+    same_small = np.array_equal(small_r.q, r.q[:s])
     iterations = r.iterations
     os.environ["SCREW_THREADS"] = "1"
     r1 = chain.ik(T[: args.n // 2], seed=args.seed)  # half the batch, one thread: the same answers
@@ -238,15 +258,19 @@ def main(argv=None) -> int:
           f"{cpu()}")
     print(f"success: position error <= {tol[0]:.3g} m and rotation error <= {tol[1]:.3g} rad, within the limits")
     print(f"{'what':<66} {'success':>8} {'median m':>9} {'worst m':>9} {'worst rad':>9} {'solves/s':>9} "
-          f"{'vs pin':>7}")
+          f"{'us each':>8} {'vs pin':>7}")
     base = pin_row.rate
     for row in rows:
         ok = row.success
         print(f"{row.what:<66} {100 * ok.mean():7.2f}% {np.median(row.perr):9.1e} {np.max(row.perr):9.1e} "
-              f"{np.max(row.rerr):9.1e} {row.rate:9,.0f} {row.rate / base:6.2f}x")
+              f"{np.max(row.rerr):9.1e} {row.rate:9,.0f} {1e6 / row.rate:8.1f} {row.rate / base:6.2f}x")
+    print(f"chain.ik per target, {small.n:,} targets against {big.n:,}: {big.rate / small.rate:.2f}x (goal <= about "
+          f"1.5x); the same answers for the first {small.n:,} in both calls: {same_small}")
     print(f"chain.ik: iterations per target median {np.median(iterations):.0f}, mean {np.mean(iterations):.1f}, "
           f"max {np.max(iterations)}; the same answers for half the batch on 1 thread: {same}")
-    print(f"peak traced memory of chain.ik on 2,000 targets: {peak / 1e6:.1f} MB (chunks of {ik.CHUNK} targets)")
+    print(f"peak traced memory of chain.ik on 2,000 targets: {peak / 1e6:.1f} MB (a pool of at most {ik.CHUNK:,} "
+          "(target, start) pairs)")
+    print(f"SCREW_THREADS={threads}: chain.ik runs on one thread (its many small numpy calls hold the GIL)")
     return 0
 
 
