@@ -10,7 +10,7 @@ import pytest
 from test_cli import run
 from test_cli_render import golden
 
-from screwcli.cli.render.scan import Invocation
+from screwcli.cli.results import Invocation
 
 PANDA_Q = ["0", "-0.3", "0", "-1.5", "0", "1.5", "0.7"]
 UR5_Q = ["0", "-1.57", "1.2", "0", "0", "0"]

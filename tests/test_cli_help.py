@@ -73,7 +73,7 @@ from screwcli.cli import cli
 cli.main(["--help"], standalone_mode=False)
 cli.main([], standalone_mode=False)
 heavy = [m for m in ("yourdfpy", "lxml", "rich.console", "rich.table", "numpy", "trimesh", "screwcli.cli.commands",
-                     "screwcli.cli.scan") if m in sys.modules]
+                     "screwcli.cli.driver", "screwcli.cli.commands.scan") if m in sys.modules]
 print("HEAVY", heavy)
 """
     r = python(code)
@@ -86,7 +86,7 @@ def test_a_command_imports_only_its_own_module():
 import sys
 from screwcli.cli import cli
 cli.main(["fk", "planar_2r", "0.1", "0.2", "--json"], standalone_mode=False)
-print("LOADED", [m for m in ("screwcli.cli.scan", "screwcli.analysis.scan", "rich.console", "yourdfpy")
+print("LOADED", [m for m in ("screwcli.cli.commands.scan", "screwcli.analysis.scan", "rich.console", "yourdfpy")
                  if m in sys.modules])
 """
     r = python(code, {"SCREW_NO_CACHE": ""})

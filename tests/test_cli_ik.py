@@ -173,7 +173,7 @@ def test_input_rows_of_every_kind_streamed(tmp_path, ur5):
 
 
 def test_input_in_batches(monkeypatch, tmp_path):
-    from screwcli.cli import ik as command
+    from screwcli.cli.commands import ik as command
 
     monkeypatch.setattr(command, "CHUNK", 2)
     chain = screwcli.load("planar_2r")

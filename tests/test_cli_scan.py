@@ -15,7 +15,7 @@ from click.testing import CliRunner
 from conftest import BUNDLED
 
 from screwcli.cli import cli as screw
-from screwcli.cli.render.scan import Invocation
+from screwcli.cli.results import Invocation
 
 group = screw  # the real group: its lazy loading and error handling
 

@@ -21,7 +21,8 @@ import screwcli
 from screwcli.analysis import scan as module
 from screwcli.analysis.scan import scan, scan_many
 from screwcli.cli.render.jsonout import dumps
-from screwcli.cli.render.scan import Invocation, to_json
+from screwcli.cli.render.scan_data import to_json
+from screwcli.cli.results import Invocation
 
 distributed = pytest.importorskip("distributed", reason="the screw[dask] extra (installed with screw[test])")
 # A scheduler's HTTP routes take port 8787 on loopback, or another one when a cluster already has it (and says so).

@@ -23,11 +23,11 @@ import pytest
 from click.testing import CliRunner
 from hostile import MARKER, NAMES, only_constants, urdf, xml_names
 from lxml import etree
+from screwcli.cli.render.export import HEADER, py_string, render_python
 
 import screwcli
 from screwcli.analysis.export import ModernRobotics
 from screwcli.cli import cli
-from screwcli.cli.render.export import HEADER, py_string, render_python
 
 
 def _mr(robot: str, names: list[str]) -> ModernRobotics:

@@ -77,3 +77,93 @@ def test_constants_need_no_numpy():
     """The command line reads its choices from screwcli.constants before numpy is imported."""
     code = "import sys, screwcli.constants as c; assert c.FRAMES and 'numpy' not in sys.modules, sorted(sys.modules)"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# ---------------------------------------------------------------------------------------------- circles, names
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
+
+
+def _graph() -> dict[str, set[str]]:
+    """Module -> the screwcli modules it imports, anywhere in it (deferred imports in functions too).
+
+    ``from .a import b`` is an edge to ``a.b`` when that is a module, else to ``a``; the parent packages that
+    Python imports on the way are not edges (they are not what the module asked for).
+    """
+    graph = {}
+    for name, path in MODULES.items():
+        package = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
+        found = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                target = node.module or ""
+                if node.level:
+                    base = package[: len(package) - (node.level - 1)]
+                    target = ".".join(base + (target.split(".") if target else []))
+                found.update(f"{target}.{a.name}" if f"{target}.{a.name}" in MODULES else target for a in node.names)
+            elif isinstance(node, ast.Import):
+                found.update(a.name for a in node.names)
+        graph[name] = {m for m in found if m in MODULES and m != name}
+    return graph
+
+
+def _circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    found = []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_the_circle_finder_finds_circles():
+    assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert _circles({"a": {"b"}, "b": set()}) == []
+
+
+def test_the_graph_sees_deferred_and_submodule_imports():
+    graph = _graph()
+    assert "screwcli.cli.render.picture" in graph["screwcli.cli.commands.draw"]  # inside a function
+    assert "screwcli.analysis.scan" in graph["screwcli.cli.commands.scan"]  # from ...analysis import scan
+
+
+def test_no_import_circles():
+    assert _circles(_graph()) == []
+
+
+def test_no_module_name_twice():
+    """A module's name is unique in the package, so ``scan`` means one thing; the exception is a command module
+    (cli/commands/), which carries its command's name and may share it with the library module it calls
+    (``commands.scan`` calls ``analysis.scan``): only the group imports it, by the command's name."""
+    names: dict[str, list[str]] = {}
+    for name, path in MODULES.items():
+        if path.name != "__init__.py" and path.parent != PACKAGE / "cli" / "commands":
+            names.setdefault(path.stem, []).append(name)
+    assert {k: v for k, v in names.items() if len(v) > 1} == {}

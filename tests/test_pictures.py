@@ -254,7 +254,7 @@ def test_input_overlays_a_faint_sequence(tmp_path):
 
 
 def test_a_long_input_is_thinned_to_the_most_it_overlays(tmp_path):
-    from screwcli.cli.draw import MOST
+    from screwcli.cli.commands.draw import MOST
 
     f = tmp_path / "long.txt"
     f.write_text("\n".join(f"{0.001 * i} 0.5" for i in range(MOST * 3)) + "\n")

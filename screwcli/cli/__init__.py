@@ -48,19 +48,19 @@ def _one_line(text: str) -> str:
 # library) at its top and is imported only when that command runs or shows its own --help, so `screw --help`
 # and a warm `screw fk` import nothing they do not use. The one-line help is the first line of the command's
 # docstring (tests/test_cli_help.py checks they agree), so the group lists the commands without importing them.
-# A new command: a module in cli/ defining a click command of the same name, and one line here.
+# A new command: a module in cli/commands/ defining a click command of the same name, and one line here.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "robots": ("commands", "List the robot names that ROBOT accepts."),
-    "info": ("commands", "Show the chain: joints, twists, screws, limits, g_st(0), link tree."),
-    "check": ("commands", "Validate a URDF for CI: exit 0 when clean, 1 on errors."),
-    "fk": ("commands", "Forward kinematics: the tool pose g_st(q)."),
-    "jacobian": ("commands", "The 6 x n manipulator Jacobian at Q."),
-    "singular": ("singular", "Is the chain singular at Q? Exit 0 if regular, 1 if singular or near-singular."),
-    "scan": ("scan", "Scan the workspace: how often and where the robot is singular or near it."),
-    "diff": ("diff", "Compare the kinematics of two URDFs: exit 0 if the same, 1 if they differ."),
-    "ik": ("ik", "Inverse kinematics: joint values that put the tool at a pose."),
-    "draw": ("draw", "Draw the chain at Q in 3-D: links, joint axes, base and tool frames."),
-    "export": ("export", "Slist, Blist and M for Modern Robotics (Lynch & Park)."),
+    "robots": ("commands.robots", "List the robot names that ROBOT accepts."),
+    "info": ("commands.info", "Show the chain: joints, twists, screws, limits, g_st(0), link tree."),
+    "check": ("commands.check", "Validate a URDF for CI: exit 0 when clean, 1 on errors."),
+    "fk": ("commands.fk", "Forward kinematics: the tool pose g_st(q)."),
+    "jacobian": ("commands.jacobian", "The 6 x n manipulator Jacobian at Q."),
+    "singular": ("commands.singular", "Is the chain singular at Q? Exit 0 if regular, 1 if singular or near-singular."),
+    "scan": ("commands.scan", "Scan the workspace: how often and where the robot is singular or near it."),
+    "diff": ("commands.diff", "Compare the kinematics of two URDFs: exit 0 if the same, 1 if they differ."),
+    "ik": ("commands.ik", "Inverse kinematics: joint values that put the tool at a pose."),
+    "draw": ("commands.draw", "Draw the chain at Q in 3-D: links, joint axes, base and tool frames."),
+    "export": ("commands.export", "Slist, Blist and M for Modern Robotics (Lynch & Park)."),
 }
 
 

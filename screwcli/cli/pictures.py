@@ -1,5 +1,4 @@
-"""What the picture-making commands share, without matplotlib: the ``-o``/``--size`` options, the output check,
-and ``screw scan --plot`` (a map over a grid of two joints, else the histogram).
+"""What the picture-making commands share, without matplotlib: the ``--size`` option and the output check.
 
 :mod:`screwcli.cli.render.picture` (matplotlib) is imported only once a picture is to be drawn.
 """
@@ -10,7 +9,6 @@ import os
 
 import click
 
-from ..analysis.gridmap import grid_map
 from ..errors import ScrewError
 
 SUFFIXES = (".png", ".svg")
@@ -47,20 +45,3 @@ def parse_size(ctx, param, value):
 def size_option(default: str):
     return click.option("--size", metavar="WxH", default=default, show_default=True, callback=parse_size,
                         help="Picture size in pixels.")
-
-
-def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> None:
-    """Write ``screw scan --plot``: with exactly two varied joints the map of the measure over a ``grid x grid``
-    grid (:func:`screwcli.gridmap.grid_map`, the other joints at the scan's fixed values), else the histogram."""
-    from .render import picture
-
-    kinds = tuple(chain.variable_kinds)
-    varied = report.plan.varied
-    if len(varied) == 2:
-        fixed = {chain.joint_names[i]: float(x) for i, x in enumerate(report.plan.fixed) if i not in varied}
-        m = grid_map(chain, [chain.joint_names[i] for i in varied], fixed, grid=grid, measure=report.measure,
-                     threshold=report.threshold, tol=tol)
-        fig = picture.plot_map(m, kinds, size=size, deg=deg)
-    else:
-        fig = picture.plot_histogram(report, kinds, size=size)
-    picture.save(fig, path, size)

@@ -33,7 +33,8 @@ from common import best_of, erd_path  # noqa: E402
 import screwcli  # noqa: E402
 from screwcli.analysis import scan as module  # noqa: E402
 from screwcli.cli.render.jsonout import dumps  # noqa: E402
-from screwcli.cli.render.scan import Invocation, to_json  # noqa: E402
+from screwcli.cli.render.scan_data import to_json  # noqa: E402
+from screwcli.cli.results import Invocation  # noqa: E402
 
 
 def nothing(x):

@@ -1,70 +1,48 @@
-"""One renderer per output format, behind one small interface (after pip-audit's formats).
+"""One renderer per output format, behind one small protocol (after pip-audit's formats).
 
-A renderer is made once per command run, is handed results (:mod:`screwcli.cli.results`) one chunk at a time
-through :meth:`Renderer.render`, and is closed at the end. Formats:
+A renderer (:class:`Renderer`) is made once per command run by :func:`get`, is handed results (the records of
+:mod:`screwcli.cli.results`) one chunk at a time through :meth:`Renderer.render`, and is closed at the end.
+Formats:
 
 - ``table``: rich tables for people (colour on a terminal, none when piped or with ``NO_COLOR``);
 - ``json``: one JSON object per configuration and line, full double precision, no nan or inf;
-- ``csv``: a header row and one row per configuration, full precision, radians and metres.
+- ``csv``: a header row and one row per configuration, full precision, radians and metres;
+- for ``screw export``: ``mr`` (text to read), ``json`` and ``python`` (numpy code to paste).
+
+The modules below this package never import it (they import :mod:`.base`), and none imports one that imports it
+back: :func:`get` is the only place that picks a module, and tests/test_layers.py checks there are no circles.
 """
 
 from __future__ import annotations
 
 import importlib
-import sys
 from typing import IO
 
-# format -> (module, class). The one deferred import of the renderers: only the chosen format's module is
-# imported, so JSON and CSV never import rich (~25 ms of a warm call).
+from .base import Renderer
+
+__all__ = ["FORMATS", "Renderer", "get"]
+
+# format -> (module, class), for every command; (command, format) -> (module, class) where a command has its own.
+# The one deferred import of the renderers: only the chosen format's module is imported, so JSON and CSV never
+# import rich (~25 ms of a warm call).
 FORMATS = {"table": ("table", "TableRenderer"), "json": ("jsonout", "JsonRenderer"), "csv": ("csvout", "CsvRenderer")}
+_OWN = {
+    ("diff", "table"): ("difftable", "DiffTable"),
+    ("diff", "json"): ("diff_data", "DiffJson"),
+    ("diff", "csv"): ("diff_data", "DiffCsv"),
+    ("ik", "table"): ("iktable", "IkTable"),
+    ("ik", "json"): ("ik_data", "IkJson"),
+    ("ik", "csv"): ("ik_data", "IkCsv"),
+    ("export", "mr"): ("mr", "ExportRenderer"),
+    ("export", "json"): ("mr", "ExportRenderer"),
+    ("export", "python"): ("mr", "ExportRenderer"),
+}
 
 
-class Renderer:
-    """Formats results onto a text stream. Subclasses implement one method per command."""
-
-    def __init__(self, out: IO[str] | None = None, *, precision: int = 4, deg: bool = False):
-        self._out = out
-        self.precision = precision
-        self.deg = deg
-
-    @property
-    def out(self) -> IO[str]:
-        return self._out if self._out is not None else sys.stdout
-
-    def render(self, result) -> None:
-        """Render one result (a whole answer, or one chunk of a batch)."""
-        getattr(self, result.command)(result)
-
-    def close(self) -> None:
-        """Finish the output (tables of a batch are printed here)."""
-
-    def robots(self, result) -> None:
-        raise NotImplementedError
-
-    def info(self, result) -> None:
-        raise NotImplementedError
-
-    def tree(self, result) -> None:
-        raise NotImplementedError
-
-    def check(self, result) -> None:
-        raise NotImplementedError
-
-    def fk(self, result) -> None:
-        raise NotImplementedError
-
-    def jacobian(self, result) -> None:
-        raise NotImplementedError
-
-    def singular(self, result) -> None:
-        raise NotImplementedError
-
-    def scan(self, result) -> None:
-        raise NotImplementedError
-
-
-def get(fmt: str, out: IO[str] | None = None, *, precision: int = 4, deg: bool = False, console=None) -> Renderer:
-    """The renderer for ``fmt`` (``"table"``, ``"json"`` or ``"csv"``).
+def get(fmt: str, out: IO[str] | None = None, *, precision: int = 4, deg: bool = False, console=None,
+        command: str | None = None, **options) -> Renderer:
+    """The renderer for ``fmt`` (``"table"``, ``"json"`` or ``"csv"``; ``screw export``'s ``"mr"``, ``"json"``,
+    ``"python"``).
 
     Args:
         fmt: the format.
@@ -72,10 +50,15 @@ def get(fmt: str, out: IO[str] | None = None, *, precision: int = 4, deg: bool =
         precision: digits after the decimal point (tables only).
         deg: show revolute values and angles in degrees (tables only; JSON and CSV are always radians).
         console: a rich Console for tables (tests pass a fixed-width, colourless one).
+        command: a command with renderers of its own (``diff``, ``ik``, ``export``); None for the others.
+        options: what that command's renderers take (``ik``: ``chain``, ``position_only``, ``tol``).
     """
-    if fmt not in FORMATS:
+    where = _OWN.get((command, fmt)) or FORMATS.get(fmt)
+    if where is None:
         raise ValueError(f"unknown format {fmt!r}")
-    module, name = FORMATS[fmt]
+    module, name = where
     cls = getattr(importlib.import_module(f".{module}", __name__), name)
+    if command == "export":
+        options = {**options, "style": fmt}
     extra = {"console": console} if fmt == "table" else {}
-    return cls(out, precision=precision, deg=deg, **extra)
+    return cls(out, precision=precision, deg=deg, **extra, **options)

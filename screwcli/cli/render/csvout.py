@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 
 from ...constants import JACOBIAN_ROWS as ROWS
-from . import Renderer
-from .scan import csv_rows
+from .base import Renderer
+from .scan_data import csv_rows
 
 
 def cell(x) -> str:

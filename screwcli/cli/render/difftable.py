@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 
-from .diff import Compared, skipped
+from ..results import Compared
+from .diff_data import skipped
 from .table import TableRenderer
 
 

@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from ...lie import euler, quaternion
-from .ik import Common, Solved
+from ..results import Solved
+from .ik_data import Common
 from .table import TableRenderer
 
 
 class IkTable(Common, TableRenderer):
-    def __init__(self, chain, *, position_only=False, tol=None, console=None, **kw):
-        TableRenderer.__init__(self, None, console=console, **kw)
+    def __init__(self, out=None, *, chain, position_only=False, tol=None, console=None, **kw):
+        TableRenderer.__init__(self, out, console=console, **kw)
         Common.__init__(self, chain, position_only, tol)
 
     def _limit(self, x, kind: str) -> str:

@@ -9,8 +9,8 @@ import math
 import sys
 
 from ...constants import JACOBIAN_ROWS as ROWS
-from . import Renderer
-from .scan import to_json
+from .base import Renderer
+from .scan_data import to_json
 
 
 def clean(x):

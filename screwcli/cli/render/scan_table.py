@@ -8,7 +8,7 @@ from rich import box
 from rich.table import Table
 from rich.text import Text
 
-from .scan import Invocation
+from ..results import Invocation
 
 
 # ---------------------------------------------------------------------------------------------- tables

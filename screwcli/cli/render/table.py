@@ -20,7 +20,7 @@ from rich.tree import Tree
 
 from ...constants import JACOBIAN_ROWS as ROWS
 from ..messages import note
-from . import Renderer
+from .base import Renderer
 from .scan_table import ScanTable
 
 

@@ -9,17 +9,10 @@ spaces).
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
-
 from ..messages import flag_words
+from ..results import Compared
 from .csvout import CsvRenderer, cell
 from .jsonout import JsonRenderer
-
-
-class Compared(NamedTuple):
-    report: Any  # screwcli.diff.DiffReport
-
-    command = "diff"
 
 
 def skipped(report) -> str | None:
@@ -55,14 +48,3 @@ class DiffCsv(CsvRenderer):
     def diff(self, compared: Compared) -> None:
         self._write(["kind", "joint", "field", "a", "b"],
                     [[d.kind, d.joint, d.field, _text(d.a), _text(d.b)] for d in compared.report.differences])
-
-
-def renderer(fmt: str, *, precision: int = 4, console=None):
-    """The ``screw diff`` renderer for ``fmt`` (``"table"``, ``"json"`` or ``"csv"``)."""
-    if fmt == "json":
-        return DiffJson(None, precision=precision)
-    if fmt == "csv":
-        return DiffCsv(None, precision=precision)
-    from .difftable import DiffTable  # rich, only for tables
-
-    return DiffTable(None, precision=precision, console=console)

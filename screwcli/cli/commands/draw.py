@@ -11,13 +11,13 @@ import math
 import click
 import numpy as np
 
-from .. import load
-from ..analysis.scene import ELLIPSOIDS, scene
-from ..errors import ScrewError
-from . import configs
-from .commands import Limits, open_input
-from .options import ScrewCommand, chain_options, debug_option, q_options, robot_argument
-from .pictures import check_output, size_option
+from ... import load
+from ...analysis.scene import ELLIPSOIDS, scene
+from ...errors import ScrewError
+from .. import configs
+from ..driver import Limits, open_input
+from ..options import ScrewCommand, chain_options, debug_option, q_options, robot_argument
+from ..pictures import check_output, size_option
 
 MOST = 400  # configurations overlaid from --input; more are thinned evenly (the last always kept)
 
@@ -95,7 +95,7 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
         if len(Q) > MOST:
             Q = Q[np.unique(np.linspace(0, len(Q) - 1, MOST).round().astype(int))]
     limits.finish()
-    from .render import picture  # matplotlib: loaded only here, once the arguments are good
+    from ..render import picture  # matplotlib: loaded only here, once the arguments are good
 
     s = scene(chain, Q, ellipsoid)
     fig = picture.draw(s, size=size, view=view, deg=deg, source=source)

@@ -8,76 +8,7 @@ CSV numbers carry full double precision and are never nan or inf; ``q`` is in ra
 
 from __future__ import annotations
 
-import shlex
-from dataclasses import dataclass
-
-
-def shell_word(text: str) -> str:
-    """``text`` as one shell word on one line: ``shlex.quote`` where every character is printable, else
-    ANSI-C quoting (``$'...'``, bash, zsh and ksh; POSIX sh since 2024) with each unprintable character escaped,
-    so no line break, terminal escape or quote in a name can end the word or the line.
-
-    >>> print(shell_word("panda"), shell_word("a b"), shell_word("it's"), shell_word("a\\nb"))
-    panda 'a b' 'it'"'"'s' $'a\\nb'
-    """
-    text = str(text)
-    if text.isprintable():
-        return shlex.quote(text)
-    out = []
-    for c in text:
-        o = ord(c)
-        if c in "\\'":
-            out.append("\\" + c)
-        elif c == "\n":
-            out.append("\\n")
-        elif c == "\t":
-            out.append("\\t")
-        elif 0xDC80 <= o <= 0xDCFF:  # a byte of a file name that is not UTF-8 (os.fsdecode's surrogateescape)
-            out.append(f"\\x{o - 0xDC00:02x}")
-        elif c.isprintable():
-            out.append(c)
-        elif o < 0x80:
-            out.append(f"\\x{o:02x}")
-        else:
-            out.append(f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}")
-    return "$'" + "".join(out) + "'"
-
-
-@dataclass(frozen=True)
-class Invocation:
-    """The parts of the command line that a reproducing ``screw singular`` needs."""
-
-    robot: str
-    base: str | None = None
-    tip: str | None = None
-    tol: float | None = None
-
-    def command(self, q) -> str:
-        """``screw singular ROBOT q1 ... qn`` (full precision; ``repr`` round-trips) with the chain's options."""
-        return " ".join(self.words(q))
-
-    def command_lines(self, q, width: int) -> list[str]:
-        """:meth:`command` folded between words into lines of at most ``width`` characters (where no word is
-        longer), each but the last ending in a shell line continuation, so it still pastes as one command."""
-        lines, line = [], ""
-        for w in self.words(q):
-            if line and len(line) + 1 + len(w) + 2 > width:
-                lines.append(line + " \\")
-                line = "    " + w
-            else:
-                line = f"{line} {w}" if line else w
-        return [*lines, line]
-
-    def words(self, q) -> list[str]:
-        """The shell words of :meth:`command`, each quoted."""
-        words = ["screw", "singular", shell_word(self.robot), *(repr(float(x)) for x in q)]
-        if self.base is not None:
-            words += ["--base", shell_word(self.base)]
-        if self.tip is not None:
-            words += ["--tip", shell_word(self.tip)]
-        if self.tol is not None:
-            words += ["--tol", repr(float(self.tol))]
-        return words
+from ..results import Invocation
 
 
 def _count(n: int, total: int) -> dict:

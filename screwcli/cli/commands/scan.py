@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import click
 
-from .. import load
-from ..analysis import scan as library
-from ..constants import CHUNK
-from ..errors import ScrewError
-from . import configs, results
-from .commands import Limits, renderer
-from .options import (
+from ... import load
+from ...analysis import scan as library
+from ...analysis.gridmap import grid_map
+from ...constants import CHUNK
+from ...errors import ScrewError
+from .. import configs, results
+from ..driver import Limits, renderer
+from ..options import (
     ScrewCommand,
     at_least,
     chain_options,
@@ -26,9 +27,8 @@ from .options import (
     robot_argument,
     tol_option,
 )
-from .pictures import check_output, scan_plot, size_option
-from .progress import Progress
-from .render.scan import Invocation
+from ..pictures import check_output, size_option
+from ..progress import Progress
 
 
 def _names(text: str | None) -> list[str] | None:
@@ -105,7 +105,24 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
                               progress=bar)
     if plot is not None:
         scan_plot(chain, report, plot, grid=grid, size=size, deg=deg, tol=tol)
-    r.render(results.ScanResult(report, Invocation(robot, base, tip, tol), tuple(chain.variable_kinds)))
+    r.render(results.ScanResult(report, results.Invocation(robot, base, tip, tol), tuple(chain.variable_kinds)))
     r.close()
     if fail_above is not None and report.fraction(report.near_singular) > fail_above:
         click.get_current_context().exit(1)
+
+
+def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> None:
+    """Write ``screw scan --plot``: with exactly two varied joints the map of the measure over a ``grid x grid``
+    grid (:func:`screwcli.gridmap.grid_map`, the other joints at the scan's fixed values), else the histogram."""
+    from ..render import picture
+
+    kinds = tuple(chain.variable_kinds)
+    varied = report.plan.varied
+    if len(varied) == 2:
+        fixed = {chain.joint_names[i]: float(x) for i, x in enumerate(report.plan.fixed) if i not in varied}
+        m = grid_map(chain, [chain.joint_names[i] for i in varied], fixed, grid=grid, measure=report.measure,
+                     threshold=report.threshold, tol=tol)
+        fig = picture.plot_map(m, kinds, size=size, deg=deg)
+    else:
+        fig = picture.plot_histogram(report, kinds, size=size)
+    picture.save(fig, path, size)

@@ -9,9 +9,10 @@ import math
 
 import click
 
-from ..analysis import diff as library
-from .options import ScrewCommand, complete_link, complete_robot, debug_option, output_format, output_options
-from .render.diff import Compared, renderer
+from ...analysis import diff as library
+from .. import render
+from ..options import ScrewCommand, complete_link, complete_robot, debug_option, output_format, output_options
+from ..results import Compared
 
 
 def _tol(ctx, param, value):
@@ -71,7 +72,7 @@ def diff(a, b, base, tip, tol, samples, seed, as_json, as_csv, precision, debug)
     """
     fmt = output_format(as_json, as_csv)
     report = library.diff(a, b, base=base, tip=tip, tol=tol, samples=samples, seed=seed)
-    out = renderer(fmt, precision=precision)
+    out = render.get(fmt, precision=precision, command="diff")
     out.render(Compared(report))
     out.close()
     if not report.same:

@@ -9,25 +9,11 @@ carries the keys of docs/conventions.md (``robot``, ``base``, ``tip``, ``joints`
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
-
 import numpy as np
 
-from ..results import Header
+from ..results import Header, Solved
 from .csvout import CsvRenderer
 from .jsonout import JsonRenderer
-
-
-class Solved(NamedTuple):
-    """Targets and their :class:`screwcli.ik.IKResult` (``k`` of each), the input lines they came from (empty for
-    the command line), and whether the rows are the distinct solutions of one target (``--all``)."""
-
-    targets: np.ndarray  # (k, 4, 4) poses or (k, 3) positions
-    result: Any
-    lines: tuple[int, ...]
-    distinct: bool
-
-    command = "ik"
 
 
 def _pose(target) -> list:
@@ -54,8 +40,8 @@ class Common:
 
 
 class IkJson(Common, JsonRenderer):
-    def __init__(self, chain, *, position_only=False, tol=None, **kw):
-        JsonRenderer.__init__(self, None, **kw)
+    def __init__(self, out=None, *, chain, position_only=False, tol=None, **kw):
+        JsonRenderer.__init__(self, out, **kw)
         Common.__init__(self, chain, position_only, tol)
 
     def ik(self, solved: Solved) -> None:
@@ -77,8 +63,8 @@ class IkJson(Common, JsonRenderer):
 
 
 class IkCsv(Common, CsvRenderer):
-    def __init__(self, chain, *, position_only=False, tol=None, **kw):
-        CsvRenderer.__init__(self, None, **kw)
+    def __init__(self, out=None, *, chain, position_only=False, tol=None, **kw):
+        CsvRenderer.__init__(self, out, **kw)
         Common.__init__(self, chain, position_only, tol)
 
     def ik(self, solved: Solved) -> None:
@@ -90,16 +76,3 @@ class IkCsv(Common, CsvRenderer):
                 for i in range(len(r.q))]
         self._write(header, rows)
         self.count += len(r.q)
-
-
-def renderer(fmt: str, chain, *, precision: int = 4, deg: bool = False, position_only: bool = False, tol=None,
-             console=None):
-    """The ``screw ik`` renderer for ``fmt`` (``"table"``, ``"json"`` or ``"csv"``)."""
-    kw = dict(position_only=position_only, tol=tol, precision=precision, deg=deg)
-    if fmt == "json":
-        return IkJson(chain, **kw)
-    if fmt == "csv":
-        return IkCsv(chain, **kw)
-    from .iktable import IkTable  # rich, only for tables
-
-    return IkTable(chain, console=console, **kw)

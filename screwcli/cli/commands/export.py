@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import sys
-
 import click
 
-from .. import load
-from ..analysis.export import modern_robotics
-from .options import ScrewCommand, chain_options, debug_option, robot_argument
-from .render import export as render
+from ... import load
+from ...analysis.export import modern_robotics
+from .. import render
+from ..options import ScrewCommand, chain_options, debug_option, robot_argument
+from ..results import Exported
 
 FORMATS = ("mr", "json", "python")
 
@@ -39,6 +38,6 @@ def export(robot, fmt, base, tip, no_cache, precision, debug):
     """
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
     e = modern_robotics(chain)
-    text = {"json": render.render_json, "python": render.render_python}.get(fmt)
-    # to sys.stdout itself: click would re-encode an ASCII stream as UTF-8 rather than escape (docs/safety.md)
-    click.echo(text(e) if text else render.render_mr(e, precision), nl=False, file=sys.stdout)
+    out = render.get(fmt, precision=precision, command="export")
+    out.render(Exported(e))
+    out.close()

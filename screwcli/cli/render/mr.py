@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import math
 
+import click
+
+from .base import Renderer
 from .jsonout import dumps
 
 ROWS = ("wx", "wy", "wz", "vx", "vy", "vz")  # Modern Robotics' screw-axis order
@@ -165,3 +168,18 @@ def render_mr(e, precision: int = 4) -> str:
     lines += ["", *_matrix("Slist (space frame, one column per joint) =", e.Slist, heads, ROWS, precision, width)]
     lines += ["", *_matrix("Blist (tool frame, one column per joint) =", e.Blist, heads, ROWS, precision, width)]
     return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------- the renderer
+class ExportRenderer(Renderer):
+    """``screw export --format mr|json|python``: one :class:`screwcli.analysis.export.ModernRobotics` as text."""
+
+    def __init__(self, out=None, *, precision: int = 4, deg: bool = False, style: str = "mr"):
+        super().__init__(out, precision=precision, deg=deg)
+        self.style = style
+
+    def export(self, result) -> None:
+        e = result.export
+        text = {"json": render_json, "python": render_python}.get(self.style)
+        # to sys.stdout itself (self.out): click would re-encode an ASCII stream as UTF-8 rather than escape
+        click.echo(text(e) if text else render_mr(e, self.precision), file=self.out, nl=False)

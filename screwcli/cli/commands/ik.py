@@ -2,7 +2,7 @@
 
 Parse the target (``--position`` with ``--quaternion`` or ``--rpy``, ``--matrix``, or ``--input`` rows), call
 :func:`screwcli.ik.solve` (or :func:`screwcli.ik.distinct` for ``--all``), render
-(:mod:`screwcli.cli.render.ik`). Exit 0 when every target is solved, 1 when one is not, 2 on bad input.
+(:mod:`screwcli.cli.render.ik_data`). Exit 0 when every target is solved, 1 when one is not, 2 on bad input.
 """
 
 from __future__ import annotations
@@ -12,17 +12,17 @@ import re
 import click
 import numpy as np
 
-from .. import load
-from ..constants import CHUNK
-from ..errors import ScrewError
-from ..kinematics import ik as library
-from ..model.parse import number
-from . import configs
-from .commands import open_input
-from .messages import warn
-from .options import at_least, chain_options, debug_option, finite, output_format, output_options, robot_argument
-from .progress import Progress
-from .render.ik import Solved, renderer
+from ... import load
+from ...constants import CHUNK
+from ...errors import ScrewError
+from ...kinematics import ik as library
+from ...model.parse import number
+from .. import configs, render
+from ..driver import open_input
+from ..messages import warn
+from ..options import at_least, chain_options, debug_option, finite, output_format, output_options, robot_argument
+from ..progress import Progress
+from ..results import Solved
 
 COUNTS = {7: "x y z qw qx qy qz", 6: "x y z roll pitch yaw", 3: "x y z (with --position-only)", 16: "a 4x4 matrix"}
 
@@ -208,8 +208,8 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
     chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
     start = None if q0 is None else _q0(chain, q0, deg)
     options = dict(seed=seed, restarts=restarts, tol=tol, position_only=position_only)
-    out = renderer(fmt, chain, precision=precision, deg=deg, position_only=position_only,
-                   tol=library.tolerances(chain, tol))
+    out = render.get(fmt, precision=precision, deg=deg, command="ik", chain=chain, position_only=position_only,
+                     tol=library.tolerances(chain, tol))
     unsolved = 0
     if target is not None:
         result = library.solve(chain, target[None], start, **options)

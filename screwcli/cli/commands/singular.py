@@ -5,11 +5,11 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from ..analysis.scan import Measure
-from . import results
-from .commands import run
-from .messages import note
-from .options import (
+from ...analysis.scan import Measure
+from .. import results
+from ..driver import run
+from ..messages import note
+from ..options import (
     ScrewCommand,
     chain_options,
     debug_option,

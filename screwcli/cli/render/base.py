@@ -1,0 +1,59 @@
+"""The renderer protocol: what every format's renderer (:mod:`screwcli.cli.render`) implements."""
+
+from __future__ import annotations
+
+import sys
+from typing import IO
+
+
+class Renderer:
+    """Formats results onto a text stream. Subclasses implement one method per command."""
+
+    def __init__(self, out: IO[str] | None = None, *, precision: int = 4, deg: bool = False):
+        self._out = out
+        self.precision = precision
+        self.deg = deg
+
+    @property
+    def out(self) -> IO[str]:
+        return self._out if self._out is not None else sys.stdout
+
+    def render(self, result) -> None:
+        """Render one result (a whole answer, or one chunk of a batch)."""
+        getattr(self, result.command)(result)
+
+    def close(self) -> None:
+        """Finish the output (tables of a batch are printed here)."""
+
+    def robots(self, result) -> None:
+        raise NotImplementedError
+
+    def info(self, result) -> None:
+        raise NotImplementedError
+
+    def tree(self, result) -> None:
+        raise NotImplementedError
+
+    def check(self, result) -> None:
+        raise NotImplementedError
+
+    def fk(self, result) -> None:
+        raise NotImplementedError
+
+    def jacobian(self, result) -> None:
+        raise NotImplementedError
+
+    def singular(self, result) -> None:
+        raise NotImplementedError
+
+    def scan(self, result) -> None:
+        raise NotImplementedError
+
+    def diff(self, result) -> None:
+        raise NotImplementedError
+
+    def ik(self, result) -> None:
+        raise NotImplementedError
+
+    def export(self, result) -> None:
+        raise NotImplementedError
