@@ -13,7 +13,7 @@ from screwcli import euler, quaternion, screws, se3, so3, subproblems, velocity
 
 MODULES = ["lie.so3", "lie.se3", "lie.euler", "lie.quaternion", "lie.screws", "lie.velocity",
            "kinematics.subproblems", "kinematics.engine", "model.parse", "model.packages", "_deferred", "errors",
-           "cli.render.export", "cli.render.csvout", "cli.render.scan"]
+           "cli.render.mr", "cli.render.csvout", "cli.results"]
 # Each example may use numpy and the math modules by their names, as a reader would after the README's imports.
 GLOBS = {"np": np, "so3": so3, "se3": se3, "euler": euler, "quaternion": quaternion, "screws": screws,
          "velocity": velocity, "subproblems": subproblems}

@@ -23,11 +23,11 @@ import pytest
 from click.testing import CliRunner
 from hostile import MARKER, NAMES, only_constants, urdf, xml_names
 from lxml import etree
-from screwcli.cli.render.export import HEADER, py_string, render_python
 
 import screwcli
 from screwcli.analysis.export import ModernRobotics
 from screwcli.cli import cli
+from screwcli.cli.render.mr import HEADER, py_string, render_python
 
 
 def _mr(robot: str, names: list[str]) -> ModernRobotics:
@@ -176,7 +176,7 @@ def test_csv_names_cannot_start_a_formula(tmp_path):
 def test_scan_singular_lines_paste_as_one_command(tmp_path):
     """The reproducing commands of scan quote the robot, base and tip for a POSIX shell: sh parses each line
     back into exactly the words screw would need, with nothing run (no PWNED file appears)."""
-    from screwcli.cli.render.scan import Invocation
+    from screwcli.cli.results import Invocation
 
     for name in NAMES:
         if "\x00" in name or any("\ud800" <= c <= "\udfff" for c in name):

@@ -1,4 +1,4 @@
-"""``screw export`` output: a :class:`screwcli.export.ModernRobotics` as text, JSON or numpy code to paste.
+"""``screw export`` output: a :class:`screwcli.analysis.export.ModernRobotics` as text, JSON or numpy code to paste.
 
 Every format says that the screw axes are Modern Robotics' ``(omega, v)``, angular first (screw's own twists
 are ``(v, omega)``). JSON and Python carry full double precision (``repr`` round-trips); ``mr`` is for
