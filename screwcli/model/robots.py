@@ -256,7 +256,11 @@ def resolve(robot: str | os.PathLike) -> tuple[Path, RobotEntry | None]:
     if isinstance(text, bytes):
         text = os.fsdecode(text)
     path = Path(text).expanduser()
-    if text and path.exists() and not (path.is_dir() and lookup(text) is not None):
+    try:
+        exists = path.exists()
+    except OSError:  # a name too long for a path (Path.exists raises for ENAMETOOLONG): not a file, maybe a name
+        exists = False
+    if text and exists and not (path.is_dir() and lookup(text) is not None):
         if path.is_dir():
             raise ScrewError(f"{text} is a directory, not a URDF file")
         return path, _entry_for_path(path)

@@ -9,6 +9,7 @@ input instead (``screw info - < fifo``), where the bound applies.
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import os
 import stat
@@ -105,6 +106,14 @@ def _file(path, label: str) -> bytes:
         os.close(fd)
 
 
+def shown(path: str, most: int = 120) -> str:
+    """``path`` for a message: as typed, or its start and end around an ellipsis when longer than ``most``."""
+    path = str(path)
+    if len(path) <= most:
+        return path
+    return f"{path[: most - 40]}...{path[-30:]} ({len(path)} characters)"
+
+
 def cannot_read(label: str, e: OSError, what: str = "a URDF file") -> ScrewError:
     """The one-line error for an OSError while opening or reading ``label`` (``what`` it should have been)."""
     if isinstance(e, FileNotFoundError):
@@ -113,6 +122,10 @@ def cannot_read(label: str, e: OSError, what: str = "a URDF file") -> ScrewError
         return ScrewError(f"{label} is a directory, not {what}")
     if isinstance(e, PermissionError):
         return ScrewError(f"{label}: permission denied")
+    if e.errno == errno.ENAMETOOLONG:
+        return ScrewError(f"{label}: cannot read: the file name is too long for the file system")
+    if e.errno == errno.ELOOP:
+        return ScrewError(f"{label}: cannot read: a loop of symbolic links")
     return ScrewError(f"{label}: cannot read: {e.strerror or e}")
 
 
@@ -133,8 +146,16 @@ def read_source(robot) -> Source:
         if not data.strip():
             raise ScrewError("<stdin>: empty input; pipe a URDF in, e.g. xacro robot.xacro | screw fk - ...")
         return Source(data, "<stdin>", None, None, None)
-    if os.path.exists(robot) and not (os.path.isdir(robot) and robots.lookup(robot) is not None):
+    try:
+        os.stat(robot)
+        err = None
+    except (OSError, ValueError) as e:  # ValueError: a NUL in the name
+        err = e
+    if err is None and not (os.path.isdir(robot) and robots.lookup(robot) is not None):
         path, entry = robot, None  # an existing file wins over a name; a directory never hides one
+    elif isinstance(err, OSError) and err.errno not in (errno.ENOENT, errno.ENOTDIR) and robots.lookup(robot) is None:
+        # a path that exists but cannot be reached (ENAMETOOLONG, ELOOP, EACCES): say why, not "no such file"
+        raise cannot_read(shown(robot), err)
     else:
         path, entry = robots.resolve(robot)
     # A name says more than its site-packages path; a path the user typed is shown as typed.

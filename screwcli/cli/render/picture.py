@@ -219,7 +219,12 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
         top = float(e.radii.max())
         scale = 0.3 * reach / top if top > 0 else 1.0
         X, Y, Z = ellipsoid_surface(e, scale)
-        ax.plot_surface(X, Y, Z, color=ELLIPSOID, alpha=0.25, linewidth=0, shade=True, gid="ellipsoid")
+        # matplotlib shades each face by its normal: a face of a flat or line-like ellipsoid (a singular
+        # configuration, a chain of one joint) has none (0 / 0, which matplotlib masks and leaves unshaded), and
+        # beyond 1e±77 m the normal's squared size over- or underflows (shaded flat): numpy's warnings for
+        # what matplotlib handles are not the user's
+        with np.errstate(all="ignore"):
+            ax.plot_surface(X, Y, Z, color=ELLIPSOID, alpha=0.25, linewidth=0, shade=True, gid="ellipsoid")
         ax.plot_wireframe(X, Y, Z, color=ELLIPSOID, alpha=0.35, linewidth=0.4, rstride=3, cstride=3)
         shown.extend(np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1))
         unit = "m/s" if e.kind == "linear" else "rad/s"
