@@ -1,17 +1,18 @@
-"""``screw fk --input`` with 100,000 Panda configurations: a table, JSON and CSV side by side.
+"""``screw fk|jacobian|singular --input`` with many Panda configurations: a table, JSON and CSV side by side.
 
 Each format runs in a fresh process (warm model cache, output to /dev/null), ``--rounds`` times interleaved;
 the table gives the best wall time, its ratio to JSON's (the peer), and the peak resident memory of the
 process (``wait4``'s ``ru_maxrss``). Then the time until ``| head -1`` has its line and the process is gone.
-A program, not a test: it never fails on time.
+A program, not a test: it never fails on time. The CPU is named on the first line.
 
-    .venv/bin/python tests/benchmarks/bench_input.py [--rows 100000] [--rounds 3]
+    .venv/bin/python tests/benchmarks/bench_input.py [--rows 100000] [--rounds 3] [--commands fk,jacobian]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import platform
 import subprocess
 import sys
 import tempfile
@@ -49,13 +50,31 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", type=int, default=100_000)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--commands", default="fk", help="comma-separated: fk, jacobian, singular")
     args = ap.parse_args()
+    print(f"CPU: {_cpu()}")
+    for command in args.commands.split(","):
+        _bench(command.strip(), args)
+
+
+def _cpu() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _bench(command: str, args) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         rows = Path(tmp, "panda.txt")
         np.savetxt(rows, np.random.default_rng(0).uniform(LOWER, UPPER, (args.rows, 7)), fmt="%.6f")
         env = {**os.environ, "SCREW_CACHE_DIR": str(Path(tmp, "cache")), "NO_COLOR": "1", "COLUMNS": "120"}
         env.pop("SCREW_NO_CACHE", None)
-        base = [SCREW, "fk", "panda", "--input", str(rows)]
+        base = [SCREW, command, "panda", "--input", str(rows)]
         run(base[:2] + ["panda", "--home", "--json"], env)  # fill the model cache
         best = {name: (float("inf"), 0) for name, _ in FORMATS}
         for _ in range(args.rounds):
@@ -64,7 +83,8 @@ def main() -> None:
                 best[name] = (min(best[name][0], t), max(best[name][1], mb))
         head = {name: min(head_one(base + extra, env) for _ in range(args.rounds)) for name, extra in FORMATS}
     peer = best["--json"][0]
-    print(f"screw fk panda --input ({args.rows:,} rows), best of {args.rounds}, fresh processes, output to /dev/null")
+    print(f"screw {command} panda --input ({args.rows:,} rows), best of {args.rounds}, fresh processes, "
+          "output to /dev/null")
     print(f"{'format':<8}  {'total s':>8}  {'us/row':>7}  {'vs --json':>9}  {'peak RSS MB':>11}  {'| head -1 s':>11}")
     for name, _ in FORMATS:
         t, mb = best[name]

@@ -10,6 +10,7 @@ draws them.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import io
 import math
@@ -17,6 +18,7 @@ import os
 import re
 import tempfile
 import textwrap
+import warnings
 
 import numpy as np
 from matplotlib import rc_context
@@ -29,6 +31,7 @@ from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" proje
 from PIL import Image  # matplotlib's own image library
 
 from ...errors import ScrewError
+from ..messages import warn
 from ..pictures import check_output
 
 DPI = 100
@@ -59,8 +62,11 @@ def _plain_text(make):
     """Make a figure with mathtext off, so no name can be taken for a formula (or fail to parse as one)."""
     @functools.wraps(make)
     def wrapper(*args, **kwargs):
-        with rc_context(_TEXT):
-            return make(*args, **kwargs)
+        reported: set[str] = set()
+        with rc_context(_TEXT), _glyphs_once(reported):
+            fig = make(*args, **kwargs)
+        fig.screw_glyphs_reported = reported  # for save()
+        return fig
 
     return wrapper
 
@@ -104,6 +110,35 @@ def render_svg(fig: Figure, f, size: tuple[int, int]) -> None:
                           count=1))
 
 
+_GLYPH = re.compile(r"Glyph (\d+) .*missing from font\(s\) (.+?)\.?$")
+
+
+@contextlib.contextmanager
+def _glyphs_once(reported: set[str]):
+    """matplotlib warns once per character that its font lacks (a CJK robot: one line per character, hundreds
+    of lines); here those become one warning naming the font and the characters, drawn as boxes. Any other
+    warning passes on as it came."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield
+    missing: dict[str, None] = {}
+    fonts: dict[str, None] = {}
+    for w in caught:
+        m = _GLYPH.match(str(w.message))
+        if m:
+            missing[chr(int(m.group(1)))] = None
+            fonts[m.group(2)] = None
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    chars = [c for c in missing if c not in reported]  # a figure warns when made and again when saved
+    reported.update(chars)
+    if chars:
+        shown = " ".join(chars[:12]) + (" ..." if len(chars) > 12 else "")
+        warn(f"the picture's font ({', '.join(fonts)}) has no glyph for {len(chars)} character"
+             f"{'' if len(chars) == 1 else 's'} of the names ({shown}): drawn as boxes; the names are exact in "
+             "screw info --json")
+
+
 def save(fig: Figure, path: str, size: tuple[int, int]) -> None:
     """Write ``fig`` to ``path`` (format by suffix) atomically: a failed write leaves no partial file."""
     fmt = check_output(path)
@@ -116,7 +151,7 @@ def save(fig: Figure, path: str, size: tuple[int, int]) -> None:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # as open() would make it, not mkstemp's 0600
-        with os.fdopen(fd, "wb") as f:
+        with os.fdopen(fd, "wb") as f, _glyphs_once(getattr(fig, "screw_glyphs_reported", set())):
             if fmt == "svg":
                 render_svg(fig, f, size)
             else:

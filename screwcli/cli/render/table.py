@@ -134,6 +134,7 @@ class TableRenderer(Renderer):
         self.console = console or Console(file=out, highlight=False, soft_wrap=False,
                                           color_system=None if plain else "auto")
         self._stream: StreamTable | None = None  # the one table of an --input batch, printed chunk by chunk
+        self._bold_codes: tuple[str, str] | None = None
 
     # ------------------------------------------------------------------ number formatting
     def num(self, x) -> str:
@@ -182,6 +183,46 @@ class TableRenderer(Renderer):
         for i, c in enumerate(columns):
             t.add_column(c, justify="right" if i >= numeric_from else "left", no_wrap=True, min_width=len(c))
         return t
+
+    def _text_table(self, columns, rows, numeric_from: int = 1) -> str:
+        """The text that ``self.print(self._table(*columns))`` with ``rows`` prints, made with ``str`` methods.
+
+        For the many small tables of ``--input`` (one Jacobian per line), where rich's measuring and layout
+        cost 10 ms a table: box.SIMPLE_HEAD without edges, one space of padding inside, a rule under the
+        header; the header bold where the console has colour. tests/test_cli_render.py compares the two.
+        """
+        k = len(columns)
+        widths = [max([len(c)] + [len(r[i]) for r in rows]) for i, c in enumerate(columns)]
+
+        def line(cells) -> str:
+            parts = []
+            for i, text in enumerate(cells):
+                cell = text.rjust(widths[i]) if i >= numeric_from else text.ljust(widths[i])
+                parts.append(("" if i == 0 else " ") + cell + ("" if i == k - 1 else " "))
+            return " ".join(parts)
+
+        head = line(columns)
+        if self.console.color_system and not self.console.no_color:
+            head = self._bold(head)
+        rule = "\u2500" * (sum(widths) + 2 * (k - 1) + (k - 1))
+        return "\n".join([head, rule, *(line(r) for r in rows)]) + "\n"
+
+    def _bold(self, text: str) -> str:
+        if self._bold_codes is None:
+            with self.console.capture() as cap:
+                self.console.print(Text("\0", style="bold"), end="")
+            pre, _, post = cap.get().partition("\0")
+            self._bold_codes = (pre, post)
+        pre, post = self._bold_codes
+        return f"{pre}{text}{post}"
+
+    def _text_width(self, columns, rows) -> int:
+        k = len(columns)
+        return sum(max([len(c)] + [len(r[i]) for r in rows]) for i, c in enumerate(columns)) + 3 * (k - 1)
+
+    def _write(self, *texts: str) -> None:
+        """Text as it is (no markup, no wrapping), after whatever rich has printed."""
+        self.console.file.write("".join(texts))
 
     @staticmethod
     def _grid(numbers: int) -> Table:
@@ -367,6 +408,9 @@ class TableRenderer(Renderer):
     def jacobian(self, result) -> None:
         b = result.batch
         h = b.header
+        if not b.single:
+            self._jacobian_rows(result)
+            return
         for i in range(b.size):
             where = "" if b.single else f"line {self._where(b, i)}: "
             J = result.jacobian[i]
@@ -381,6 +425,32 @@ class TableRenderer(Renderer):
                 self.print(self._title(h), "", self._q_table(h, b.q[0]), "", caption, t)
             else:
                 self.print(caption, t, "")
+
+    def _jacobian_rows(self, result) -> None:
+        """``--input``: one Jacobian table per line as text (:meth:`_text_table`), as rich would print them."""
+        b = result.batch
+        joints = list(b.header.joints)
+        width = self.console.width
+        for i in range(b.size):
+            where = f"line {self._where(b, i)}: "
+            J = result.jacobian[i]
+            cells = [[self.num(x) for x in row] for row in J]
+            rows = [[name, *cells[r]] for r, name in enumerate(ROWS)]
+            caption = f"{where}{result.frame} Jacobian, one column per joint rate (per rad or m)"
+            if self._text_width(["", *joints], rows) <= width:
+                text = self._text_table(["", *joints], rows)
+            else:  # too wide: one row per joint, and in two halves if that is still too wide (as _joint_table)
+                caption = f"{where}{result.frame} Jacobian, transposed to fit: one row per joint rate (per rad or m)"
+                per_joint = [[name, *(cells[r][j] for r in range(6))] for j, name in enumerate(joints)]
+                text = self._text_table(["joint", *ROWS], per_joint)
+                if self._text_width(["joint", *ROWS], per_joint) > width:
+                    text = (self._text_table(["joint", *ROWS[:3]], [r[:4] for r in per_joint]) + "\n"
+                            + self._text_table(["joint", *ROWS[3:]], [r[:1] + r[4:] for r in per_joint]))
+            if len(caption) <= width:
+                self._write(caption, "\n", text, "\n")
+            else:
+                self.print(caption)
+                self._write(text, "\n")
 
     def singular(self, result) -> None:
         b = result.batch
