@@ -19,12 +19,13 @@ import click
 
 from .. import __version__
 from ..errors import ScrewError
+from . import streams
 from .messages import error, flag_words, warn
+from .streams import BROKEN_PIPE
 
 USAGE = 2  # exit code for bad usage or bad input
 INTERRUPTED = 130  # 128 + SIGINT, as shells report it
-_CANNOT_WRITE = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO)  # output that cannot be written
-BROKEN_PIPE = 141  # 128 + SIGPIPE: what a shell reports for a process killed by SIGPIPE (`... | head -1`)
+_CANNOT_WRITE = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO, errno.EBADF)  # output that cannot be written
 
 
 class _BrokenPipe(Exception):
@@ -119,7 +120,9 @@ class ScrewGroup(click.Group):
         except Exception as e:
             if isinstance(e, OSError) and e.errno in _CANNOT_WRITE:  # a full disk, /dev/full: not a bug of ours
                 _quiet_broken_pipe()  # what is still buffered must not fail again in the final flush
-                code = _fail(f"cannot write the output: {e.strerror or e}", USAGE)
+                why = ("standard output is not open for writing (closed, or opened read-only): redirect it "
+                       "(> /dev/null) instead" if e.errno == errno.EBADF else e.strerror or e)
+                code = _fail(f"cannot write the output: {why}", USAGE)
             elif _debugging(args):
                 _traceback()
                 code = _fail(f"unexpected {type(e).__name__}: {_one_line(e)} (this is a bug)", USAGE)
@@ -255,7 +258,7 @@ def _exit_for(signum: int):
         try:
             if stream is not None:
                 stream.flush()
-        except (OSError, ValueError):
+        except (OSError, ValueError, streams.ReaderGone):
             pass
     signal.signal(signum, signal.SIG_DFL)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signum})
@@ -292,7 +295,11 @@ def main(pending: int | None = None):
                 raise Interrupted(pending)
             if sys.stdout is None:  # started with >&-: every answer would vanish with exit code 0
                 sys.exit(_fail("standard output is closed; redirect it (> /dev/null) instead of closing it", USAGE))
-            cli()
+            streams.guard()  # every byte printed passes here: a reader that goes away is exit 141 (streams.py)
+            try:
+                cli()
+            finally:
+                _flush()  # what is still buffered meets a closed pipe here, not in the interpreter's exit
         finally:
             # A signal put off (by an import, or a cache write) that the run outlived ends it now; one during the
             # interpreter's exit changes nothing any more.
@@ -302,3 +309,17 @@ def main(pending: int | None = None):
                 raise Interrupted(late)
     except Interrupted as e:
         _exit_for(e.signum)
+    except (streams.ReaderGone, SystemExit):
+        if not streams.state["broken"]:
+            raise
+    if streams.state["broken"]:  # whatever exit code the run chose: a closed pipe is not a "no"
+        sys.exit(BROKEN_PIPE)
+
+
+def _flush() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError, streams.ReaderGone):
+            pass
