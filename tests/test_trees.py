@@ -253,6 +253,10 @@ def test_several_tips_refuse_bad_requests():
         screwcli.load(erd(SOLO), tip=[], cache=False)
     with pytest.raises(screwcli.ScrewError, match="no link named 'FL_FOT'"):
         screwcli.load(erd(SOLO), tip=["FL_FOOT", "FL_FOT"], cache=False)
+    with pytest.raises(screwcli.ScrewError, match="no leaf below 'FL_FOOT' has a moving joint"):
+        screwcli.load(erd(SOLO), base="FL_FOOT", leaves=True, cache=False)
+    with pytest.raises(screwcli.ScrewError, match="give tip or leaves=True, not both"):
+        screwcli.load(erd(SOLO), tip="FL_FOOT", leaves=True, cache=False)
     multi = screwcli.load(erd(SOLO), leaves=True, cache=False)
     with pytest.raises(screwcli.ScrewError, match=r"expected 12 joint values \(FL_HAA, "):
         multi.fk(np.zeros(6))

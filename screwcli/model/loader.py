@@ -651,8 +651,8 @@ def leaf_tips(tree: Tree, base: str) -> list[str]:
     below = walk(tree, base)
     tips = _useful_leaves(tree, base, below, [x for x in _subtree(tree.children, base) if not tree.children[x]])
     if not tips:
-        raise URDFError(f"{tree.label}: no leaf below {base!r} has a moving joint on its way (tips=leaves)",
-                        code="no_leaves", link=base, param="tip")
+        raise URDFError(f"{tree.label}: no leaf below {base!r} has a moving joint on its way: there is no tip to "
+                        "answer; choose a base higher up", code="no_leaves", link=base, param="base")
     return tips
 
 
