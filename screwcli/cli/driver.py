@@ -18,6 +18,7 @@ import numpy as np
 from .. import load
 from ..analysis import validate
 from ..errors import ScrewError
+from ..model.multichain import MultiChain
 from ..model.source import cannot_read
 from . import configs, render, results
 from .messages import warn
@@ -28,6 +29,19 @@ from .progress import Progress
 def load_chain(robot, base, tip, no_cache):
     """The chain of the ``ROBOT``, ``--base``, ``--tip`` and ``--no-cache`` options."""
     return load(robot, base=base, tip=tip, cache=False if no_cache else None)
+
+
+def load_chains(robot, base, tip, tips, no_cache):
+    """The chain of ``--base`` and one ``--tip`` (or none), or a MultiChain for several ``--tip`` or ``--tips``."""
+    tip = tuple(tip) if isinstance(tip, (tuple, list)) else (tip,) if tip else ()
+    cache = False if no_cache else None
+    if tips == "leaves":
+        if tip:
+            raise ScrewError("give --tip or --tips leaves, not both")
+        return load(robot, base=base, leaves=True, cache=cache)
+    if len(tip) > 1:
+        return load(robot, base=base, tip=list(tip), cache=cache)
+    return load_chain(robot, base, tip[0] if tip else None, no_cache)
 
 
 def renderer(as_json, as_csv, precision, deg=False):
@@ -97,28 +111,46 @@ class Limits:
 
 
 def run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
-         precision, debug):
-    """Load the chain, read the configurations, and render ``build(chain, batch)`` for each chunk."""
+         precision, debug, tips=None):
+    """Load the chain, read the configurations, and render ``build(chain, batch)`` for each chunk.
+
+    With several tips (a MultiChain), the configurations are over the union of the chains' variables; each
+    tip's chain is given its own, and the renderer gets the chunk's answers for every tip at once.
+    """
     output_format(as_json, as_csv)  # refuse --json --csv before any work
     if input_file is not None:
         if q or assignments or home:
             raise ScrewError("--input reads every configuration from the file: leave out Q, --set and --home")
         if input_file == "-" and robot == "-":
             raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
-    chain = load_chain(robot, base, tip, no_cache)
-    header = results.Header.of(chain)
+    chain = load_chains(robot, base, tip, tips, no_cache)
+    several = isinstance(chain, MultiChain)
+    if several and as_csv:
+        raise ScrewError(f"--csv holds one chain's table, and {len(chain)} tips were asked for: give one --tip, "
+                         "or use --json (one object per tip)")
+    parts = tuple(zip(chain.chains, chain.columns, strict=True)) if several else ((chain, slice(None)),)
+    headers = [results.Header.of(c, several) for c, _ in parts]
     r = renderer(as_json, as_csv, precision, deg)
     limits = Limits(chain, strict_limits, deg)
+
+    def answer(qa, lines, start, single):
+        answers = [build(c, results.Batch(header, qa[:, cols], lines, start, single))
+                   for (c, cols), header in zip(parts, headers, strict=True)]
+        if several:
+            r.render_tips(answers)
+        else:
+            r.render(answers[0])
+
     if input_file is None:
         qa = configs.from_arguments(chain, q, assignments, home, deg)[None]
         limits(qa)
-        r.render(build(chain, results.Batch(header, qa, (), 0, True)))
+        answer(qa, (), 0, True)
     else:
         with open_input(input_file) as (stream, label, size), Progress(label, size) as bar:
             try:
                 for rows in configs.read_rows(stream, label, chain, deg, progress=bar.update):
                     limits(rows.q, rows.lines, label)
-                    r.render(build(chain, results.Batch(header, rows.q, rows.lines, rows.start, False)))
+                    answer(rows.q, rows.lines, rows.start, False)
             except UnicodeDecodeError:
                 raise ScrewError(f"{label}: not UTF-8 text; expected joint values, one per line") from None
     limits.finish()

@@ -133,11 +133,21 @@ def announce_robot(ctx, param, value):
 
 robot_argument = click.argument("robot", metavar="ROBOT", shell_complete=complete_robot, callback=announce_robot)
 
+def _one_tip(ctx, param, value):
+    """``--tip`` given once at most (a repeated ``--tip`` would otherwise keep the last one, silently)."""
+    if len(value) > 1:
+        raise click.BadParameter(f"given {len(value)} times; {ctx.info_name} answers one chain (fk, jacobian and "
+                                 "singular answer several tips)", ctx=ctx, param=param)
+    return value[0] if value else None
+
+
 chain_options = _compose(
     click.option("--base", metavar="LINK", shell_complete=complete_link, help="Base link (default: the URDF root)."),
     click.option(
         "--tip",
         metavar="LINK",
+        multiple=True,
+        callback=_one_tip,
         shell_complete=complete_link,
         help="Tip link (default: the only leaf, or the robot name's registered tip).",
     ),

@@ -30,10 +30,12 @@ class Header(NamedTuple):
     tip: str
     joints: tuple[str, ...]
     kinds: tuple[str, ...]  # per variable
+    several: bool = False  # one of several tips answered together (--tip repeated, --tips leaves)
 
     @classmethod
-    def of(cls, chain) -> Header:
-        return cls(chain.robot, chain.base, chain.tip, tuple(chain.joint_names), tuple(chain.variable_kinds))
+    def of(cls, chain, several: bool = False) -> Header:
+        return cls(chain.robot, chain.base, chain.tip, tuple(chain.joint_names), tuple(chain.variable_kinds),
+                   several)
 
 
 class Batch(NamedTuple):

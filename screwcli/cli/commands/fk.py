@@ -6,13 +6,13 @@ import click
 
 from .. import results
 from ..driver import run
-from ..options import ScrewCommand, chain_options, debug_option, output_options, q_options, robot_argument
+from ..options import ScrewCommand, debug_option, output_options, q_options, robot_argument, tips_options
 
 
 @click.command(cls=ScrewCommand)
 @robot_argument
 @q_options
-@chain_options
+@tips_options
 @output_options
 @debug_option
 def fk(**kw):

@@ -7,7 +7,7 @@ import click
 from ...constants import FRAMES
 from .. import results
 from ..driver import run
-from ..options import ScrewCommand, chain_options, debug_option, output_options, q_options, robot_argument
+from ..options import ScrewCommand, debug_option, output_options, q_options, robot_argument, tips_options
 
 
 @click.command(cls=ScrewCommand)
@@ -15,7 +15,7 @@ from ..options import ScrewCommand, chain_options, debug_option, output_options,
 @q_options
 @click.option("--frame", type=click.Choice(FRAMES), default="spatial", show_default=True,
               help="spatial (J^s), body (J^b) or hybrid (tool-origin velocity and omega in base axes).")
-@chain_options
+@tips_options
 @output_options
 @debug_option
 def jacobian(frame, **kw):

@@ -11,12 +11,12 @@ from ..driver import run
 from ..messages import note
 from ..options import (
     ScrewCommand,
-    chain_options,
     debug_option,
     measure_options,
     output_options,
     q_options,
     robot_argument,
+    tips_options,
     tol_option,
 )
 
@@ -26,8 +26,10 @@ class _Tally:
 
     def __init__(self):
         self.total = self.singular = self.near = 0
+        self.tips: set[str] = set()
 
     def add(self, res: results.SingularResult) -> None:
+        self.tips.add(res.batch.header.tip)
         self.total += res.batch.size
         self.singular += int(np.count_nonzero(res.report.singular))
         self.near += int(np.count_nonzero(res.near))
@@ -40,7 +42,7 @@ class _Tally:
 @measure_options(f"Near-singular means the measure is below X: the verdict, and exit 1 (as singular). Without it, "
                  f"a table flags an inverse condition below {results.CLOSE_TO_SINGULAR:g} as close to singular "
                  f"and the verdict stays the rank's.")
-@chain_options
+@tips_options
 @output_options
 @debug_option
 def singular(tol, measure, threshold, **kw):
@@ -72,7 +74,8 @@ def singular(tol, measure, threshold, **kw):
     run(build, **kw)
     if kw["input_file"] is not None:
         limit = results.CLOSE_TO_SINGULAR if threshold is None else threshold
-        note(f"{tally.singular:,} of {tally.total:,} configurations singular, {tally.near:,} near-singular "
+        what = "configurations" if len(tally.tips) < 2 else f"answers ({len(tally.tips)} tips per configuration)"
+        note(f"{tally.singular:,} of {tally.total:,} {what} singular, {tally.near:,} near-singular "
              f"({chosen} < {limit:g}{'' if threshold is not None else ', flagged only: no --threshold'})")
     if tally.singular or (threshold is not None and tally.near):
         click.get_current_context().exit(1)

@@ -22,6 +22,11 @@ class Renderer:
         """Render one result (a whole answer, or one chunk of a batch)."""
         getattr(self, result.command)(result)
 
+    def render_tips(self, results) -> None:
+        """Render the results of several tips for the same configurations (one result per tip, in order)."""
+        for result in results:
+            self.render(result)
+
     def close(self) -> None:
         """Finish the output (tables of a batch are printed here)."""
 

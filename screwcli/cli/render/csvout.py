@@ -83,12 +83,12 @@ class CsvRenderer(Renderer):
     def info(self, result) -> None:
         c = result.chain
         header = ["joint", "kind", "variable", "multiplier", "offset", "axis_x", "axis_y", "axis_z", "point_x",
-                  "point_y", "point_z", *(f"xi_{r}" for r in ROWS), "pitch", "lower", "upper"]
+                  "point_y", "point_z", *(f"xi_{r}" for r in ROWS), "pitch", "lower", "upper", "reversed"]
         rows = []
         for i, j in enumerate(c.joints):
             lim = c.limits[j.variable]
             rows.append([j.name, j.kind, c.joint_names[j.variable], j.multiplier, j.offset, *j.axis, *j.point,
-                         *c.twists[i].tolist(), float(result.pitch[i]), lim.lower, lim.upper])
+                         *c.twists[i].tolist(), float(result.pitch[i]), lim.lower, lim.upper, j.reversed])
         self._write(header, rows)
 
     def tree(self, result) -> None:

@@ -82,7 +82,7 @@ class JsonRenderer(Renderer):
         ]
         moving = [
             {"name": j.name, "kind": j.kind, "variable": c.joint_names[j.variable], "multiplier": j.multiplier,
-             "offset": j.offset, "mimic": j.mimic, "axis": list(j.axis), "point": list(j.point),
+             "offset": j.offset, "mimic": j.mimic, "reversed": j.reversed, "axis": list(j.axis), "point": list(j.point),
              "twist": c.twists[i], "pitch": float(result.pitch[i])}
             for i, j in enumerate(c.joints)
         ]
@@ -117,32 +117,46 @@ class JsonRenderer(Renderer):
         }])
 
     def fk(self, result) -> None:
+        self._emit(self._fk_objects(result))
+
+    def jacobian(self, result) -> None:
+        self._emit(self._jacobian_objects(result))
+
+    def singular(self, result) -> None:
+        self._emit(self._singular_objects(result))
+
+    def render_tips(self, results) -> None:
+        """Configuration by configuration, one object per tip (each object names its ``tip``)."""
+        per_tip = [getattr(self, f"_{r.command}_objects")(r) for r in results]
+        self._emit(o for row in zip(*per_tip, strict=True) for o in row)
+
+    def _fk_objects(self, result) -> list:
         head = self._head(result.batch.header)
         q, g = _plain(result.batch.q), _plain(result.pose)  # one conversion per chunk, not per row
         p, w, rpy, zyz = map(_plain, (result.pose[:, :3, 3], result.quaternion_wxyz, result.rpy, result.zyz))
-        self._emit(
+        return [
             {**head, "q": q[i], "pose": g[i], "position": p[i], "quaternion_wxyz": w[i], "rpy": rpy[i],
              "euler_zyz": zyz[i]}
             for i in range(result.batch.size)
-        )
+        ]
 
-    def jacobian(self, result) -> None:
+    def _jacobian_objects(self, result) -> list:
         head = self._head(result.batch.header)
         q, J = _plain(result.batch.q), _plain(result.jacobian)
-        self._emit(
+        return [
             {**head, "q": q[i], "frame": result.frame, "rows": list(ROWS), "jacobian": J[i]}
             for i in range(result.batch.size)
-        )
+        ]
 
-    def singular(self, result) -> None:
+    def _singular_objects(self, result) -> list:
         head = self._head(result.batch.header)
         r = result.report
-        self._emit(
+        return [
             {**head, "q": result.batch.q[i], **r.item(i).to_dict(), "tol": float(r.tol[i]),
              "verdict": result.verdict(i), "near_singular": bool(result.near[i]), "measure": str(result.measure),
              "measure_value": float(result.value[i]), "threshold": result.limit}
             for i in range(result.batch.size)
-        )
+        ]
 
     def scan(self, result) -> None:
         self._emit([to_json(result.report, result.how)])

@@ -135,6 +135,8 @@ class TableRenderer(Renderer):
                                           color_system=None if plain else "auto")
         self._stream: StreamTable | None = None  # the one table of an --input batch, printed chunk by chunk
         self._bold_codes: tuple[str, str] | None = None
+        self._blocks = 0  # single-configuration blocks printed (several tips: one each, a blank line between)
+        self._several = False  # the batch table answers several tips (--csv is refused then)
 
     # ------------------------------------------------------------------ number formatting
     def num(self, x) -> str:
@@ -270,9 +272,10 @@ class TableRenderer(Renderer):
             finally:
                 self.console.width = width
 
-    @staticmethod
-    def _title(h) -> str:
-        return f"{h.robot}: {h.base} -> {h.tip}"
+    def _title(self, h) -> str:
+        """The heading of a single-configuration block (after a blank line when another block came first)."""
+        self._blocks += 1
+        return ("\n" if self._blocks > 1 and h.several else "") + f"{h.robot}: {h.base} -> {h.tip}"
 
     def _q_table(self, h, q) -> Table:
         t = self._table("joint", "q", "unit", numeric_from=1)
@@ -284,14 +287,28 @@ class TableRenderer(Renderer):
     def _where(self, b, i: int) -> str:
         return str(b.lines[i]) if b.lines else str(b.start + i + 1)
 
-    def _batch_table(self, *columns, **kw) -> StreamTable:
+    def _batch_table(self, *columns, several: bool = False, **kw) -> StreamTable:
+        """The batch's table; with ``several`` tips, a ``tip`` column after the first (rows: see :meth:`_tipped`)."""
         if self._stream is None:
+            self._several = several
+            if several:
+                def shift(i):
+                    return tuple(shift(x) for x in i) if isinstance(i, tuple) else i + (i >= 1)
+                columns = (columns[0], "tip", *columns[1:])
+                kw = {k: (shift(v) if k == "wrap" else [shift(x) for x in v]) if k in ("right", "optional", "wrap")
+                      and v is not None else v for k, v in kw.items()}
             self._stream = StreamTable(self.console, columns, on_drop=self._dropped, **kw)
         return self._stream
 
+    @staticmethod
+    def _tipped(h, rows):
+        """Rows of a batch table, each with its tip after the line number when several tips are answered."""
+        return [[row[0], h.tip, *row[1:]] for row in rows] if h.several else rows
+
     def _dropped(self, names) -> None:
+        full = "--json always has them" if self._several else "--csv and --json always have them"
         note(f"note: {', '.join(names)} left out to fit {self.console.width} columns; a wider terminal "
-             "shows them, --csv and --json always have them")
+             f"shows them, {full}")
 
     # ------------------------------------------------------------------ commands
     def robots(self, result) -> None:
@@ -315,7 +332,9 @@ class TableRenderer(Renderer):
         source = f" ({c.source})" if c.source != c.robot else ""
         title = f"{c.robot}{source}: {c.base} -> {c.tip}, {c.n} variable{'' if c.n == 1 else 's'}{moving}"
         mimic = any(j.mimic for j in c.joints)
-        cols = ["joint", "type", *(["follows"] if mimic else []), "pitch", "lower", "upper", "unit"]
+        climbs = any(j.reversed for j in c.joints)  # the base is not an ancestor of the tip (docs/trees.md)
+        cols = ["joint", "type", *(["reversed"] if climbs else []), *(["follows"] if mimic else []), "pitch",
+                "lower", "upper", "unit"]
         t = self._table(*cols, numeric_from=len(cols) - 4)
         t.columns[-1].justify = "left"
         for i, j in enumerate(c.joints):
@@ -325,7 +344,8 @@ class TableRenderer(Renderer):
                 master = c.joint_names[j.variable]
                 follows = [f"{self.num(j.multiplier)} {master} + {self.value(j.offset, j.kind)}" if j.mimic else "-"]
             lower, upper = ("-", "-") if j.mimic else (self.value(lim.lower, j.kind), self.value(lim.upper, j.kind))
-            t.add_row(j.name, j.kind, *follows, self.num(result.pitch[i]), lower, upper, self.unit(j.kind))
+            way = [("yes" if j.reversed else "-")] if climbs else []
+            t.add_row(j.name, j.kind, *way, *follows, self.num(result.pitch[i]), lower, upper, self.unit(j.kind))
         names = [j.name for j in c.joints]
         a = self._joint_table(names, ("axis x", "axis y", "axis z", "point x", "point y", "point z"),
                               [(*j.axis, *j.point) for j in c.joints])
@@ -334,7 +354,8 @@ class TableRenderer(Renderer):
         self._matrix_rows(g, "g_st(0)", c.home)
         self.print(
             title, "",
-            "Joints (limits are the URDF's; pitch of each joint's screw)", t, "",
+            "Joints (limits are the URDF's; pitch of each joint's screw)" + (
+                "; reversed: climbed from child to parent, its twist negated" if climbs else ""), t, "",
             "Axes at home, base coordinates: omega (v for prismatic) through the point q", a, "",
             "Unit twists xi = (v, omega) = (-omega x q, omega), or (v, 0) for prismatic", x, "",
             g, "",
@@ -399,40 +420,66 @@ class TableRenderer(Renderer):
             g.add_row(f"ZYZ Euler ({a})", *(self.angle(x) for x in result.zyz[0]))
             self.print(self._title(h), "", self._q_table(h, b.q[0]), "", g)
             return
-        t = self._batch_table("line", "x", "y", "z", "qw", "qx", "qy", "qz", f"roll ({a})", f"pitch ({a})",
-                              f"yaw ({a})", right=range(1, 11), optional=[(8, 9, 10)])
+        self._fk_table(h).add(self._fk_rows(result))
+
+    def _fk_table(self, h) -> StreamTable:
+        a = self.angle_unit
+        return self._batch_table("line", "x", "y", "z", "qw", "qx", "qy", "qz", f"roll ({a})", f"pitch ({a})",
+                                 f"yaw ({a})", right=range(1, 11), optional=[(8, 9, 10)], several=h.several)
+
+    def _fk_rows(self, result) -> list:
+        b = result.batch
         num, angle = self.num, self.angle
         p, w, rpy = result.pose[:, :3, 3].tolist(), result.quaternion_wxyz.tolist(), result.rpy.tolist()
-        t.add([[self._where(b, i), *map(num, p[i]), *map(num, w[i]), *map(angle, rpy[i])] for i in range(b.size)])
+        return self._tipped(b.header, [[self._where(b, i), *map(num, p[i]), *map(num, w[i]), *map(angle, rpy[i])]
+                                       for i in range(b.size)])
+
+    def render_tips(self, results) -> None:
+        """Several tips at the same configurations: a block per tip for one configuration; for a batch,
+        configuration by configuration, a row (a Jacobian) per tip, the rows' ``tip`` column saying which."""
+        first = results[0]
+        if first.batch.single:
+            super().render_tips(results)
+        elif first.command == "jacobian":
+            for i in range(first.batch.size):
+                for r in results:
+                    self._jacobian_rows(r, (i,))
+        else:
+            table = getattr(self, f"_{first.command}_table")(first.batch.header)
+            per_tip = [getattr(self, f"_{r.command}_rows")(r) for r in results]
+            table.add([row for rows in zip(*per_tip, strict=True) for row in rows])
 
     def jacobian(self, result) -> None:
-        b = result.batch
-        h = b.header
-        if not b.single:
+        if not result.batch.single:
             self._jacobian_rows(result)
             return
-        for i in range(b.size):
-            where = "" if b.single else f"line {self._where(b, i)}: "
-            J = result.jacobian[i]
-            t = self._table("", *h.joints)
-            for r, name in enumerate(ROWS):
-                t.add_row(name, *(self.num(x) for x in J[r]))
-            caption = f"{where}{result.frame} Jacobian, one column per joint rate (per rad or m)"
-            if self._width_of(t) > self.console.width:  # too wide for the terminal: one row per joint instead
-                t = self._joint_table(h.joints, ROWS, J.T)  # long joint names: the v rows, then the omega rows
-                caption = f"{where}{result.frame} Jacobian, transposed to fit: one row per joint rate (per rad or m)"
-            if b.single:
-                self.print(self._title(h), "", self._q_table(h, b.q[0]), "", caption, t)
-            else:
-                self.print(caption, t, "")
+        for i in range(result.batch.size):
+            self._jacobian_block(result, i)
 
-    def _jacobian_rows(self, result) -> None:
-        """``--input``: one Jacobian table per line as text (:meth:`_text_table`), as rich would print them."""
+    def _jacobian_block(self, result, i: int) -> None:
+        """One configuration given on the command line: the chain, its q, the Jacobian (rich tables)."""
+        b = result.batch
+        h = b.header
+        J = result.jacobian[i]
+        t = self._table("", *h.joints)
+        for r, name in enumerate(ROWS):
+            t.add_row(name, *(self.num(x) for x in J[r]))
+        caption = f"{result.frame} Jacobian, one column per joint rate (per rad or m)"
+        if self._width_of(t) > self.console.width:  # too wide for the terminal: one row per joint instead
+            t = self._joint_table(h.joints, ROWS, J.T)  # long joint names: the v rows, then the omega rows
+            caption = f"{result.frame} Jacobian, transposed to fit: one row per joint rate (per rad or m)"
+        self.print(self._title(h), "", self._q_table(h, b.q[i]), "", caption, t)
+
+    def _jacobian_rows(self, result, indices=None) -> None:
+        """``--input``: one Jacobian table per line as text (:meth:`_text_table`), as rich would print them;
+        ``indices``, the configurations of the chunk to print (default all); the caption names the tip when
+        several tips are answered."""
         b = result.batch
         joints = list(b.header.joints)
         width = self.console.width
-        for i in range(b.size):
-            where = f"line {self._where(b, i)}: "
+        tip = f", {b.header.tip}" if b.header.several else ""
+        for i in range(b.size) if indices is None else indices:
+            where = f"line {self._where(b, i)}{tip}: "
             J = result.jacobian[i]
             cells = [[self.num(x) for x in row] for row in J]
             rows = [[name, *cells[r]] for r, name in enumerate(ROWS)]
@@ -487,8 +534,15 @@ class TableRenderer(Renderer):
                     t.add_row(c.case, ", ".join(c.joints))
                 self.print("", t)
             return
-        t = self._batch_table("line", "verdict", "rank", "sigma_min", "inv. cond.", "yoshikawa", "cases",
-                              right=(2, 3, 4, 5), wrap=6)
+        self._singular_table(h).add(self._singular_rows(result))
+
+    def _singular_table(self, h) -> StreamTable:
+        return self._batch_table("line", "verdict", "rank", "sigma_min", "inv. cond.", "yoshikawa", "cases",
+                                 right=(2, 3, 4, 5), wrap=6, several=h.several)
+
+    def _singular_rows(self, result) -> list:
+        b = result.batch
+        h = b.header
         rep = result.report
         rows = []
         for i in range(b.size):
@@ -500,7 +554,7 @@ class TableRenderer(Renderer):
             rows.append([self._where(b, i), (shown, style), f"{int(rep.rank[i])}/{rep.full_rank}",
                          self.sig(rep.sigma_min[i]), self.sig(rep.inverse_condition[i]), self.sig(rep.yoshikawa[i]),
                          cases or "-"])
-        t.add(rows)
+        return self._tipped(h, rows)
 
     def scan(self, result) -> None:
         ScanTable(self.console, self.precision, self.deg, result.kinds).render(result.report, result.how)
