@@ -116,7 +116,7 @@ def test_input_rows_carry_the_union_by_name(tmp_path):
     rows = tmp_path / "feet.csv"
     rows.write_text("HR_KFE, FL_KFE, FL_HAA, FL_HFE, HR_HAA, HR_HFE\n0.6, -0.3, 0.1, 0.2, 0.4, -0.5\n"
                     "0, 0.1, 0, 0, 0, 0.2\n")
-    for command in ("fk", "singular"):
+    for command in ("fk", "jacobian", "singular"):
         r = _at(80, command, "solo12", "--tip", "FL_FOOT", "--tip", "HR_FOOT", "--input", str(rows))
         golden(f"trees_{command}_solo_input_80.txt", r.stdout)
         if command == "fk":  # columns left out to fit: --csv refuses several tips, so only --json is offered
