@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import screwcli
-from screwcli import cache, source
+from screwcli.model import cache, source
 
 ROOT = Path(__file__).resolve().parent.parent
 HOSTILE_TIMEOUT = 60  # seconds; a regression (an endless read, a hang) fails here instead of stalling the suite

@@ -16,7 +16,8 @@ from conftest import erd
 from textbook import scara_fk
 
 import screwcli
-from screwcli import quaternion, singularity
+from screwcli import quaternion
+from screwcli.analysis import singularity
 from screwcli.cli import cli
 
 PANDA = erd("panda_description/urdf/panda.urdf")

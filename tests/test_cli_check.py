@@ -11,7 +11,7 @@ from conftest import erd
 from test_cli import fails, run
 
 import screwcli
-from screwcli import validate
+from screwcli.analysis import validate
 
 LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 

@@ -20,7 +20,7 @@ from rich.console import Console
 from test_cli import run
 
 import screwcli
-from screwcli import validate
+from screwcli.analysis import validate
 from screwcli.analysis.scan import Measure
 from screwcli.cli import render, results
 from screwcli.cli.render.csvout import cell

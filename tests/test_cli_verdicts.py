@@ -14,7 +14,7 @@ from scipy.linalg import svdvals
 from test_cli import run
 
 import screwcli
-from screwcli import scan as library
+from screwcli.analysis import scan as library
 from screwcli.cli import cli
 from screwcli.cli.options import MEASURE_NAMES, complete_joint, complete_measure
 

@@ -9,7 +9,8 @@ import inspect
 import numpy as np
 import pytest
 
-from screwcli import euler, quaternion, screws, se3, so3, subproblems, velocity
+from screwcli import euler, quaternion, screws, se3, so3, velocity
+from screwcli.kinematics import subproblems
 
 MODULES = ["lie.so3", "lie.se3", "lie.euler", "lie.quaternion", "lie.screws", "lie.velocity",
            "kinematics.subproblems", "kinematics.engine", "model.parse", "model.packages", "_deferred", "errors",

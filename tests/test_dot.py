@@ -13,8 +13,8 @@ from conftest import erd
 from test_cli import run
 
 import screwcli
-from screwcli import loader
 from screwcli.cli.render.dot import CHAIN
+from screwcli.model import loader
 
 # pydot 4 calls pyparsing's old camelCase names; not ours to fix
 pytestmark = pytest.mark.filterwarnings("ignore:'.*' deprecated - use:DeprecationWarning")

@@ -218,7 +218,7 @@ Blist (tool frame, one column per joint) =
 def _leaf_chains():
     from conftest import ERD_URDFS
 
-    from screwcli import loader
+    from screwcli.model import loader
 
     for path in ERD_URDFS:
         try:

@@ -25,7 +25,7 @@ from conftest import BUNDLED, erd
 from lxml import etree
 
 import screwcli
-from screwcli import validate
+from screwcli.analysis import validate
 
 SOURCES = [
     str(BUNDLED / "scara.urdf"),

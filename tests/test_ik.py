@@ -10,7 +10,8 @@ import textbook
 from conftest import BUNDLED, erd
 
 import screwcli
-from screwcli import ScrewError, ik
+from screwcli import ScrewError
+from screwcli.kinematics import ik
 from screwcli.kinematics.subproblems import wrap_angle
 
 pin = pytest.importorskip("pinocchio")

@@ -63,6 +63,19 @@ def test_the_wheel_holds_every_module_and_the_bundled_robots(installed):
     assert sources - names == set(), "modules missing from the wheel"
     data = {f"screwcli/robots_data/{p.name}" for p in (REPO / "robots").iterdir() if p.suffix in (".urdf", ".toml")}
     assert data and data - names == set(), "bundled robots missing from the wheel"
+    assert "screwcli/py.typed" in names  # PEP 561: type checkers read the installed package's annotations
+
+
+def test_the_version_has_one_source(installed):
+    """pyproject.toml reads screwcli.__version__ (dynamic): the wheel's metadata and screw --version agree."""
+    import screwcli
+
+    wheel = zipfile.ZipFile(installed["wheel"])
+    (metadata,) = [n for n in wheel.namelist() if n.endswith(".dist-info/METADATA")]
+    assert f"Version: {screwcli.__version__}" in wheel.read(metadata).decode().splitlines()
+    assert f"screw-{screwcli.__version__}-" in installed["wheel"].name
+    out = _run([installed["screw"], "--version"], installed["cwd"], installed["env"]).stdout
+    assert out.strip() == f"screw, version {screwcli.__version__}"
 
 
 def test_the_installed_console_script_runs_outside_the_source_tree(installed):
@@ -85,7 +98,7 @@ def test_the_installed_console_script_runs_outside_the_source_tree(installed):
 def test_the_installed_library_is_the_wheel_not_the_checkout(installed):
     code = """
 import numpy as np, screwcli
-from screwcli import singularity
+from screwcli.analysis import singularity
 chain = screwcli.load("scara")
 print(screwcli.__file__)
 print(chain.n, bool(singularity.analyze(chain, np.zeros(chain.n)).singular))

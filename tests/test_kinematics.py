@@ -13,7 +13,7 @@ import yourdfpy
 from conftest import BUNDLED, ERD, ERD_URDFS, erd
 
 import screwcli
-from screwcli import loader
+from screwcli.model import loader
 
 PANDA_PATH = erd("panda_description/urdf/panda.urdf")
 

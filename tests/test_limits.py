@@ -13,8 +13,9 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import screwcli
-from screwcli import ScrewError, ik
+from screwcli import ScrewError
 from screwcli.constants import MAX_MAGNITUDE
+from screwcli.kinematics import ik
 from screwcli.model.parse import fields, whole
 
 SLIDES = """<robot name="slides"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>

@@ -14,7 +14,7 @@ import pytest
 from conftest import erd
 
 import screwcli
-from screwcli import cache, source
+from screwcli.model import cache, source
 
 UR5 = erd("ur_description/urdf/ur5_robot.urdf")
 PANDA = erd("panda_description/urdf/panda.urdf")
@@ -371,7 +371,7 @@ def test_concurrent_writers():
 
 # ---------------------------------------------------------------------------------------------- names
 def test_every_robot_name_loads_with_its_default_tip():
-    from screwcli import robots
+    from screwcli.model import robots
 
     for entry in robots.entries():
         if entry.tip is None:

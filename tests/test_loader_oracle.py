@@ -22,7 +22,7 @@ import pytest
 import yourdfpy
 from conftest import BUNDLED
 
-from screwcli import loader, robots
+from screwcli.model import loader, robots
 
 
 def _pybullet_files() -> list[Path]:

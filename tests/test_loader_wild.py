@@ -13,7 +13,8 @@ import pytest
 import yourdfpy
 
 import screwcli
-from screwcli import loader, validate
+from screwcli.analysis import validate
+from screwcli.model import loader
 
 LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 

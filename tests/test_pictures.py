@@ -330,7 +330,7 @@ def test_a_map_needs_exactly_two_joints():
 
 
 def test_the_histogram_marks_the_threshold():
-    from screwcli import scan as library
+    from screwcli.analysis import scan as library
 
     chain = screwcli.load("elbow")
     report = library.scan(chain, 2000, threshold=0.05)

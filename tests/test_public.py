@@ -40,25 +40,63 @@ def test_a_warm_load_imports_none_of_the_deferred_modules(tmp_path):
     assert "lxml" in cold and "yourdfpy" not in cold and warm.strip() == "[]"
 
 
-def test_every_public_module_is_listed():
-    """A new module of the library is part of the surface: add it to _MODULES in screwcli/__init__.py."""
+def test_every_top_level_module_is_ground_floor():
+    """Top-level modules are the ground floor (errors, constants, private helpers); the library is in folders."""
     files = {p.stem for p in PACKAGE.glob("*.py") if not p.stem.startswith("_")}
-    assert files <= set(screwcli.__all__), sorted(files - set(screwcli.__all__))
+    assert files == {"errors", "constants"}, files
 
 
 def test_the_functions_are_the_library_s():
-    from screwcli import scan, singularity, validate
+    from screwcli.analysis import diff, export, scan, singularity, validate
+    from screwcli.kinematics import engine, ik
+    from screwcli.model import chain, multichain
 
-    assert screwcli.check is validate.check
-    assert screwcli.analyze is singularity.analyze
-    assert callable(scan.scan) and screwcli.analysis.scan is scan  # a module: its function is scan.scan
-    assert screwcli.model.robots.entries()
-    assert screwcli.Chain is screwcli.model.chain.Chain
+    assert screwcli.check is validate.check and screwcli.CheckReport is validate.CheckReport
+    assert screwcli.analyze is singularity.analyze and screwcli.SingularityReport is singularity.SingularityReport
+    assert screwcli.scan is scan.scan and screwcli.ScanReport is scan.ScanReport
+    assert screwcli.diff is diff.diff and screwcli.DiffReport is diff.DiffReport
+    assert screwcli.modern_robotics is export.modern_robotics and screwcli.ModernRobotics is export.ModernRobotics
+    assert screwcli.IKResult is ik.IKResult
+    assert screwcli.Kinematics is engine.Kinematics and screwcli.Rates is engine.Rates
+    assert screwcli.Chain is chain.Chain and screwcli.MultiChain is multichain.MultiChain
+
+
+def test_scan_is_the_function_whatever_was_imported_first():
+    """``screwcli.scan`` stays the function after ``import screwcli.analysis.scan`` (the module is set on
+    ``screwcli.analysis``, never on ``screwcli``), so ``screwcli.scan(chain, samples)`` always works."""
+    code = ("import screwcli.analysis.scan, screwcli.analysis.diff, screwcli\n"
+            "print(callable(screwcli.scan) and not hasattr(screwcli.scan, '__path__'), "
+            "type(screwcli.scan).__name__, type(screwcli.diff).__name__)")
+    assert _fresh(code).split() == ["True", "function", "function"]
+    report = screwcli.scan(screwcli.load("planar_2r"), 64, seed=1)
+    assert isinstance(report, screwcli.ScanReport) and report.samples == 64
+
+
+@pytest.mark.parametrize("name", ["so3", "se3", "euler", "quaternion", "screws", "velocity"])
+def test_the_math_modules_by_their_short_names(name):
+    """``screwcli.so3``, ``from screwcli import so3`` and ``import screwcli.so3`` are all screwcli.lie.so3, the
+    one module object, and ``import screwcli`` alone still imports no numpy."""
+    code = (f"import sys, screwcli\n"
+            f"cheap = 'numpy' not in sys.modules\n"
+            f"import screwcli.{name} as a\n"
+            f"from screwcli import {name} as b\n"
+            f"import screwcli.lie.{name} as c\n"
+            f"print(cheap, a is b is c is screwcli.{name} is sys.modules['screwcli.{name}'], c.__name__, "
+            f"c.__spec__.name)")
+    assert _fresh(code).split() == ["True", "True", f"screwcli.lie.{name}", f"screwcli.lie.{name}"]
+
+
+def test_only_the_six_short_names_are_aliases():
+    code = ("import screwcli\n"
+            "try:\n    import screwcli.loader\nexcept ImportError as e:\n    print(type(e).__name__)\n")
+    assert _fresh(code).split() == ["ModuleNotFoundError"]
+    with pytest.raises(AttributeError, match="internal, screwcli.model.loader"):
+        screwcli.loader  # noqa: B018
 
 
 def test_dir_lists_the_surface():
     assert set(screwcli.__all__) <= set(dir(screwcli))
-    assert "load" in dir(screwcli) and "_FUNCTIONS" not in screwcli.__all__
+    assert "load" in dir(screwcli) and "_PUBLIC" not in screwcli.__all__
 
 
 def test_unknown_names_are_attribute_errors():
@@ -67,12 +105,44 @@ def test_unknown_names_are_attribute_errors():
     assert not hasattr(screwcli, "cli_") and getattr(screwcli, "nope", 1) == 1
 
 
-def test_all_is_the_two_tables():
-    from screwcli import _FUNCTIONS, _MODULES
+def test_all_is_the_table_and_the_math():
+    from screwcli import _MATH, _PUBLIC
 
-    # "kinematics" is the folder of that name (its engine was the module "kinematics" before the layers were folders)
-    expected = ["ScrewError", "__version__", "load", "kinematics", *_FUNCTIONS, *_MODULES]
-    assert sorted(screwcli.__all__) == sorted(expected)
+    assert sorted(screwcli.__all__) == sorted(["ScrewError", "__version__", "load", *_PUBLIC, *_MATH])
+
+
+def test_a_chain_prints_as_one_line():
+    assert repr(screwcli.load("ur5")) == "Chain('ur5': world -> tool0, 6 joints RRRRRR)"
+    assert repr(screwcli.load("planar_2r")) == "Chain('planar_2r': base_link -> tool, 2 joints RR)"
+    scara = screwcli.load("scara")
+    kinds = "".join("P" if k == "prismatic" else "R" for k in scara.variable_kinds)
+    assert "P" in kinds and repr(scara) == f"Chain('scara': {scara.base} -> {scara.tip}, {scara.n} joints {kinds})"
+    feet = screwcli.load("solo12", leaves=True)
+    assert repr(feet).startswith("MultiChain('solo': base_link -> FL_FOOT, FR_FOOT, HL_FOOT, HR_FOOT, 12 joints ")
+    assert "\n" not in repr(feet) and "array" not in repr(feet)
+
+
+def test_the_methods_show_their_keywords_in_help():
+    """help(chain.ik) lists what it takes (no **options): every keyword of screwcli.kinematics.ik.solve."""
+    import inspect
+    import pydoc
+
+    from screwcli.kinematics import ik
+
+    chain = screwcli.load("ur5")
+    for method in (chain.ik, chain.fk, chain.jacobian, chain.evaluate, chain.resolved_rates):
+        kinds = {p.kind for p in inspect.signature(method).parameters.values()}
+        assert inspect.Parameter.VAR_KEYWORD not in kinds, method
+    solve = set(inspect.signature(ik.solve).parameters) - {"chain"}
+    assert set(inspect.signature(chain.ik).parameters) == solve
+    text = pydoc.render_doc(chain.ik, renderer=pydoc.plaintext)
+    signature = text.splitlines()[2]  # "ik(self, target, q0=None, *, seed: 'int' = 0, ...)"
+    for k in ("seed", "restarts", "tol", "max_iter", "position_only", "limits"):
+        assert re.search(rf"\b{k}\b[^,]*=", signature), (k, signature)
+
+
+def test_the_package_says_it_is_typed():
+    assert (PACKAGE / "py.typed").is_file()
 
 
 _OUTSIDE = [

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import screwcli
-from screwcli import validate
+from screwcli.analysis import validate
 
 pin = pytest.importorskip("pinocchio")
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 from lxml import etree
 
-from screwcli import robots
 from screwcli.errors import ScrewError
+from screwcli.model import robots
 
 ENTRIES = robots.entries()
 BY_NAME = {e.name: e for e in ENTRIES}
@@ -228,7 +228,7 @@ def test_a_name_without_example_robot_data_says_what_to_install(monkeypatch):
 def test_names_need_neither_numpy_nor_yourdfpy():
     """``screw robots`` and name resolution must stay fast: no heavy imports, no URDF parsing."""
     code = (
-        "import sys; from screwcli import robots; robots.entries(); robots.resolve('scara');\n"
+        "import sys; from screwcli.model import robots; robots.entries(); robots.resolve('scara');\n"
         "heavy = [m for m in ('numpy', 'yourdfpy', 'lxml', 'trimesh') if m in sys.modules]\n"
         "assert not heavy, heavy"
     )

@@ -17,7 +17,8 @@ import scipy.stats
 from conftest import BUNDLED, erd
 
 import screwcli
-from screwcli import ScrewError, singularity
+from screwcli import ScrewError
+from screwcli.analysis import singularity
 from screwcli.analysis.cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, search
 from screwcli.analysis.scan import PERCENTILES, THRESHOLD, Measure, plan, scan
 from screwcli.kinematics.conditioning import R_EXACT, RTOL, conditioning, rank
@@ -436,7 +437,7 @@ def test_case_counts_and_joint_sets(ur5):
 
 
 def test_progress_and_memory_bounded_by_the_batch(monkeypatch, planar):
-    from screwcli import scan as module
+    from screwcli.analysis import scan as module
 
     sizes = []
     sample = module.Plan.sample

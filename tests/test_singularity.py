@@ -17,7 +17,8 @@ import scipy.stats
 from conftest import BUNDLED, erd
 
 import screwcli
-from screwcli import ScrewError, cases, conditioning, singularity
+from screwcli import ScrewError
+from screwcli.analysis import cases, singularity
 from screwcli.analysis.cases import (
     CASES,
     Case,
@@ -28,6 +29,7 @@ from screwcli.analysis.cases import (
     parallel_coplanar_revolute,
 )
 from screwcli.analysis.singularity import analyze, case_counts
+from screwcli.kinematics import conditioning
 from screwcli.kinematics.conditioning import manipulability, rank, singular_values
 
 RNG = np.random.default_rng(20240611)

@@ -22,6 +22,7 @@ from .._array import as_array, read_only
 from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError
 from ..kinematics.engine import Engine, Kinematics, resolved_rates
+from ..kinematics.ik import MAX_ITER, RESTARTS
 from ..kinematics.ik import solve as solve_ik
 
 
@@ -95,7 +96,7 @@ class TreeJoint:
     child: str
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Chain:
     """A serial chain from ``base`` to ``tip`` in product-of-exponentials form.
 
@@ -154,6 +155,13 @@ class Chain:
             engine=Engine(axes, points, revolute, self.home, self.link_homes, self.link_depths),
         )
         object.__setattr__(self, "_derived", d)
+
+    def __repr__(self) -> str:
+        """One line: ``Chain('ur5': base_link -> tool0, 6 joints RRRRRR)`` (R revolute, P prismatic)."""
+        n = len(self.joint_names)
+        kinds = "".join("P" if k == "prismatic" else "R" for k in self.variable_kinds)
+        return (f"Chain({self.robot!r}: {self.base} -> {self.tip}, {n} joint{'' if n == 1 else 's'}"
+                f"{' ' + kinds if kinds else ''})")
 
     # ------------------------------------------------------------------ derived data (read-only arrays)
     @property
@@ -285,9 +293,12 @@ class Chain:
         """
         return resolved_rates(self.jacobian(q, frame), V, threshold=threshold, damping=damping)
 
-    def ik(self, target, q0=None, **options):
-        """Inverse kinematics, damped Newton on the body twist with restarts: :func:`screwcli.ik.solve`."""
-        return solve_ik(self, target, q0, **options)
+    def ik(self, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS, tol=None, max_iter: int = MAX_ITER,
+           position_only: bool = False, limits: bool = True):
+        """Inverse kinematics, damped Newton on the body twist with restarts: :func:`screwcli.kinematics.ik.solve`
+        (its arguments, an :class:`~screwcli.kinematics.ik.IKResult`)."""
+        return solve_ik(self, target, q0, seed=seed, restarts=restarts, tol=tol, max_iter=max_iter,
+                        position_only=position_only, limits=limits)
 
     def _to_variables(self, J: np.ndarray) -> np.ndarray:
         """Sum physical-joint columns into variable columns with their multipliers: ``(..., 6, m) -> (..., 6, n)``."""

@@ -1,6 +1,6 @@
 """Several chains from one base, one per tip, sharing their variables: a quadruped's four feet, two hands.
 
-A :class:`MultiChain` holds one :class:`~screwcli.chain.Chain` per tip and the *union* of their variables. The
+A :class:`MultiChain` holds one :class:`~screwcli.model.chain.Chain` per tip and the *union* of their variables. The
 union is ordered base-first: the chains are taken in the order of their tips, and each adds its variables that
 are not yet there, base to tip. Chains that share a trunk (a torso, a palm) therefore share its variables at the
 front, and ``q`` for the union is ``(..., n)`` with ``n = len(joint_names)``. Each chain reads its own columns
@@ -27,7 +27,7 @@ class _Union:
     columns: tuple[np.ndarray, ...]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class MultiChain:
     """One chain per tip from a common base; the variables are the union of theirs, base-first.
 
@@ -37,6 +37,13 @@ class MultiChain:
 
     chains: tuple[Chain, ...]
     _union: _Union = field(init=False, repr=False, compare=False)
+
+    def __repr__(self) -> str:
+        """One line: ``MultiChain('solo': base_link -> FL_FOOT, FR_FOOT, 6 joints RRRRRR)``."""
+        n = len(self.joint_names)
+        kinds = "".join("P" if k == "prismatic" else "R" for k in self.variable_kinds)
+        return (f"MultiChain({self.robot!r}: {self.base} -> {', '.join(self.tips)}, {n} joint{'' if n == 1 else 's'}"
+                f"{' ' + kinds if kinds else ''})")
 
     def __post_init__(self):
         chains = tuple(self.chains)

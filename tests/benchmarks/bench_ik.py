@@ -36,7 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import erd_path, pinocchio_panda  # noqa: E402
 
 import screwcli  # noqa: E402
-from screwcli import ik  # noqa: E402
+from screwcli.kinematics import ik  # noqa: E402
 
 
 class Row:

@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     rows.append(("screw  chain.jacobian(Q, 'body')", t_jb))
 
     try:
-        from screwcli import singularity
+        from screwcli.analysis import singularity
 
         J = np.ascontiguousarray(chain.jacobian(Q))
         t_svd = best_of(lambda: singularity.singular_values(J), args.repeat)

@@ -27,7 +27,7 @@ import yourdfpy  # noqa: E402
 from common import best_of  # noqa: E402
 
 import screwcli  # noqa: E402
-from screwcli import validate  # noqa: E402
+from screwcli.analysis import validate  # noqa: E402
 
 # (name, the URDF, the tip to load, whether Pinocchio can read it: its URDF parser recurses once per joint of
 # depth and overflows the C stack, a segmentation fault, somewhere between 2,000 and 3,000 joints deep)
