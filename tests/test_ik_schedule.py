@@ -2,8 +2,8 @@
 bounded pool, and every target still gets the answer and the iteration count of trying its starts one by one.
 
 The reference here tries the starts of each target one at a time (one-row descents, in order, first success
-else the best), the definition the docstring of ``screwcli.ik.solve`` promises; the pool is checked against it
-for pools of every size down to one row, and for one target at a time."""
+else the best), the definition the docstring of ``screwcli.kinematics.ik.solve`` promises; the pool is checked
+against it for pools of every size down to one row, and for one target at a time."""
 
 from __future__ import annotations
 
@@ -14,7 +14,8 @@ import pytest
 from conftest import erd
 
 import screwcli
-from screwcli import ScrewError, ik
+from screwcli import ScrewError
+from screwcli.kinematics import ik
 
 PANDA = erd("panda_description/urdf/panda.urdf")
 
