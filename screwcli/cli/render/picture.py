@@ -50,6 +50,14 @@ def _safe(text) -> str:
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
 
 
+def _tight(fig: Figure) -> None:
+    """``fig.tight_layout()``, which warns and leaves the layout as it is when a picture is too small for its
+    labels (``--size 160x120``): the picture is still made, at the size asked for, with nothing to tell."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Tight layout not applied", category=UserWarning)
+        fig.tight_layout()
+
+
 def _chain(x) -> str:
     """``robot: base → tip`` of anything with those attributes (a scene, a map, a scan report)."""
     return f"{_safe(x.robot)}: {_safe(x.base)} → {_safe(x.tip)}"
@@ -361,7 +369,7 @@ def plot_map(m, kinds, *, size=(800, 600), deg: bool = False) -> Figure:
     fixed = _fixed_text(m.joints, m.fixed, {ix, iy}, kinds, deg)
     n = len(m.x)
     ax.set_title(_wrap(f"{_chain(m)}, {m.measure} over a {n} x {n} grid", fixed, size[0]), fontsize=10)
-    fig.tight_layout()
+    _tight(fig)
     return fig
 
 
@@ -389,5 +397,5 @@ def plot_histogram(report, kinds, *, size=(800, 600)) -> Figure:
     rest = f"varied: {varied}" + (f"; {fixed}" if fixed else "")
     ax.set_title(_wrap(f"{_chain(report)}, {report.samples:,} samples (seed {report.seed})", rest, size[0]),
                  fontsize=10)
-    fig.tight_layout()
+    _tight(fig)
     return fig
