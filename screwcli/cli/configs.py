@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..constants import CHUNK
+from ..constants import CHUNK, MAX_MAGNITUDE
 from ..errors import ScrewError, did_you_mean
 from ..model.parse import expression, is_expression
 
@@ -27,10 +27,23 @@ BOM = b"\xef\xbb\xbf"
 
 
 def _value(text: str, what: str, radians: bool = True) -> float:
-    """One joint value: a strict number or, where the value is in radians (or metres), a pi expression."""
+    """One joint value: a strict number or, where the value is in radians (or metres), a pi expression; within
+    ±MAX_MAGNITUDE (the bound on lengths and joint values, docs/limits.md)."""
     if not radians and "pi" in text:
         raise ScrewError(f"{what}: {text!r} is in radians, but --deg reads degrees: write {_in_degrees(text)}")
-    return expression(text, what)
+    x = expression(text, what)
+    if abs(x) > MAX_MAGNITUDE:
+        raise ScrewError(f"{what}: {text} is beyond ±{MAX_MAGNITUDE:g}, the largest joint value screw takes (metres "
+                         "or radians; no robot is that large)")
+    return x
+
+
+joint_value = _value  # public: the other commands' joint values and angles (ik --q0, --rpy) read as Q's
+
+
+def in_radians(chain, deg: bool) -> list[bool]:
+    """Per variable, whether its values are read in radians or metres (so a pi expression may be used)."""
+    return _radians(chain, deg)
 
 
 def _in_degrees(text: str) -> str:
@@ -189,7 +202,8 @@ def read_rows(stream, label: str, chain, deg: bool, chunk: int | None = None, pr
                 raise ScrewError(f"{label}, line {lineno}: expected {_expected(chain)}, got {len(fields)}")
             try:
                 row = [float(f) for f in fields]
-                fast = text.isascii() and "_" not in text and math.isfinite(sum(row))
+                fast = (text.isascii() and "_" not in text and math.isfinite(sum(row))
+                        and abs(max(row, key=abs, default=0.0)) <= MAX_MAGNITUDE)
             except ValueError:
                 fast = False
             if not fast:  # the strict parser decides, and names the column

@@ -15,6 +15,7 @@ from ..model.loader import read_source, read_tree
 from ..model.parse import is_expression
 from ..model.robots import entries, lookup
 from .messages import note, warn
+from .values import Count, Real
 
 # A token that is a negative number (Q values such as -1.57, -.5, -1e-3, -inf, or -pi/2), not an option.
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
@@ -239,7 +240,7 @@ def complete_measure(ctx, param, incomplete):
 
 
 def tol_option(help_: str):
-    return click.option("--tol", type=float, metavar="T", callback=finite(positive=True), help=help_)
+    return click.option("--tol", type=Real(0.0, strict=True), metavar="T", help=help_)
 
 
 def measure_options(threshold_help: str):
@@ -249,7 +250,7 @@ def measure_options(threshold_help: str):
                      shell_complete=complete_measure,
                      help="inverse_condition, sigma_min or yoshikawa, of all six rows of the hybrid Jacobian or, "
                           "with :linear or :angular, of three (one unit): e.g. yoshikawa:linear."),
-        click.option("--threshold", type=float, metavar="X", callback=finite(), help=threshold_help),
+        click.option("--threshold", type=Real(0.0), metavar="X", help=threshold_help),
     )
 
 
@@ -264,10 +265,9 @@ output_options = _compose(
     click.option("--csv", "as_csv", is_flag=True, help="Print CSV with a header row (full precision, SI units)."),
     click.option(
         "--precision",
-        type=int,
+        type=Count(0, 17),
         default=4,
         show_default=True,
-        callback=_precision,
         help="Digits in tables: after the point for poses, Jacobians, twists and angles; significant for "
         "singular values and manipulability measures (2.9e-06). JSON and CSV carry full precision.",
     ),

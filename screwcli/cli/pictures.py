@@ -10,6 +10,7 @@ import os
 import click
 
 from ..errors import ScrewError
+from .values import Size
 
 SUFFIXES = (".png", ".svg")
 
@@ -27,21 +28,6 @@ def check_output(path: str) -> str:
     return suffix[1:]
 
 
-def parse_size(ctx, param, value):
-    """``WIDTHxHEIGHT`` in pixels, each 100 to 4000."""
-    if value is None:
-        return None
-    w, sep, h = str(value).lower().partition("x")
-    try:
-        size = (int(w), int(h))
-    except ValueError:
-        size = None
-    if not sep or size is None or not all(100 <= s <= 4000 for s in size):
-        raise click.BadParameter(f"{value!r}: expected WIDTHxHEIGHT in pixels, each 100 to 4000, e.g. 800x600",
-                                 ctx=ctx, param=param)
-    return size
-
-
 def size_option(default: str):
-    return click.option("--size", metavar="WxH", default=default, show_default=True, callback=parse_size,
-                        help="Picture size in pixels.")
+    return click.option("--size", metavar="WxH", type=Size(100, 4000), default=default, show_default=True,
+                        help="Picture size in pixels, each 100 to 4000.")

@@ -651,7 +651,7 @@ def _bounded(p, what: str) -> None:
     far = ~(np.abs(p) <= MAX_MAGNITUDE)
     if far.any():
         i = tuple(int(x) for x in np.argwhere(far)[0])
-        at = f" {list(i[:-1])}" if len(i) > 1 else ""
+        at = f" {list(i[:-1])}" if p.size > 3 else ""  # which target, in a batch of several
         raise ScrewError(f"{what}{at}: {'xyz'[i[-1]]} = {float(p[i]):g} m is beyond ±{MAX_MAGNITUDE:g} m, the "
                          "largest length screw takes (no robot is that large)")
 

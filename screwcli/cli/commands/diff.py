@@ -5,26 +5,13 @@ Exit 0 when the kinematics are the same, 1 when they differ, 2 on bad input.
 
 from __future__ import annotations
 
-import math
-
 import click
 
 from ...analysis import diff as library
 from .. import render
 from ..options import ScrewCommand, complete_link, complete_robot, debug_option, output_format, output_options
 from ..results import Compared
-
-
-def _tol(ctx, param, value):
-    if not (math.isfinite(value) and value >= 0):
-        raise click.BadParameter("must be a finite number >= 0", ctx=ctx, param=param)
-    return value
-
-
-def _count(ctx, param, value):
-    if value < 0:
-        raise click.BadParameter("must be a whole number >= 0", ctx=ctx, param=param)
-    return value
+from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
 
 
 @click.command("diff", cls=ScrewCommand)
@@ -35,12 +22,12 @@ def _count(ctx, param, value):
 @click.option("--tip", metavar="LINK", shell_complete=complete_link,
               help="Tip link of that chain, in both (default: a robot name's registered tip, else each file's "
                    "own default).")
-@click.option("--tol", type=float, default=library.TOL, show_default=True, metavar="T", callback=_tol,
+@click.option("--tol", type=Real(0.0), default=library.TOL, show_default=True, metavar="T",
               help="Tolerance of every number compared: origins and the tip pose (m, rad), axes (rad), limits and "
                    "mimic numbers (absolute).")
-@click.option("--samples", type=int, default=library.SAMPLES, show_default=True, metavar="N", callback=_count,
+@click.option("--samples", type=Count(0, MOST_SAMPLES), default=library.SAMPLES, show_default=True, metavar="N",
               help="Configurations (within the joint limits) at which the tip poses are compared; 0 for none.")
-@click.option("--seed", type=int, default=library.SEED, show_default=True, callback=_count,
+@click.option("--seed", type=Count(0, MOST_SEED), default=library.SEED, show_default=True,
               help="Seed of those configurations: the same seed gives the same samples.")
 @output_options
 @debug_option

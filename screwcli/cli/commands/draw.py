@@ -6,8 +6,6 @@ alone imports matplotlib, and only once the arguments are known to be good.
 
 from __future__ import annotations
 
-import math
-
 import click
 import numpy as np
 
@@ -18,21 +16,23 @@ from .. import configs
 from ..driver import Limits, open_input
 from ..options import ScrewCommand, chain_options, debug_option, q_options, robot_argument
 from ..pictures import check_output, size_option
+from ..values import Numbers
 
 MOST = 400  # configurations overlaid from --input; more are thinned evenly (the last always kept)
 
 
-def _view(ctx, param, value):
-    if value is None:
-        return None
-    parts = str(value).split(",")
-    try:
-        elev, azim = (float(x) for x in parts)
-    except ValueError:
-        elev = azim = math.nan
-    if len(parts) != 2 or not (math.isfinite(elev) and math.isfinite(azim)):
-        raise click.BadParameter(f"{value!r}: expected ELEV,AZIM in degrees, e.g. 25,-60", ctx=ctx, param=param)
-    return elev, azim
+MOST_SPAN = 1e50  # metres from the base: matplotlib squares coordinates (shading, projections); 1e50^2 is safe
+
+
+def _drawable(s) -> None:
+    """Refuse a picture whose coordinates matplotlib would overflow, naming how far it reaches."""
+    parts = [s.points, s.joint_points, s.tool[..., :3, 3]]
+    if s.ellipsoid is not None:
+        parts += [s.ellipsoid.center, s.ellipsoid.radii]
+    span = max((float(np.max(np.abs(p))) for p in parts if np.size(p)), default=0.0)
+    if not span <= MOST_SPAN:
+        raise ScrewError(f"the picture reaches {span:g} m from the base (a link, joint or ellipsoid that far out); "
+                         f"screw draws within ±{MOST_SPAN:g} m")
 
 
 output_option = click.option("-o", "--output", metavar="FILE", required=True,
@@ -43,7 +43,7 @@ output_option = click.option("-o", "--output", metavar="FILE", required=True,
 @robot_argument
 @q_options
 @output_option
-@click.option("--view", metavar="ELEV,AZIM", callback=_view,
+@click.option("--view", metavar="ELEV,AZIM", type=Numbers(2, "ELEV,AZIM in degrees, e.g. 25,-60"),
               help="Elevation and azimuth of the view, degrees.  [default: 25,-60]")
 @click.option("--ellipsoid", type=click.Choice(ELLIPSOIDS),
               help="Add the velocity manipulability ellipsoid at the tool (of the last configuration).")
@@ -98,5 +98,6 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
     from ..render import picture  # matplotlib: loaded only here, once the arguments are good
 
     s = scene(chain, Q, ellipsoid)
+    _drawable(s)
     fig = picture.draw(s, size=size, view=view, deg=deg, source=source)
     picture.save(fig, output, size)

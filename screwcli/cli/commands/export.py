@@ -9,6 +9,7 @@ from ...analysis.export import modern_robotics
 from .. import render
 from ..options import ScrewCommand, chain_options, debug_option, robot_argument
 from ..results import Exported
+from ..values import Count
 
 FORMATS = ("mr", "json", "python")
 
@@ -18,7 +19,7 @@ FORMATS = ("mr", "json", "python")
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="mr", show_default=True,
               help="mr: text to read; json: the arrays; python: numpy code to paste.")
 @chain_options
-@click.option("--precision", type=click.IntRange(0, 17), default=4, show_default=True,
+@click.option("--precision", type=Count(0, 17), default=4, show_default=True,
               help="Digits after the decimal point (mr only; json and python carry full precision).")
 @debug_option
 def export(robot, fmt, base, tip, no_cache, precision, debug):

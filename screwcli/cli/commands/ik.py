@@ -16,13 +16,14 @@ from ... import load
 from ...constants import CHUNK
 from ...errors import ScrewError
 from ...kinematics import ik as library
-from ...model.parse import number
+from ...model.parse import fields, number
 from .. import configs, render
 from ..driver import open_input
 from ..messages import warn
-from ..options import at_least, chain_options, debug_option, finite, output_format, output_options, robot_argument
+from ..options import chain_options, debug_option, output_format, output_options, robot_argument
 from ..progress import Progress
 from ..results import Solved
+from ..values import MOST_SEED, Count, Real
 
 COUNTS = {7: "x y z qw qx qy qz", 6: "x y z roll pitch yaw", 3: "x y z (with --position-only)", 16: "a 4x4 matrix"}
 
@@ -35,11 +36,20 @@ def _numbers(ctx, param, value):
     return tuple(number(v, f"{flag} value {i + 1}") for i, v in enumerate(value))
 
 
+def _angles(values, what: str, deg: bool) -> np.ndarray:
+    """Angles as ``Q`` takes them: strict numbers, or pi expressions (``-pi/2``) in radians; radians out."""
+    x = np.array([configs.joint_value(t, f"{what} value {i + 1}", not deg) for i, t in enumerate(values)])
+    return np.radians(x) if deg else x
+
+
 def _q0(chain, text: str, deg: bool) -> np.ndarray:
-    fields = [f for f in re.split(r"[,\s]+", text.strip()) if f]
-    if len(fields) != chain.n:
-        raise ScrewError(f"--q0: expected {chain.n} joint values ({', '.join(chain.joint_names)}), got {len(fields)}")
-    q = np.array([number(f, f"--q0 value {i + 1} ({chain.joint_names[i]})") for i, f in enumerate(fields)])
+    """``--q0``: the n joint values in one argument, as ``Q`` takes them (pi expressions, --deg), bounded."""
+    values = fields(text, "--q0")
+    if len(values) != chain.n:
+        raise ScrewError(f"--q0: expected {chain.n} joint values ({', '.join(chain.joint_names)}), got {len(values)}")
+    radians = configs.in_radians(chain, deg)
+    q = np.array([configs.joint_value(f, f"--q0 value {i + 1} ({chain.joint_names[i]})", radians[i])
+                  for i, f in enumerate(values)])
     return q * configs.unit_scale(chain, deg)
 
 
@@ -61,7 +71,7 @@ def _single_target(position, quaternion, rpy, matrix, position_only, deg):
         return np.array(position, dtype=float)
     if quaternion is None and rpy is None:
         raise ScrewError("--position needs an orientation, --quaternion W X Y Z or --rpy R P Y, or --position-only")
-    angles = None if rpy is None else np.radians(rpy) if deg else np.array(rpy)
+    angles = None if rpy is None else _angles(rpy, "--rpy", deg)
     return library.pose(position, quaternion_wxyz=quaternion, rpy=angles)
 
 
@@ -134,7 +144,9 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
         want = ", ".join(f"{k} ({COUNTS[k]})" for k in allowed)
         hint = "" if position_only or len(fields) != 3 else "; 3 numbers need --position-only"
         raise ScrewError(f"{label}, line {lineno}: expected {want} numbers, got {len(fields)}{hint}")
-    x = np.array([number(f, f"{label}, line {lineno}, column {c + 1}") for c, f in enumerate(fields)])
+    angle = len(fields) == 6  # x y z roll pitch yaw: the angles as Q takes them (pi expressions in radians)
+    x = np.array([configs.joint_value(f, f"{label}, line {lineno}, column {c + 1}", not deg) if angle and c >= 3
+                  else number(f, f"{label}, line {lineno}, column {c + 1}") for c, f in enumerate(fields)])
     try:
         if len(x) == 16:
             g = library.check_targets(x.reshape(4, 4))
@@ -154,7 +166,7 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
 @click.option("--position", nargs=3, metavar="X Y Z", callback=_numbers, help="Target position of the tip, metres.")
 @click.option("--quaternion", nargs=4, metavar="W X Y Z", callback=_numbers,
               help="Target orientation as a quaternion (w, x, y, z); normalised.")
-@click.option("--rpy", nargs=3, metavar="R P Y", callback=_numbers,
+@click.option("--rpy", nargs=3, metavar="R P Y",
               help="Target orientation as roll, pitch, yaw (URDF: Rz(yaw) Ry(pitch) Rx(roll)); degrees with --deg.")
 @click.option("--matrix", nargs=16, metavar="M11 ... M44", callback=_numbers,
               help="The whole target pose: 16 numbers, row by row.")
@@ -164,11 +176,11 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
                    "numbers; - is stdin.")
 @click.option("--q0", metavar="Q", help="The first start, n values in one argument ('0 -1.57 ...' or 0,-1.57,...); "
                                          "default: the middle of each joint's range.")
-@click.option("--seed", type=int, default=0, show_default=True, callback=at_least(0),
+@click.option("--seed", type=Count(0, MOST_SEED), default=0, show_default=True,
               help="Seed of the random restarts: the same seed gives the same answers.")
-@click.option("--restarts", type=int, default=library.RESTARTS, show_default=True, callback=at_least(0),
+@click.option("--restarts", type=Count(0, library.MAX_RESTARTS), default=library.RESTARTS, show_default=True,
               help="Random starts (within the limits) tried after the first for a target not yet solved.")
-@click.option("--tol", type=float, metavar="T", callback=finite(positive=True),
+@click.option("--tol", type=Real(0.0, strict=True), metavar="T",
               help="Success: position error <= T * max(1 m, robot size), rotation error <= T rad.  [default: 1e-9]")
 @click.option("--deg", is_flag=True, help="Degrees for --rpy and --q0 in, and revolute values out (tables).")
 @click.option("--all", "all_", is_flag=True, help="Every distinct solution found over all the starts (one target).")

@@ -17,11 +17,9 @@ from .. import configs, results
 from ..driver import Limits, renderer
 from ..options import (
     ScrewCommand,
-    at_least,
     chain_options,
     complete_joint,
     debug_option,
-    finite,
     measure_options,
     output_options,
     robot_argument,
@@ -29,6 +27,7 @@ from ..options import (
 )
 from ..pictures import check_output, size_option
 from ..progress import Progress
+from ..values import MOST_BATCH, MOST_SAMPLES, MOST_SEED, MOST_WORST, Count, Real
 
 
 def _names(text: str | None) -> list[str] | None:
@@ -42,9 +41,9 @@ def _names(text: str | None) -> list[str] | None:
 
 @click.command("scan", cls=ScrewCommand)
 @robot_argument
-@click.option("--samples", "-n", type=int, default=10_000, show_default=True, metavar="N", callback=at_least(1),
+@click.option("--samples", "-n", type=Count(1, MOST_SAMPLES), default=10_000, show_default=True, metavar="N",
               help="Configurations to draw.")
-@click.option("--seed", type=int, default=0, show_default=True, metavar="S", callback=at_least(0),
+@click.option("--seed", type=Count(0, MOST_SEED), default=0, show_default=True, metavar="S",
               help="Random seed: the same seed draws the same configurations.")
 @tol_option("Singular values at most T count as zero (default: 1e-9 * max(1, sigma_max), as singular).")
 @measure_options(f"Near-singular means the measure is below X.  [default: {library.THRESHOLD:g}]")
@@ -54,15 +53,15 @@ def _names(text: str | None) -> list[str] | None:
               help="Hold a joint at a value (repeatable): radians or metres, degrees for revolute joints with --deg.")
 @click.option("--deg", is_flag=True, help="--set values of revolute joints, the tables' held values and the --plot "
               "axes in degrees.")
-@click.option("--fail-above", type=float, metavar="FRACTION", callback=finite(most=1.0),
+@click.option("--fail-above", type=Real(0.0, 1.0), metavar="FRACTION",
               help="Exit 1 when the near-singular fraction exceeds FRACTION (for CI).")
-@click.option("--worst", type=int, default=5, show_default=True, metavar="K", callback=at_least(0),
+@click.option("--worst", type=Count(0, MOST_WORST), default=5, show_default=True, metavar="K",
               help="How many of the worst configurations to show.")
-@click.option("--batch", type=int, default=CHUNK, show_default=True, metavar="B", callback=at_least(1),
+@click.option("--batch", type=Count(1, MOST_BATCH), default=CHUNK, show_default=True, metavar="B",
               help="Configurations per batch: memory is bounded by it, whatever N.")
 @click.option("--plot", metavar="FILE", help="Also draw a picture (.png/.svg): with two --vary joints a map of the "
               "measure over a grid of them, else the histogram.")
-@click.option("--grid", type=int, default=201, show_default=True, metavar="N", callback=at_least(2),
+@click.option("--grid", type=Count(2), default=201, show_default=True, metavar="N",
               help="Grid points per joint of the --plot map.")
 @size_option("800x600")
 @chain_options
