@@ -232,3 +232,59 @@ def test_no_numpy_warning_reaches_the_user_in_a_real_process(slides, tmp_path):
         assert p.returncode in (1, 2), (args, p.returncode, p.stderr)
         assert "Warning" not in p.stderr and "overflow" not in p.stderr and "bug" not in p.stderr, (args, p.stderr)
         assert "nan" not in p.stdout.lower() and "inf" not in p.stdout.lower(), (args, p.stdout)
+
+
+HUGE = """<robot name="huge"><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/>
+  <link name="f"/><link name="g"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="1e100 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-1e100" upper="1e100" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0 1e100 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1e100" upper="1e100" effort="1" velocity="1"/><mimic joint="j1" multiplier="1e100"/></joint>
+  <joint name="j3" type="revolute"><parent link="c"/><child link="d"/><origin xyz="0 0 1e100"/><axis xyz="0 0 1"/>
+    <limit lower="-1e100" upper="1e100" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="revolute"><parent link="d"/><child link="e"/><origin xyz="1e100 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-1e100" upper="1e100" effort="1" velocity="1"/><mimic joint="j3" multiplier="-1e100"/></joint>
+  <joint name="j5" type="prismatic"><parent link="e"/><child link="f"/><axis xyz="0 1 0"/>
+    <limit lower="-1e100" upper="1e100" effort="1" velocity="1"/></joint>
+  <joint name="j6" type="prismatic"><parent link="f"/><child link="g"/><axis xyz="0 1 0"/>
+    <limit lower="-1e100" upper="1e100" effort="1" velocity="1"/><mimic joint="j5" multiplier="1e100"/></joint>
+</robot>"""
+
+
+@pytest.fixture
+def huge(tmp_path):
+    path = tmp_path / "huge.urdf"
+    path.write_text(HUGE)
+    return str(path)
+
+
+def test_a_measure_that_overflows_is_an_error_not_inf(huge):
+    """Within the bounds, the product of six singular values near 1e100 (yoshikawa) is beyond a double."""
+    refused(["singular", huge, "0.3", "0.2", "1e100"], "the configuration", "manipulability is not finite",
+            "q = (0.3, 0.2, 1e+100)")
+    refused(["singular", huge, "0.3", "0.2", "1", "--json"], "manipulability is not finite")
+
+
+def test_a_scan_whose_measure_overflows_is_an_error_without_warnings(huge):
+    line = refused(["scan", huge, "-n", "100", "--json"], "yoshikawa manipulability overflows a double")
+    assert "warning" not in line
+
+
+def test_input_rows_that_overflow_name_their_line(huge, tmp_path):
+    rows = tmp_path / "rows.txt"
+    rows.write_text("# a comment\n0.3 0.2 1\n")
+    r = run(["singular", huge, "--input", str(rows), "--json"])
+    assert r.exit_code == 2 and r.stderr.startswith("screw: error: line 2: the manipulability is not finite")
+    assert r.stdout == ""
+
+
+def test_mimic_chains_are_bounded_like_their_terms(tmp_path):
+    body = "".join(f'<link name="l{i}"/>' for i in range(4))
+    for i in range(1, 4):
+        mimic = f'<mimic joint="j{i - 1}" multiplier="1e60"/>' if i > 1 else ""
+        body += (f'<joint name="j{i}" type="prismatic"><parent link="l{i - 1}"/><child link="l{i}"/>'
+                 f'<axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>{mimic}</joint>')
+    body = body.replace('mimic joint="j0"', 'mimic joint="j1"')
+    path = tmp_path / "m.urdf"
+    path.write_text(f'<robot name="m">{body}</robot>')
+    refused(["fk", str(path), "1"], "j3", "multiplies to a number beyond ±1e+100", "1e+120")

@@ -265,14 +265,35 @@ class CheckResult(NamedTuple):
 
 
 # ---------------------------------------------------------------------------------------------- builders
+def finite(batch: Batch, what: str, *arrays) -> None:
+    """Raise, naming the first configuration (its line with ``--input``) and its largest joint value, unless
+    every number of ``arrays`` (batch first) is finite: nothing that is not is ever printed (docs/limits.md)."""
+    bad = np.zeros(batch.size, dtype=bool)
+    for a in arrays:
+        a = np.asarray(a, dtype=float).reshape(batch.size, -1)
+        bad |= ~np.all(np.isfinite(a), axis=-1)
+    if not bad.any():
+        return
+    i = int(np.argmax(bad))
+    where = f"line {batch.lines[i]}" if batch.lines and not batch.single else "the configuration"
+    q = batch.q[i]
+    shown = ", ".join(f"{x:g}" for x in q[:8]) + (", ..." if q.size > 8 else "")
+    raise ScrewError(f"{where}: the {what} is not finite at q = ({shown}): it overflows a double (the chain's "
+                     "lengths, mimic multipliers and joint values, each up to 1e+100, multiply beyond 1.8e+308)")
+
+
 def fk(chain, batch: Batch) -> FkResult:
     g = chain.fk(batch.q)
     R = g[..., :3, :3]
-    return FkResult(batch, g, quaternion.from_matrix(R), euler.matrix_to_rpy(R), euler.from_matrix(R, "zyz"))
+    out = FkResult(batch, g, quaternion.from_matrix(R), euler.matrix_to_rpy(R), euler.from_matrix(R, "zyz"))
+    finite(batch, "pose", out.pose, out.quaternion_wxyz, out.rpy, out.zyz)
+    return out
 
 
 def jacobian(chain, batch: Batch, frame: str) -> JacobianResult:
-    return JacobianResult(batch, frame, chain.jacobian(batch.q, frame))
+    J = chain.jacobian(batch.q, frame)
+    finite(batch, f"{frame} Jacobian", J)
+    return JacobianResult(batch, frame, J)
 
 
 def singular(chain, batch: Batch, tol: float | None, measure, threshold: float | None = None) -> SingularResult:
@@ -283,6 +304,8 @@ def singular(chain, batch: Batch, tol: float | None, measure, threshold: float |
     else:
         value = getattr(conditioning(chain.jacobian(batch.q, "hybrid"), rows=measure.rows), measure.name)
     limit = CLOSE_TO_SINGULAR if threshold is None else float(threshold)
+    finite(batch, "manipulability", report.singular_values, report.sigma_min, report.inverse_condition,
+           report.yoshikawa, value)
     return SingularResult(batch, report, measure, threshold, limit, value, value < limit)
 
 

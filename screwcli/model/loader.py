@@ -545,9 +545,10 @@ def _resolve_mimics(joints: dict, reader: _Reader) -> dict:
         for name in reversed(path):
             _, m, o = joints[name].mimic
             mult, off = m * mult, m * off + o
-            if not (math.isfinite(mult) and math.isfinite(off)) or name in reader.defects:
+            if not (abs(mult) <= MAX_MAGNITUDE and abs(off) <= MAX_MAGNITUDE) or name in reader.defects:
                 reader.defect(name, "broken_mimic", f"joint {name!r}: its chain of mimics multiplies to a number "
-                              "beyond a double")
+                              f"beyond ±{MAX_MAGNITUDE:g} (multiplier {mult:g}, offset {off:g}), the largest screw "
+                              "takes")
                 continue
             done[name] = (master, mult, off)
     return done

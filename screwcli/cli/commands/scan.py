@@ -6,7 +6,10 @@ renderer of the chosen format (:mod:`screwcli.cli.render`).
 
 from __future__ import annotations
 
+import math
+
 import click
+import numpy as np
 
 from ... import load
 from ...analysis import scan as library
@@ -37,6 +40,17 @@ def _names(text: str | None) -> list[str] | None:
     if not names:
         raise ScrewError(f"--vary {text!r}: expected joint names separated by commas, e.g. --vary j1,j2")
     return names
+
+
+def _finite(report) -> None:
+    """Refuse a scan whose measures overflow a double somewhere, before anything of it is printed."""
+    for label, d in report.distributions.items():
+        values = [d.min, d.max, d.mean, *d.percentiles.values()]
+        if not all(math.isfinite(x) for x in values):
+            at = next((w for w in report.worst if not math.isfinite(w.value)), None)
+            where = f" (e.g. at sample {at.sample})" if at is not None else ""
+            raise ScrewError(f"the {label} manipulability overflows a double at some sampled configurations{where}: "
+                             "the chain is too large to scan (its Jacobian's entries reach 1e+100 and beyond)")
 
 
 @click.command("scan", cls=ScrewCommand)
@@ -98,10 +112,12 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
     p = library.plan(chain, _names(vary), fixed)
     held = [i not in p.varied for i in range(chain.n)]
     Limits(chain, strict=False, deg=deg)(p.fixed[None], label="--set", only=held)
-    with Progress(f"scan {chain.robot}", samples, unit="items") as bar:
+    # a measure that overflows a double (yoshikawa of a chain 1e100 m long) is an error below, not numpy's warning
+    with Progress(f"scan {chain.robot}", samples, unit="items") as bar, np.errstate(over="ignore", invalid="ignore"):
         report = library.scan(chain, samples, seed=seed, tol=tol, measure=chosen, threshold=threshold,
                               vary=[chain.joint_names[i] for i in p.varied], fixed=fixed, batch=batch, worst=worst,
                               progress=bar)
+    _finite(report)
     if plot is not None:
         scan_plot(chain, report, plot, grid=grid, size=size, deg=deg, tol=tol)
     r.render(results.ScanResult(report, results.Invocation(robot, base, tip, tol), tuple(chain.variable_kinds)))
