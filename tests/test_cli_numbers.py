@@ -210,13 +210,13 @@ def test_ik_all_on_a_chain_without_variables(tmp_path):
     assert r.exit_code == 1 and "Traceback" not in r.output
 
 
-def test_draw_refuses_a_picture_matplotlib_would_overflow(tmp_path):
+def test_draw_at_the_bound_draws_without_warnings(tmp_path):
     big = SLIDES.replace('<axis xyz="1 0 0"/>', '<origin xyz="1e100 0 0"/><axis xyz="1 0 0"/>')
     path = tmp_path / "big.urdf"
     path.write_text(big)
     out = tmp_path / "p.png"
-    refused(["draw", str(path), "1e99", "0", "0", "-o", str(out), "--ellipsoid", "linear"], "1.1e+100 m", "±1e+50")
-    assert not out.exists()
+    r = run(["draw", str(path), "1e99", "0", "0", "-o", str(out), "--ellipsoid", "linear", "--size", "160x120"])
+    assert r.exit_code == 0 and out.stat().st_size > 0 and not r.stderr.strip(), r.output
 
 
 def test_no_numpy_warning_reaches_the_user_in_a_real_process(slides, tmp_path):

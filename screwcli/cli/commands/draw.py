@@ -21,20 +21,6 @@ from ..values import Numbers
 MOST = 400  # configurations overlaid from --input; more are thinned evenly (the last always kept)
 
 
-MOST_SPAN = 1e50  # metres from the base: matplotlib squares coordinates (shading, projections); 1e50^2 is safe
-
-
-def _drawable(s) -> None:
-    """Refuse a picture whose coordinates matplotlib would overflow, naming how far it reaches."""
-    parts = [s.points, s.joint_points, s.tool[..., :3, 3]]
-    if s.ellipsoid is not None:
-        parts += [s.ellipsoid.center, s.ellipsoid.radii]
-    span = max((float(np.max(np.abs(p))) for p in parts if np.size(p)), default=0.0)
-    if not span <= MOST_SPAN:
-        raise ScrewError(f"the picture reaches {span:g} m from the base (a link, joint or ellipsoid that far out); "
-                         f"screw draws within ±{MOST_SPAN:g} m")
-
-
 output_option = click.option("-o", "--output", metavar="FILE", required=True,
                              help="Write the picture here: .png or .svg (by the suffix).")
 
@@ -98,6 +84,5 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
     from ..render import picture  # matplotlib: loaded only here, once the arguments are good
 
     s = scene(chain, Q, ellipsoid)
-    _drawable(s)
     fig = picture.draw(s, size=size, view=view, deg=deg, source=source)
     picture.save(fig, output, size)
