@@ -54,6 +54,9 @@ NAMES = [
     "&amp;<b>x</b>]]><!--",
     '"/><script>alert(1)</script>',
     "} digraph x { a -> b; //",
+    "[/]",
+    "[bold]b[/bold] [link=file:///etc/passwd]x",
+    ":thumbs_up: :cross_mark:",
     "\\N{BULLET}\\u0041",
     "a" * 300,
 ]

@@ -221,3 +221,23 @@ def test_scan_prints_quoted_commands(tmp_path):
         assert words[:3] == ["screw", "singular", str(path)] and words[-2:] == ["--tip", chain.tip], words
         assert len(words) == 3 + chain.n + 2
     assert not (tmp_path / MARKER).exists()
+
+
+# ---------------------------------------------------------------------------------------------- tables
+TABLES = [["info", "{u}"], ["fk", "{u}", "0.1", "0.2", "0.3"], ["jacobian", "{u}", "0", "0", "0"],
+          ["singular", "{u}", "0.1", "0.2", "0.3"], ["scan", "{u}", "--samples", "20"],
+          ["ik", "{u}", "--position", "0.1", "0", "0.2", "--position-only"], ["diff", "{u}", "planar_2r"],
+          ["check", "{u}"]]
+
+
+@pytest.mark.parametrize("args", TABLES, ids=lambda a: a[0])
+def test_tables_show_markup_and_emoji_codes_as_text(tmp_path, args):
+    """rich markup ('[/]' would raise, '[link=...]' would make a hyperlink) and emoji codes in names are text."""
+    names = ["[/]", "[bold]b[/bold] [link=file:///etc/passwd]x", ":thumbs_up:"]
+    path = tmp_path / "m.urdf"
+    path.write_bytes(urdf(names, robot="[red]r[/red]"))
+    res = CliRunner().invoke(cli, [a.format(u=path) for a in args], env={"COLUMNS": "200", "SCREW_NO_CACHE": "1"})
+    assert res.exit_code in (0, 1), res.output
+    assert "this is a bug" not in res.output and "\U0001f44d" not in res.output
+    shown = {"info": "[bold]b[/bold] [link=file:///etc/passwd]x#J1", "check": "m.urdf"}
+    assert shown.get(args[0], "[/]#J0") in res.stdout or "[red]r[/red]" in res.stdout, res.stdout

@@ -50,8 +50,8 @@ class Progress:
 
             amount = DownloadColumn() if self.unit == "bytes" else MofNCompleteColumn()
             self._bar = Bar(
-                TextColumn("{task.description}"), BarColumn(), amount, TimeRemainingColumn(),
-                console=Console(stderr=True), transient=True,
+                TextColumn("{task.description}", markup=False), BarColumn(), amount, TimeRemainingColumn(),
+                console=Console(stderr=True, markup=False, emoji=False), transient=True,
                 redirect_stdout=False,  # the results go to standard output untouched (a file, a pipe)
             )
             self._bar.start()

@@ -131,7 +131,9 @@ class TableRenderer(Renderer):
         super().__init__(out, precision=precision, deg=deg)
         # NO_COLOR (no-color.org): rich drops colour by itself but keeps bold; plain means no escapes at all
         plain = bool(os.environ.get("NO_COLOR"))
-        self.console = console or Console(file=out, highlight=False, soft_wrap=False,
+        # markup and emoji off: a name is text, never rich markup ('[/]' would raise, '[link=...]' link) or an
+        # emoji code (':thumbs_up:'); nothing of screw's own is written as markup
+        self.console = console or Console(file=out, highlight=False, soft_wrap=False, markup=False, emoji=False,
                                           color_system=None if plain else "auto")
         self._stream: StreamTable | None = None  # the one table of an --input batch, printed chunk by chunk
         self._bold_codes: tuple[str, str] | None = None
