@@ -46,7 +46,7 @@ _MATH = ("so3", "se3", "euler", "quaternion", "screws", "velocity")
 # Where the modules that used to be reached by a short name (screwcli.loader) live now, for the error message.
 _MOVED = {
     **{m: f"kinematics.{m}" for m in ("conditioning", "extremes", "subproblems", "ik", "engine")},
-    **{m: f"model.{m}" for m in ("parse", "source", "robots", "loader", "cache", "chain", "multichain", "packages")},
+    **{m: f"model.{m}" for m in ("parse", "source", "robots", "loader", "chain", "multichain", "packages")},
     **{m: f"analysis.{m}" for m in ("singularity", "cases", "prefilter", "gridmap", "export", "scene", "validate")},
 }
 
@@ -58,7 +58,7 @@ __all__ = [
 ]
 
 
-def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cache: bool | None = None):
+def load(robot, base: str | None = None, tip=None, *, leaves: bool = False):
     """Load a kinematic chain from a URDF path, a robot name from ``screw robots``, or ``"-"`` (stdin).
 
     Args:
@@ -69,7 +69,6 @@ def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cach
             for a :class:`~screwcli.model.multichain.MultiChain`, one chain per tip sharing the variables.
         leaves: one chain per leaf below ``base`` (sensors and leaves that no joint moves skipped): a
             MultiChain.
-        cache: use the on-disk model cache (default: on, unless ``SCREW_NO_CACHE`` is set).
 
     Returns:
         Chain, or MultiChain for a list of tips or ``leaves=True``
@@ -77,8 +76,7 @@ def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cach
     Raises:
         ScrewError: for every failure caused by the input.
     """
-    return importlib.import_module(".model.loader", __name__).load(robot, base=base, tip=tip, leaves=leaves,
-                                                                    cache=cache)
+    return importlib.import_module(".model.loader", __name__).load(robot, base=base, tip=tip, leaves=leaves)
 
 
 _FOLDERS = ("lie", "kinematics", "model", "analysis", "cli")

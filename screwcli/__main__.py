@@ -21,7 +21,7 @@ def main():
         signal.signal(signal.SIGINT, _note)
     from .cli import main as run
 
-    return run(_early[0] if _early else None)
+    return run(_early)  # the list itself: it is read after the command line's own handlers are installed
 
 
 if __name__ == "__main__":

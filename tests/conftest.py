@@ -1,11 +1,9 @@
-"""Shared fixtures: example-robot-data's URDFs, and a private model cache for every test."""
+"""Shared fixtures: example-robot-data's URDFs."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
-
-import pytest
 
 
 def erd_dir() -> Path:
@@ -26,10 +24,3 @@ BUNDLED = REPO / "robots"
 def erd(rel: str) -> str:
     """Path of an example-robot-data URDF, e.g. ``erd("panda_description/urdf/panda.urdf")``."""
     return str(ERD / rel)
-
-
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    """Every test gets its own empty model cache: tests never read or write the user's ~/.cache."""
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.mktemp("screw-cache")))
-    monkeypatch.delenv("SCREW_NO_CACHE", raising=False)

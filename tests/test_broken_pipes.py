@@ -51,8 +51,8 @@ def _has_github(name: str) -> bool:
 
 
 @pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    return {**os.environ, "SCREW_CACHE_DIR": str(tmp_path_factory.mktemp("cache")), "NO_COLOR": "1", "COLUMNS": "80",
+def env():
+    return {**os.environ, "NO_COLOR": "1", "COLUMNS": "80",
             "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"}
 
 

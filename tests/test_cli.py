@@ -29,10 +29,7 @@ SINGULAR_KEYS = {"robot", "base", "tip", "joints", "q", "singular", "rank", "ful
 
 
 @pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    """One model cache for this module's tests (never ~/.cache): each robot is parsed by yourdfpy once."""
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-    monkeypatch.delenv("SCREW_NO_CACHE", raising=False)
+def _no_debug(monkeypatch):
     monkeypatch.delenv("SCREW_DEBUG", raising=False)
 
 
@@ -365,14 +362,6 @@ def test_debug_shows_the_traceback_of_user_errors_too():
 def test_usage_errors_are_one_line():
     fails("fk", match="Missing argument 'ROBOT'; see 'screw fk --help'")
     fails("bogus", match="No such command 'bogus'")
-
-
-def test_no_cache_writes_nothing(tmp_path):
-    empty = tmp_path / "cache"
-    r = run("fk", "planar_2r", "0", "0", "--no-cache", env={"SCREW_CACHE_DIR": str(empty)})
-    assert r.exit_code == 0 and not empty.exists()
-    run("fk", "planar_2r", "0", "0", env={"SCREW_CACHE_DIR": str(empty)})
-    assert len(list(empty.glob("*.json"))) == 1
 
 
 def test_version():

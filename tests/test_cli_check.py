@@ -16,10 +16,6 @@ from screwcli.analysis import validate
 LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-
 
 def urdf(tmp_path, body: str, name="robot.urdf") -> str:
     p = tmp_path / name

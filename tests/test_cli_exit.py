@@ -23,9 +23,8 @@ pytestmark = pytest.mark.skipif(not SCREW.exists(), reason="console script not i
 
 
 @pytest.fixture
-def env(tmp_path_factory):
-    return {**os.environ, "SCREW_CACHE_DIR": str(tmp_path_factory.getbasetemp() / "cli-cache"),
-            "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", "NO_COLOR": "1"}
+def env():
+    return {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", "NO_COLOR": "1"}
 
 
 @pytest.fixture(scope="module")

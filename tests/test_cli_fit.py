@@ -16,10 +16,6 @@ PANDA_Q = ["0", "-0.3", "0", "-1.5", "0", "1.5", "0.7"]
 UR5_Q = ["0", "-1.57", "1.2", "0", "0", "0"]
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-
 
 def _lines(columns, *args):
     r = run(*args, env={"COLUMNS": str(columns)})

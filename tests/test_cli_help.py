@@ -22,10 +22,6 @@ REPO = Path(__file__).resolve().parent.parent
 COMMANDS = ["robots", "info", "check", "fk", "jacobian", "singular", "scan", "diff", "ik", "draw", "export"]
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-
 
 def python(code: str, env=None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
@@ -89,24 +85,9 @@ cli.main(["fk", "planar_2r", "0.1", "0.2", "--json"], standalone_mode=False)
 print("LOADED", [m for m in ("screwcli.cli.commands.scan", "screwcli.analysis.scan", "rich.console", "yourdfpy")
                  if m in sys.modules])
 """
-    r = python(code, {"SCREW_NO_CACHE": ""})
+    r = python(code)
     assert r.returncode == 0, r.stderr
-    python(code)  # the first call filled the model cache
-    assert python(code).stdout.strip().splitlines()[-1] == "LOADED []"
-
-
-def test_no_call_imports_yourdfpy(tmp_path):
-    code = """
-import sys
-from screwcli.cli import cli
-cli.main(["fk", "planar_2r", "0.1", "0.2", "--json"], standalone_mode=False)
-print("YOURDFPY", "yourdfpy" in sys.modules)
-"""
-    env = {"SCREW_CACHE_DIR": str(tmp_path)}
-    first, second = python(code, env), python(code, env)
-    assert first.stdout.splitlines()[-1] == "YOURDFPY False"
-    assert second.stdout.splitlines()[-1] == "YOURDFPY False"
-    assert first.stdout.splitlines()[0] == second.stdout.splitlines()[0]
+    assert r.stdout.strip().splitlines()[-1] == "LOADED []"
 
 
 def test_the_console_script_runs():
@@ -114,7 +95,7 @@ def test_the_console_script_runs():
     if not screw.exists():
         pytest.skip("console script not installed")
     r = subprocess.run([str(screw), "fk", "planar_2r", "0", "-0.5", "--json"], capture_output=True, text=True,
-                       timeout=60, env={**os.environ, "SCREW_CACHE_DIR": os.environ["SCREW_CACHE_DIR"]})
+                       timeout=60)
     assert r.returncode == 0 and r.stdout.startswith('{"robot": "planar_2r"')
     r = subprocess.run([str(screw), "fk", "planar_2r", "0"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("screw: error: expected 2")

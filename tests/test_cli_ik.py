@@ -20,10 +20,7 @@ UR5_Q = np.array([0.3, -1.2, 1.4, -0.5, 0.8, 0.2])
 
 
 @pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    """One model cache for this module's tests (never ~/.cache)."""
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-ik-cache"))
-    monkeypatch.delenv("SCREW_NO_CACHE", raising=False)
+def _no_debug(monkeypatch):
     monkeypatch.delenv("SCREW_DEBUG", raising=False)
 
 

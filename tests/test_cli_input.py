@@ -17,12 +17,6 @@ from screwcli.model.chain import Chain
 ROWS = np.array([[0.0, 0.0, 0.0, 0.0], [0.3, -0.7, 1.1, -0.2], [-1.0, 0.5, 0.0, -0.1]])
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-    monkeypatch.delenv("SCREW_NO_CACHE", raising=False)
-
-
 def lines(r) -> list[dict]:
     assert r.exit_code in (0, 1), r.stderr
     return [json.loads(x) for x in r.stdout.splitlines()]

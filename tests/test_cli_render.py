@@ -30,10 +30,6 @@ from screwcli.cli.render.table import TableRenderer
 GOLDEN = Path(__file__).parent / "golden"
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-
 
 def golden(name: str, text: str) -> None:
     path = GOLDEN / name

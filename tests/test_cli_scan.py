@@ -27,9 +27,7 @@ WORST = {"sample", "q", "value", "singular", "rank", "full_rank", "singular_valu
 
 
 @pytest.fixture(autouse=True)
-def _env(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-    monkeypatch.delenv("SCREW_NO_CACHE", raising=False)
+def _env(monkeypatch):
     monkeypatch.delenv("SCREW_DEBUG", raising=False)
 
 

@@ -18,11 +18,11 @@ from conftest import BUNDLED
 from screwcli.cli import cli
 
 SCREW = str(Path(sys.executable).parent / "screw")
-ENV = dict(os.environ, SCREW_NO_CACHE="1")
+ENV = dict(os.environ)
 
 
 def run(*args, env=None):
-    r = CliRunner().invoke(cli, list(args), env={"SCREW_NO_CACHE": "1", **(env or {})})
+    r = CliRunner().invoke(cli, list(args), env=env)
     return r.exit_code, r.stdout, r.stderr
 
 

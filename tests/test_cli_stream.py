@@ -26,10 +26,6 @@ UPPER = np.array([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
 ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-
 
 def _rows(path: Path, n: int, seed: int = 3) -> Path:
     np.savetxt(path, np.random.default_rng(seed).uniform(LOWER, UPPER, (n, 7)), fmt="%.6f")
@@ -61,7 +57,7 @@ def test_singular_input_table_folds_the_cases_column(columns, tmp_path):
 @pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")
 def test_the_first_row_arrives_while_the_rest_is_computed(tmp_path):
     rows = _rows(tmp_path / "q.txt", 80_000)
-    env = {**os.environ, "SCREW_CACHE_DIR": os.environ["SCREW_CACHE_DIR"], "NO_COLOR": "1"}
+    env = {**os.environ, "NO_COLOR": "1"}
     subprocess.run([str(SCREW), "fk", "panda", "--home", "--json"], env=env, capture_output=True, timeout=60)
     p = subprocess.Popen([str(SCREW), "fk", "panda", "--input", str(rows)], stdout=subprocess.PIPE,
                          stderr=subprocess.DEVNULL, env=env)
@@ -80,7 +76,7 @@ def _on_a_terminal(args, columns: int, env=None, timeout=60) -> str:
     master, slave = pty.openpty()
     ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 50, columns, 0, 0))
     full = {k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "COLUMNS", "FORCE_COLOR")}
-    full |= {"TERM": "xterm-256color", "SCREW_CACHE_DIR": os.environ["SCREW_CACHE_DIR"], **(env or {})}
+    full |= {"TERM": "xterm-256color", **(env or {})}
     p = subprocess.Popen([str(SCREW), *map(str, args)], stdin=subprocess.DEVNULL, stdout=slave, stderr=slave,
                          env=full)
     os.close(slave)

@@ -21,11 +21,6 @@ pin = pytest.importorskip("pinocchio")
 SOLO_Q = ["0.1", "0.2", "-0.3", "0.4", "-0.5", "0.6"]
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-
-
 def _at(columns, *args, code=0):
     r = run(*args, env={"COLUMNS": str(columns)})
     assert r.exit_code == code, r.stderr
@@ -59,7 +54,7 @@ def test_jacobian_between_two_feet_is_pinocchio_s(frame):
     model, data = _model(ANYMAL)
     q = [0.3, -0.4, 0.5, 0.2, 0.6, -0.7]
     (obj,) = _objects("jacobian", erd(ANYMAL), "--base", "LF_FOOT", "--tip", "RH_FOOT", "--frame", frame, *q)
-    chain = screwcli.load(erd(ANYMAL), base="LF_FOOT", tip="RH_FOOT", cache=False)
+    chain = screwcli.load(erd(ANYMAL), base="LF_FOOT", tip="RH_FOOT")
     assert obj["joints"] == ["LF_KFE", "LF_HFE", "LF_HAA", "RH_HAA", "RH_HFE", "RH_KFE"]
     g, *Js = reference(model, data, _pin_q(model, chain, q), "LF_FOOT", "RH_FOOT")
     J = _columns(model, chain, Js[("spatial", "body", "hybrid").index(frame)])
@@ -92,7 +87,7 @@ def test_every_leaf_against_pinocchio():
                     "HR_HFE=-0.4", "--frame", "body")
     assert [o["tip"] for o in objs] == ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
     for o in objs:
-        chain = screwcli.load(erd(SOLO), tip=o["tip"], cache=False)
+        chain = screwcli.load(erd(SOLO), tip=o["tip"])
         _, _, Jb, _ = reference(model, data, _pin_q(model, chain, o["q"]), "base_link", o["tip"])
         np.testing.assert_allclose(o["jacobian"], _columns(model, chain, Jb), atol=1e-11, rtol=0)
     assert objs[0]["q"] == [0.0, 0.0, 0.5] and objs[3]["q"] == [0.0, -0.4, 0.0]

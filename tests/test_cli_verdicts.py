@@ -22,10 +22,6 @@ from screwcli.cli.options import MEASURE_NAMES, complete_joint, complete_measure
 NEAR = ["ur5", "0", "-60", "0.001", "-90", "90", "0", "--deg"]
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cli-cache"))
-
 
 @pytest.fixture(scope="module")
 def ur5():

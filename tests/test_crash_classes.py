@@ -30,7 +30,7 @@ def _two(xyz2: str = "0 0 0", kind2: str = "revolute") -> str:
 
 
 def invoke(*args):
-    res = CliRunner().invoke(cli, [str(a) for a in args], env={"SCREW_NO_CACHE": "1", "COLUMNS": "80"})
+    res = CliRunner().invoke(cli, [str(a) for a in args], env={"COLUMNS": "80"})
     assert "this is a bug" not in res.output and "Traceback" not in res.output, res.output
     assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
     return res

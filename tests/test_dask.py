@@ -48,12 +48,12 @@ def client(cluster):
 
 @pytest.fixture(scope="module")
 def ur5():
-    return screwcli.load("ur5", cache=False)
+    return screwcli.load("ur5")
 
 
 @pytest.fixture(scope="module")
 def panda():
-    return screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_hand", cache=False)
+    return screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_hand")
 
 
 CASES = [  # (samples, options, task sizes)
@@ -115,7 +115,7 @@ def test_a_worker_killed_mid_scan_is_replaced_and_the_report_is_the_same(client,
 def test_scan_many_is_each_robots_scan(client, ur5, panda):
     options = {"seed": 3, "worst": 2, "batch": 2048}
     planar = str(REPO / "robots" / "planar_2r.urdf")
-    alone = [text(scan(c, 3000, **options)) for c in (ur5, panda, screwcli.load(planar, cache=False))]
+    alone = [text(scan(c, 3000, **options)) for c in (ur5, panda, screwcli.load(planar))]
     assert [text(r) for r in scan_many([ur5, panda, planar], 3000, **options)] == alone
     assert [text(r) for r in scan_many([ur5, panda, planar], 3000, client=client, task=1024, **options)] == alone
 
@@ -123,14 +123,14 @@ def test_scan_many_is_each_robots_scan(client, ur5, panda):
 def test_a_local_scan_imports_no_dask():
     code = ("import sys, screwcli\n"
             "from screwcli.analysis.scan import scan, scan_many\n"
-            "c = screwcli.load('planar_2r', cache=False)\n"
+            "c = screwcli.load('planar_2r')\n"
             "scan(c, 100); scan_many([c, c], 100)\n"
             "from screwcli.cli import cli\n"
             "from click.testing import CliRunner\n"
             "assert CliRunner().invoke(cli, ['scan', 'planar_2r', '-n', '100', '--json']).exit_code == 0\n"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                       env={**os.environ, "SCREW_NO_CACHE": "1"})
+                       env=os.environ)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
 

@@ -361,7 +361,7 @@ def test_exit_codes_through_a_real_shell_tell_1_from_2(tmp_path):
     b = edited(tmp_path, UR5_TEXT, ('<joint name="elbow_joint" type="revolute">',
                                     '<joint name="elbow" type="revolute">'))
     screw = os.path.join(os.path.dirname(sys.executable), "screw")
-    env = {**os.environ, "SCREW_NO_CACHE": "1"}
+    env = dict(os.environ)
 
     def shell(a, c):
         line = f'"{screw}" diff "{a}" "{c}" --samples 10 > /dev/null 2>&1; r=$?; [ $r -eq 1 ] && echo changed; exit $r'

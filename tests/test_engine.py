@@ -42,7 +42,7 @@ def _expm_partials(chain, theta):
 @pytest.fixture(scope="module", params=ROBOTS, ids=lambda r: r[0].rsplit("/", 1)[-1])
 def chain(request):
     robot, tip = request.param
-    return screwcli.load(robot, tip=tip, cache=False)
+    return screwcli.load(robot, tip=tip)
 
 
 @pytest.mark.parametrize("shape", [(), (1,), (3, 1, 2)])
@@ -124,7 +124,7 @@ def test_every_exposed_array_is_read_only(chain):
 
 def test_the_chain_keeps_its_own_copy():
     """An array handed to the constructor may change afterwards: the chain (and its fk) do not."""
-    chain = screwcli.load("planar_2r", cache=False)
+    chain = screwcli.load("planar_2r")
     d = chain.to_dict()
     home = np.array(d["home"])
     d["home"] = home
@@ -137,7 +137,7 @@ def test_the_chain_keeps_its_own_copy():
 
 def test_threads_need_no_warm_up_call():
     """A chain fresh from its data, first called from eight threads at once, answers as one thread does."""
-    source = screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_rightfinger", cache=False)
+    source = screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_rightfinger")
     qs = [np.random.default_rng(seed).uniform(-2, 2, (50, source.n)) for seed in range(8)]
     expected = [source.fk_jacobian_twists(q, "body") for q in qs]
     fresh = Chain.from_dict(source.to_dict())

@@ -137,7 +137,7 @@ def test_mutants_raise_only_screw_error_and_check_agrees_with_load(tmp_path, chu
         path.write_bytes(data)
         p = str(path)
         where = f"mutant {i} (seed {SEED})"
-        chain, err = _outcome(screwcli.load, p, cache=False)
+        chain, err = _outcome(screwcli.load, p)
         report, rerr = _outcome(validate.check, p)
         assert rerr is None, f"{where}: check raised {rerr}"  # a file that reads is always reported on
         if chain is not None:
@@ -146,13 +146,13 @@ def test_mutants_raise_only_screw_error_and_check_agrees_with_load(tmp_path, chu
             assert err is not None, f"{where}: check refuses the file, load does not"
             continue
         for base, tip in report.chains_checked[:2]:
-            got, e = _outcome(screwcli.load, p, base=base, tip=tip, cache=False)
+            got, e = _outcome(screwcli.load, p, base=base, tip=tip)
             assert e is None, f"{where}: check built {base}->{tip}, load says {e}"
         links = sorted({x for j in (chain.all_links if chain else ()) for x in [j]} or _links(data))
         if not links:
             continue
         tip = links[int(u * len(links))]
-        got, e = _outcome(screwcli.load, p, tip=tip, cache=False)
+        got, e = _outcome(screwcli.load, p, tip=tip)
         rep, e2 = _outcome(validate.check, p, tip=tip)
         if e2 is not None:
             assert e is not None, f"{where}: check(tip={tip}) raised {e2}, load did not"

@@ -84,8 +84,8 @@ def test_export_python_of_a_hostile_urdf_runs_nothing(tmp_path, robot):
     stem = "coding: utf-7 " + names[3].replace("/", "_")  # a robot without a name is named after its file
     path = tmp_path / f"{stem}.urdf"
     path.write_bytes(urdf(names, robot=robot))
-    chain = screwcli.load(str(path), cache=False)
-    res = CliRunner().invoke(cli, ["export", str(path), "--format", "python", "--no-cache"])
+    chain = screwcli.load(str(path))
+    res = CliRunner().invoke(cli, ["export", str(path), "--format", "python"])
     assert res.exit_code == 0, res.output
     _check_python(res.output)
     got = _run(tmp_path, res.output)
@@ -112,7 +112,7 @@ def test_dot_carries_hostile_names_as_labels(tmp_path):
     names = xml_names()
     path = tmp_path / "h.urdf"
     path.write_bytes(urdf(names, robot=names[0]))
-    res = CliRunner().invoke(cli, ["info", str(path), "--dot", "--no-cache"])
+    res = CliRunner().invoke(cli, ["info", str(path), "--dot"])
     assert res.exit_code == 0, res.output
     body = res.output.splitlines()
     assert body[0] == "digraph robot {" and body[-1] == "}"
@@ -132,7 +132,7 @@ def test_svg_of_hostile_names_is_well_formed_xml(tmp_path):
     path = tmp_path / "h.urdf"
     path.write_bytes(urdf(names, robot=names[0]))
     out = tmp_path / "h.svg"
-    res = CliRunner().invoke(cli, ["draw", str(path), "-o", str(out), "--no-cache"])
+    res = CliRunner().invoke(cli, ["draw", str(path), "-o", str(out)])
     assert res.exit_code == 0, res.output
     root = etree.parse(str(out), etree.XMLParser(resolve_entities=False, no_network=True)).getroot()
     assert root.tag.endswith("svg")
@@ -154,11 +154,11 @@ def test_csv_names_cannot_start_a_formula(tmp_path):
     names = xml_names()
     path = tmp_path / "h.urdf"
     path.write_bytes(urdf(names, robot="r"))
-    chain = screwcli.load(str(path), cache=False)
+    chain = screwcli.load(str(path))
     q = ["-0.5"] * chain.n
     for args in (["info", str(path)], ["fk", str(path), *q], ["jacobian", str(path), *q],
                  ["singular", str(path), *q], ["check", str(path)]):
-        res = CliRunner().invoke(cli, [*args, "--csv", *(["--no-cache"] if args[0] != "check" else [])])
+        res = CliRunner().invoke(cli, [*args, "--csv"])
         assert res.exit_code in (0, 1), (args, res.output)
         rows = _cells(res.stdout)
         for row in rows:
@@ -167,7 +167,7 @@ def test_csv_names_cannot_start_a_formula(tmp_path):
                     float(cell)  # only a number may start with - or +
         if args[0] == "fk":
             assert rows[1][0] == "-0.5"  # a number stays a number
-    header = _cells(CliRunner().invoke(cli, ["fk", str(path), *q, "--csv", "--no-cache"]).stdout)[0]
+    header = _cells(CliRunner().invoke(cli, ["fk", str(path), *q, "--csv"]).stdout)[0]
     for name, cell in zip(chain.joint_names, header, strict=False):
         assert cell == ("'" + name if name[:1] in FORMULA else name)
 
@@ -203,10 +203,9 @@ def test_scan_prints_quoted_commands(tmp_path):
     names = [n for n in xml_names() if "\n" in n or "'" in n][:3]
     path = tmp_path / "h.urdf"
     path.write_bytes(urdf(names, robot="r"))
-    chain = screwcli.load(str(path), cache=False)
+    chain = screwcli.load(str(path))
     assert "\n" in chain.tip or "'" in chain.tip
-    res = CliRunner(env={"COLUMNS": "80"}).invoke(cli, ["scan", str(path), "--samples", "20", "--tip", chain.tip,
-                                                        "--no-cache"])
+    res = CliRunner(env={"COLUMNS": "80"}).invoke(cli, ["scan", str(path), "--samples", "20", "--tip", chain.tip])
     assert res.exit_code in (0, 1), res.output
     commands: list[list[str]] = []
     for ln in res.stdout.splitlines():

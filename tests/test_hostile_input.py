@@ -27,11 +27,8 @@ MEMORY = 3 << 30  # bytes of address space: a read that does not stop fails here
 
 
 @pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    """A model cache shared by this module's processes (each robot is parsed by yourdfpy once)."""
-    e = dict(os.environ, SCREW_CACHE_DIR=str(tmp_path_factory.mktemp("hostile-cache")), NO_COLOR="1")
-    e.pop("SCREW_NO_CACHE", None)
-    return e
+def env():
+    return dict(os.environ, NO_COLOR="1")
 
 
 def _limit():

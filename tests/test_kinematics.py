@@ -228,7 +228,7 @@ def test_textbook_closed_forms(name):
 # ---------------------------------------------------------------------------------------------- shapes
 @pytest.fixture(scope="module")
 def panda():
-    return screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_hand", cache=False)
+    return screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_hand")
 
 
 @pytest.mark.parametrize("shape", [(), (7,), (2, 3), (1,), (3, 1, 2)])

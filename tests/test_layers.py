@@ -13,14 +13,16 @@ PACKAGE = Path(__file__).resolve().parent.parent / "screwcli"
 
 # The folders are the layers, lower number = lower layer; the few top-level modules are the ground floor.
 # The kinematics layer works on arrays only (the POE engine, measures, subproblems, numeric IK), so the model
-# (reading a URDF into a Chain) sits above it and calls it; the analyses take a Chain.
+# (reading a URDF into a Chain) sits above it and calls it; the analyses take a Chain. The visual model (meshes,
+# through yourdfpy and trimesh) sits above them all, so nothing kinematic can reach it.
 LAYERS = {
-    "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "_deferred": 0,
+    "errors": 0, "constants": 0, "_array": 0, "_parallel": 0, "_deferred": 0, "_interrupts": 0,
     "lie": 1,
     "kinematics": 2,
     "model": 3,
     "analysis": 4,
-    "cli": 5, "__main__": 5,
+    "visual": 5,
+    "cli": 6, "__main__": 6,
 }
 
 
@@ -167,3 +169,23 @@ def test_no_module_name_twice():
         if path.name != "__init__.py" and path.parent != PACKAGE / "cli" / "commands":
             names.setdefault(path.stem, []).append(name)
     assert {k: v for k, v in names.items() if len(v) > 1} == {}
+
+
+def _heavy_imports(path: Path) -> set[str]:
+    """yourdfpy or trimesh, imported by ``path``: an import statement, importlib, or a deferred(...) name."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            names = [node.module]
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            names = [node.value]  # importlib.import_module("trimesh"), deferred("yourdfpy")
+        found.update(n.split(".")[0] for n in names if n.split(".")[0] in ("yourdfpy", "trimesh"))
+    return found
+
+
+def test_only_the_visual_layer_imports_yourdfpy_or_trimesh():
+    importers = {str(p.relative_to(PACKAGE)) for p in SOURCES if _heavy_imports(p)}
+    assert importers and all(p.startswith("visual/") for p in importers), importers

@@ -32,7 +32,7 @@ SLIDES = """<robot name="slides"><link name="a"/><link name="b"/><link name="c"/
 def slides(tmp_path_factory):
     path = tmp_path_factory.mktemp("limits") / "slides.urdf"
     path.write_text(SLIDES)
-    return screwcli.load(str(path), cache=False)
+    return screwcli.load(str(path))
 
 
 big = st.floats(min_value=-MAX_MAGNITUDE, max_value=MAX_MAGNITUDE, allow_nan=False)

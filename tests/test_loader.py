@@ -1,10 +1,9 @@
-"""The loader refuses every bad file with one clear line, and the model cache is never trusted blindly."""
+"""The loader refuses every bad file with one clear line."""
 
 from __future__ import annotations
 
 import io
 import json
-import os
 import subprocess
 import sys
 import threading
@@ -14,7 +13,7 @@ import pytest
 from conftest import erd
 
 import screwcli
-from screwcli.model import cache, source
+from screwcli.model import source
 
 UR5 = erd("ur_description/urdf/ur5_robot.urdf")
 PANDA = erd("panda_description/urdf/panda.urdf")
@@ -262,93 +261,23 @@ def test_package_uris_and_missing_meshes_do_not_matter(tmp_path):
     assert load_text(tmp_path, robot(body)).n == 1
 
 
-# ---------------------------------------------------------------------------------------------- the cache
-def _entries():
-    return sorted(p for p in cache.directory().glob("*.json"))
-
-
-def test_cache_hit_and_miss():
-    a = screwcli.load(UR5, tip="tool0")
-    assert len(_entries()) == 1
-    b = screwcli.load(UR5, tip="tool0")
-    assert len(_entries()) == 1
-    assert b.joint_names == a.joint_names
-    np.testing.assert_array_equal(b.twists, a.twists)
-    np.testing.assert_array_equal(b.home, a.home)
-    np.testing.assert_array_equal(b.link_homes, a.link_homes)
-    assert b.limits == a.limits and b.tree == a.tree
-    screwcli.load(UR5, tip="ee_link")  # another tip is another entry
-    assert len(_entries()) == 2
-
-
-def test_cache_entry_is_exact_json():
+# ---------------------------------------------------------------------------------------------- no yourdfpy
+def test_a_chain_round_trips_through_json_exactly():
+    """Chain.to_dict is what a scan's workers rebuild the chain from: JSON keeps every bit."""
     a = screwcli.load(PANDA, tip="panda_rightfinger")
-    (entry,) = _entries()
-    chain = screwcli.Chain.from_dict(json.loads(entry.read_text())["chain"])
+    chain = screwcli.Chain.from_dict(json.loads(json.dumps(a.to_dict())))
     q = np.linspace(-1, 1, a.n)
     np.testing.assert_array_equal(chain.fk(q), a.fk(q))
     assert chain.joints == a.joints
 
 
-def test_no_load_imports_yourdfpy(tmp_path):
-    env = dict(os.environ, SCREW_CACHE_DIR=str(tmp_path))
+def test_no_load_imports_yourdfpy():
     code = f"import sys, screwcli; screwcli.load({UR5!r}, tip='tool0'); print('yourdfpy' in sys.modules)"
-    cold = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    warm = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    assert cold.stdout.strip() == "False" and warm.stdout.strip() == "False"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.strip() == "False"
 
 
-@pytest.mark.parametrize(
-    "garbage", [b"", b"{not json", b'{"format": 1}', b"[1, 2]", b'{"format": 1, "version": "0.1.0"}']
-)
-def test_corrupt_entry_is_rebuilt(garbage):
-    screwcli.load(UR5, tip="tool0")
-    (entry,) = _entries()
-    good = json.loads(entry.read_text())
-    entry.write_bytes(garbage)
-    assert screwcli.load(UR5, tip="tool0").n == 6
-    assert json.loads(entry.read_text()) == good
-
-
-def test_tampered_entry_with_the_right_header_is_still_checked():
-    screwcli.load(UR5, tip="tool0")
-    (entry,) = _entries()
-    d = json.loads(entry.read_text())
-    d["chain"]["home"] = [[1, 2], [3]]
-    entry.write_text(json.dumps(d))
-    assert screwcli.load(UR5, tip="tool0").home.shape == (4, 4)
-
-
-def test_version_change_misses(monkeypatch):
-    screwcli.load(UR5, tip="tool0")
-    monkeypatch.setattr(cache, "__version__", "999.0")
-    screwcli.load(UR5, tip="tool0")
-    assert len(_entries()) == 2
-
-
-def test_edited_file_misses(tmp_path):
-    path = tmp_path / "r.urdf"
-    path.write_text(robot(links("a", "b") + joint("j", "a", "b")))
-    assert screwcli.load(str(path)).twists[0, 5] == 1
-    path.write_text(robot(links("a", "b") + joint("j", "a", "b", axis="1 0 0")))
-    assert screwcli.load(str(path)).twists[0, 3] == 1
-
-
-def test_bypass(monkeypatch):
-    monkeypatch.setenv("SCREW_NO_CACHE", "1")
-    screwcli.load(UR5, tip="tool0")
-    screwcli.load(UR5, tip="tool0", cache=False)
-    assert _entries() == []
-
-
-def test_unwritable_cache_is_not_an_error(tmp_path, monkeypatch):
-    blocker = tmp_path / "file"
-    blocker.write_text("not a directory")
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(blocker / "cache"))
-    assert screwcli.load(UR5, tip="tool0").n == 6
-
-
-def test_concurrent_writers():
+def test_concurrent_loads():
     errors = []
 
     def work():
@@ -364,9 +293,6 @@ def test_concurrent_writers():
     for t in threads:
         t.join()
     assert not errors
-    (entry,) = _entries()
-    assert json.loads(entry.read_text())["chain"]["tip"] == "tool0"
-    assert not list(cache.directory().glob(".*.tmp"))
 
 
 # ---------------------------------------------------------------------------------------------- names

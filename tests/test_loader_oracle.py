@@ -114,10 +114,10 @@ def test_origins_and_link_poses_are_yourdfpys(path):
 def test_default_chain_is_yourdfpys(name):
     """The chain a robot name loads: every link's home pose, and the tip at a random q, as yourdfpy's graph."""
     try:
-        chain = loader.load(name, cache=False)
+        chain = loader.load(name)
     except loader.URDFError as e:  # a name without a default tip (a drone's rotors): its best candidate
         assert e.code == "several_tips"
-        chain = loader.load(name, tip=e.candidates[0][0], cache=False)
+        chain = loader.load(name, tip=e.candidates[0][0])
     model = _yourdfpy(str(robots.resolve(name)[0]))
     for link, pose in zip(chain.links, chain.link_homes, strict=True):
         np.testing.assert_allclose(pose, model.get_transform(link, chain.base), atol=1e-12, rtol=0, err_msg=link)
@@ -144,7 +144,7 @@ KINEMATIC = [
 
 @pytest.mark.parametrize("args", KINEMATIC, ids=[a[0] for a in KINEMATIC])
 def test_kinematic_commands_never_import_yourdfpy_or_trimesh(args, tmp_path):
-    env = {**os.environ, "NO_COLOR": "1", "COLUMNS": "80", "SCREW_NO_CACHE": "1"}
+    env = {**os.environ, "NO_COLOR": "1", "COLUMNS": "80"}
     r = subprocess.run([sys.executable, "-X", "importtime", "-m", "screwcli", *args], capture_output=True,
                        text=True, timeout=120, env=env, cwd=tmp_path, stdin=subprocess.DEVNULL)
     imported = [line.rsplit("|", 1)[-1].strip() for line in r.stderr.splitlines() if line.startswith("import time:")]

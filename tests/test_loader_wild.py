@@ -47,7 +47,7 @@ def write(tmp_path, text, name="robot.urdf"):
 
 
 def load(tmp_path, text, **kw):
-    return screwcli.load(write(tmp_path, text), cache=False, **kw)
+    return screwcli.load(write(tmp_path, text), **kw)
 
 
 def refused(tmp_path, text, match, **kw):
@@ -274,7 +274,7 @@ def test_check_lists_every_broken_mimic(tmp_path):
     body += joint("m2", "l2", "f2", extra='<mimic joint="j3"/>')  # j3 is fixed
     body += joint("m3", "l2", "f3", extra='<mimic joint="m4"/>') + joint("m4", "l2", "f4", extra='<mimic joint="m3"/>')
     path = write(tmp_path, robot(body))
-    assert screwcli.load(path, tip="tool", cache=False).n == 2
+    assert screwcli.load(path, tip="tool").n == 2
     rep = validate.check(path)
     assert {(f.code, f.joint) for f in rep.errors} == {("broken_mimic", j) for j in ("m1", "m2", "m3", "m4")}
     msgs = " | ".join(f.message for f in rep.errors)
@@ -292,7 +292,7 @@ def test_mimic_across_kinds_matches_yourdfpy(tmp_path, slave_kind, master_kind, 
                   extra=f'<mimic joint="master" multiplier="{mult}" offset="0.01"/>')
     body += joint("end", "l2", "tool", kind="fixed", origin='xyz="0 0 0.3"')
     path = write(tmp_path, robot(body))
-    chain = screwcli.load(path, cache=False)
+    chain = screwcli.load(path)
     assert chain.joint_names == ("master",) and chain.variable_kinds == (master_kind,)
     model = yourdfpy.URDF.load(path, build_scene_graph=True, load_meshes=False)
     for q in (0.0, 0.7, -0.4):

@@ -102,7 +102,7 @@ CJK = """<robot name="\u4e2d\u6587"><link name="\u5e95\u5ea7"/><link name="\u624
 def test_missing_glyphs_are_one_warning(tmp_path, args):
     urdf = tmp_path / "cjk.urdf"
     urdf.write_text(CJK, encoding="utf-8")
-    res = CliRunner().invoke(cli, [a.format(u=urdf, d=tmp_path) for a in args], env={"SCREW_NO_CACHE": "1"})
+    res = CliRunner().invoke(cli, [a.format(u=urdf, d=tmp_path) for a in args])
     assert res.exit_code == 0, res.output
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("screw: warning: the picture's font"), lines

@@ -36,10 +36,8 @@ def robot(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    e = dict(os.environ, SCREW_CACHE_DIR=str(tmp_path_factory.mktemp("enc-cache")), NO_COLOR="1", COLUMNS="100")
-    e.pop("SCREW_NO_CACHE", None)
-    return e
+def env():
+    return dict(os.environ, NO_COLOR="1", COLUMNS="100")
 
 
 def run(env, *args, encoding=None, stderr=subprocess.PIPE, **kw):

@@ -354,7 +354,7 @@ for args in (["--help"], *[[c, "--help"] for c in cli.list_commands(None)], ["fk
 print("MPL", "matplotlib" in sys.modules)
 """
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                       env={**os.environ, "SCREW_NO_CACHE": "1"})
+                       env=os.environ)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "MPL False"
 

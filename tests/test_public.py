@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 import sys
@@ -30,14 +29,12 @@ def test_import_is_cheap_and_every_name_resolves():
     assert out.split() == ["[]", "[]"]
 
 
-def test_a_warm_load_imports_none_of_the_deferred_modules(tmp_path):
-    """Served by the model cache, load() needs neither lxml nor yourdfpy nor urllib (screwcli/_deferred.py)."""
-    env = {**os.environ, "SCREW_CACHE_DIR": str(tmp_path)}
+def test_a_load_imports_only_lxml_of_the_deferred_modules():
+    """load() parses with lxml and needs neither yourdfpy nor urllib nor a thread pool (screwcli/_deferred.py)."""
     heavy = ("lxml", "yourdfpy", "urllib.request", "importlib.resources", "concurrent.futures")
     code = f"import sys, screwcli; screwcli.load('ur5'); print(sorted(m for m in {heavy} if m in sys.modules))"
-    cold = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
-    warm = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
-    assert "lxml" in cold and "yourdfpy" not in cold and warm.strip() == "[]"
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+    assert out.strip() == "['lxml']"
 
 
 def test_every_top_level_module_is_ground_floor():

@@ -103,7 +103,7 @@ def test_what_pinocchio_reads_screw_accepts_and_agrees_with(path):
     data = model.createData()
     rng = np.random.default_rng(len(path.name))
     for base, tip in report.chains_checked[:8]:
-        chain = screwcli.load(str(path), base=base, tip=tip, cache=False)
+        chain = screwcli.load(str(path), base=base, tip=tip)
         for trial in range(2):
             q = rng.uniform(-1, 1, chain.n) if trial else np.zeros(chain.n)
             pin.framesForwardKinematics(model, data, _pinocchio_q(model, chain, q))

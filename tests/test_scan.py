@@ -31,26 +31,26 @@ L1, L2 = 0.5, 0.3  # robots/planar_2r.urdf
 
 @pytest.fixture(scope="module")
 def panda():
-    return screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_hand", cache=False)
+    return screwcli.load(erd("panda_description/urdf/panda.urdf"), tip="panda_hand")
 
 
 @pytest.fixture(scope="module")
 def ur5():
-    return screwcli.load(erd("ur_description/urdf/ur5_robot.urdf"), tip="tool0", cache=False)
+    return screwcli.load(erd("ur_description/urdf/ur5_robot.urdf"), tip="tool0")
 
 
 @pytest.fixture(scope="module")
 def planar():
-    return screwcli.load(str(BUNDLED / "planar_2r.urdf"), cache=False)
+    return screwcli.load(str(BUNDLED / "planar_2r.urdf"))
 
 
 @pytest.fixture(scope="module")
 def collinear():
-    return screwcli.load(str(BUNDLED / "collinear_2r.urdf"), cache=False)
+    return screwcli.load(str(BUNDLED / "collinear_2r.urdf"))
 
 
 def load(name: str, **kw):
-    return screwcli.load(str(BUNDLED / f"{name}.urdf"), cache=False, **kw)
+    return screwcli.load(str(BUNDLED / f"{name}.urdf"), **kw)
 
 
 def urdf(tmp_path, body: str) -> str:
@@ -282,7 +282,7 @@ def test_plan_uses_limits_and_pi_where_there_are_none(tmp_path, panda):
     assert p.varied == tuple(range(7))
     np.testing.assert_array_equal(p.lower, panda.lower)
     np.testing.assert_array_equal(p.upper, panda.upper)
-    chain = screwcli.load(urdf(tmp_path, LIMITLESS), cache=False)
+    chain = screwcli.load(urdf(tmp_path, LIMITLESS))
     with pytest.raises(ScrewError, match=r"prismatic without limits.*--set slide=VALUE.*--vary"):
         plan(chain)
     p = plan(chain, fixed={"slide": 0.1})

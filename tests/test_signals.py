@@ -1,11 +1,12 @@
 """Signals, in real processes: SIGINT at any moment ends the run with one line and exit code 130 (even while a
-library that swallows KeyboardInterrupt is being imported); SIGTERM ends it as SIGTERM would; neither leaves a
-partial model-cache entry. Every process runs under a time limit, so a regression fails instead of hanging."""
+module is being imported); SIGTERM ends it as SIGTERM would. Every process runs under a time limit, so a
+regression fails instead of hanging."""
 
 from __future__ import annotations
 
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -31,14 +32,8 @@ def _default_signals() -> None:
         signal.signal(s, signal.SIG_DFL)
 
 
-def _env(cache_dir: Path | None = None) -> dict:
-    env = dict(os.environ, NO_COLOR="1")
-    if cache_dir is None:
-        env["SCREW_NO_CACHE"] = "1"
-    else:
-        env.pop("SCREW_NO_CACHE", None)
-        env["SCREW_CACHE_DIR"] = str(cache_dir)
-    return env
+def _env() -> dict:
+    return dict(os.environ, NO_COLOR="1")
 
 
 def _interrupt_after(cmd, delay: float, signum=signal.SIGINT, env=None, stdin=subprocess.DEVNULL):
@@ -47,7 +42,9 @@ def _interrupt_after(cmd, delay: float, signum=signal.SIGINT, env=None, stdin=su
                          preexec_fn=_default_signals)
     try:
         time.sleep(delay)
-        running = p.poll() is None
+        # running: not ended, and not yet answering (a command that has written to stdout is done with its
+        # work; a signal then arrives as it exits, and tells nothing)
+        running = p.poll() is None and not select.select([p.stdout], [], [], 0)[0]
         if running:
             p.send_signal(signum)
         out, err = p.communicate(timeout=TIMEOUT)
@@ -57,8 +54,7 @@ def _interrupt_after(cmd, delay: float, signum=signal.SIGINT, env=None, stdin=su
     return running, p.returncode, out.decode(), err.decode()
 
 
-# Send SIGINT to ourselves at the moment trimesh imports trimesh.voxel, inside its
-# `try: from . import voxel / except BaseException`: a KeyboardInterrupt raised there would be swallowed.
+# Send SIGINT to ourselves at the moment a module is imported (the signal arrives inside the import).
 TRIP = """
 import os, signal, sys
 class Trip:
@@ -73,10 +69,18 @@ main()
 """
 
 
+def test_sigint_during_the_import_of_trimesh_which_swallows_it():
+    """check --meshes imports trimesh inside a critical section: its import catches BaseException (around
+    trimesh.voxel), so the signal is held until the import returns, then ends the run as anywhere else."""
+    code = TRIP.format(module="trimesh.voxel", args=["check", "ur5", "--meshes"])
+    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=TIMEOUT,
+                       preexec_fn=_default_signals)
+    assert (r.returncode, r.stderr, r.stdout) == (130, "screw: error: interrupted\n", "")
+
+
 @pytest.mark.parametrize("module", ["numpy.linalg", "lxml.etree"])
 def test_sigint_during_an_import(module):
-    """A kinematic command imports neither yourdfpy nor trimesh (whose import swallowed the signal: see
-    test_sigint_during_an_import_that_swallows_it); a signal during the imports it does make is one line too."""
+    """A signal inside an import (numpy's, lxml's) ends the run with one line, as anywhere else."""
     code = TRIP.format(module=module, args=["info", "planar_2r"])
     r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=TIMEOUT,
                        preexec_fn=_default_signals)
@@ -91,19 +95,18 @@ def test_sigint_at_any_moment_of_a_cold_start():
     (killed by SIGINT after its work was done) tells nothing and is skipped.
     """
     samples = []
-    for delay in (0.3, 0.5, 0.7):
+    for delay in (0.3, 0.5, 0.7, 1.0, 1.4):  # the later ones still inside the scan, on a busy machine too
         running, code, out, err = _interrupt_after([SCREW, "scan", "talos", "-n", "200000"], delay, env=_env())
         if running and code != -signal.SIGINT:
-            samples.append((delay, code, err))
+            samples.append((delay, code, err, out[-300:]))
     assert len(samples) >= 2, "the command ended before the signals; use a slower one"
-    for delay, code, err in samples:
-        assert (code, err) == (130, "screw: error: interrupted\n"), delay
+    for delay, code, err, out in samples:
+        assert (code, err) == (130, "screw: error: interrupted\n"), (delay, out)
 
 
-def test_sigint_while_waiting_for_input_is_one_line(tmp_path):
+def test_sigint_while_waiting_for_input_is_one_line():
     """A plain Ctrl-C while screw waits on a pipe: one line, no blank line before it (click's Abort prints one)."""
-    env = _env(tmp_path / "cache")
-    subprocess.run([SCREW, "fk", "planar_2r", "--home"], env=env, capture_output=True, check=True, timeout=TIMEOUT)
+    env = _env()
     r, w = os.pipe()
     try:
         running, code, out, err = _interrupt_after([SCREW, "fk", "planar_2r", "--input", "-", "--json"], 2.0,
@@ -123,52 +126,6 @@ def test_sigterm_ends_as_sigterm():
         os.close(r)
         os.close(w)
     assert running and (code, err) == (-signal.SIGTERM, "")
-
-
-# Deliver a signal to ourselves in the middle of writing a cache entry (just before it is renamed into place).
-MID_WRITE = """
-import os, signal, sys
-real = os.replace
-def replace(*a, **k):
-    os.kill(os.getpid(), signal.{sig})
-    return real(*a, **k)
-os.replace = replace
-sys.argv = ["screw", "info", "planar_2r", "--json"]
-from screwcli.cli import main
-main()
-"""
-
-
-def _cache_is_whole(d: Path) -> list[str]:
-    """Names of the files in ``d``; every entry must be complete JSON of the current format."""
-    names = sorted(p.name for p in d.iterdir()) if d.exists() else []
-    for name in names:
-        assert name.endswith(".json") and not name.startswith("."), names
-        entry = json.loads((d / name).read_text())
-        assert entry["chain"]["robot"] == "planar_2r"
-    return names
-
-
-@pytest.mark.parametrize("sig, code", [("SIGTERM", -signal.SIGTERM), ("SIGINT", 130), ("SIGHUP", -signal.SIGHUP)])
-def test_a_signal_during_a_cache_write_leaves_no_partial_entry(tmp_path, sig, code):
-    d = tmp_path / "cache"
-    r = subprocess.run([sys.executable, "-c", MID_WRITE.format(sig=sig)], env=_env(d), preexec_fn=_default_signals,
-                       capture_output=True,
-                       text=True, timeout=TIMEOUT)
-    assert r.returncode == code, r.stderr
-    assert r.stderr == ("screw: error: interrupted\n" if sig == "SIGINT" else "")
-    assert len(_cache_is_whole(d)) == 1  # the write finished, then the signal was taken
-
-
-def test_sigterm_at_any_moment_leaves_the_cache_whole(tmp_path):
-    d = tmp_path / "cache"
-    for delay in (0.3, 0.8, 1.3):
-        running, code, out, err = _interrupt_after([SCREW, "info", "planar_2r", "--json"], delay,
-                                                   signum=signal.SIGTERM, env=_env(d))
-        assert code in (0, -signal.SIGTERM) and err == "", (delay, code, err)
-        _cache_is_whole(d)
-        for p in d.glob("*.json") if d.exists() else ():
-            p.unlink()
 
 
 def test_python_m_screwcli_is_the_console_script():

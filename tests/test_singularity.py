@@ -80,12 +80,12 @@ def with_singular_values(s, n):
 
 @pytest.fixture(scope="module")
 def ur5():
-    return screwcli.load(erd("ur_description/urdf/ur5_robot.urdf"), tip="tool0", cache=False)
+    return screwcli.load(erd("ur_description/urdf/ur5_robot.urdf"), tip="tool0")
 
 
 @pytest.fixture(scope="module")
 def elbow():
-    return screwcli.load(str(BUNDLED / "elbow.urdf"), tip="tool", cache=False)
+    return screwcli.load(str(BUNDLED / "elbow.urdf"), tip="tool")
 
 
 # ---------------------------------------------------------------------------------------------- where things live
@@ -204,7 +204,7 @@ def test_planar_2r_translational_yoshikawa(tmp_path):
     l1, l2 = 0.5, 0.3
     path = write_urdf(tmp_path, "planar2r", [("j1", "revolute", (0, 0, 0), (0, 0, 1), ""),
                                              ("j2", "revolute", (l1, 0, 0), (0, 0, 1), "")], tool=(l2, 0, 0))
-    chain = screwcli.load(path, cache=False)
+    chain = screwcli.load(path)
     theta = RNG.uniform(-3, 3, size=(40, 2))
     theta[:3, 1] = [0.0, np.pi / 2, -np.pi / 2]
     J = chain.jacobian(theta, "hybrid")
@@ -348,7 +348,7 @@ def test_two_collinear_joints_are_singular_everywhere(tmp_path):
     path = write_urdf(tmp_path, "collinear", [("j1", "revolute", (0, 0, 0), (0, 0, 1), ""),
                                               ("j2", "revolute", (0, 0, 0.4), (0, 0, 1), ""),
                                               ("j3", "revolute", (0, 0.5, 0), (1, 0, 0), "")], tool=(0, 0.3, 0))
-    chain = screwcli.load(path, cache=False)
+    chain = screwcli.load(path)
     q = RNG.uniform(-3, 3, size=(50, 3))
     r = analyze(chain, q)
     assert r.full_rank == 3
@@ -363,7 +363,7 @@ def test_mimic_pair_on_one_axis_is_not_a_case(tmp_path):
                                           ("j2", "revolute", (0, 0, 0.4), (0, 0, 1),
                                            '<mimic joint="j1" multiplier="2"/>'),
                                           ("j3", "revolute", (0, 0.5, 0), (1, 0, 0), "")], tool=(0, 0.3, 0))
-    chain = screwcli.load(path, cache=False)
+    chain = screwcli.load(path)
     assert chain.joint_names == ("j1", "j3")
     r = analyze(chain, RNG.uniform(-3, 3, size=(20, 2)))
     assert r.full_rank == 2 and not r.singular.any()
@@ -374,7 +374,7 @@ def test_chain_without_variables(tmp_path):
     path = tmp_path / "fixed.urdf"
     path.write_text('<robot name="fixed"><link name="a"/><link name="b"/><joint name="f" type="fixed">'
                     '<parent link="a"/><child link="b"/><origin xyz="0 0 1"/></joint></robot>')
-    chain = screwcli.load(str(path), cache=False)
+    chain = screwcli.load(str(path))
     r = analyze(chain, [])
     assert (r.rank, r.full_rank, bool(r.singular), r.cases) == (0, 0, False, ())
     assert r.singular_values.shape == (0,)
@@ -388,7 +388,7 @@ def test_scara_prismatic_along_parallel_axes_is_regular(tmp_path):
                                           ("j2", "revolute", (0.5, 0, 0), (0, 0, 1), ""),
                                           ("j3", "revolute", (0.3, 0, 0), (0, 0, 1), ""),
                                           ("j4", "prismatic", (0, 0, 0), (0, 0, 1), "")])
-    chain = screwcli.load(path, cache=False)
+    chain = screwcli.load(path)
     r = analyze(chain, [0.3, 0.8, -0.5, 0.1])
     assert r.full_rank == 4 and not r.singular and r.cases == ()
     r = analyze(chain, [0.3, 0.0, -0.5, 0.1])  # stretched: j1, j2, j3 coplanar

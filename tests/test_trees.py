@@ -13,6 +13,7 @@ Adjoints come from Pinocchio's ``SE3.action``.
 from __future__ import annotations
 
 import functools
+import json
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from conftest import erd
 
 import screwcli
 from screwcli.model import loader
+from screwcli.model.chain import Chain
 from screwcli.model.source import read_source
 
 pin = pytest.importorskip("pinocchio")
@@ -61,7 +63,7 @@ def _model(rel):
 
 
 def _chain(rel, base, tip):
-    return screwcli.load(erd(rel), base=base, tip=tip, cache=False)
+    return screwcli.load(erd(rel), base=base, tip=tip)
 
 
 def _put(model, qp, name, value):
@@ -178,14 +180,13 @@ def test_unconnected_links_are_refused(tmp_path):
     path = tmp_path / "two.urdf"
     path.write_text(urdf)
     with pytest.raises(screwcli.ScrewError, match="'b' and 'd' are not connected"):
-        screwcli.load(str(path), base="b", tip="d", cache=False)
+        screwcli.load(str(path), base="b", tip="d")
 
 
-def test_the_cache_keeps_reversed_joints(tmp_path, monkeypatch):
-    monkeypatch.setenv("SCREW_CACHE_DIR", str(tmp_path))
-    first = screwcli.load(erd(SOLO), base="FL_FOOT", tip="HR_FOOT", cache=True)
-    monkeypatch.setattr(loader, "read_tree", lambda *a, **k: pytest.fail("not served by the cache"))
-    second = screwcli.load(erd(SOLO), base="FL_FOOT", tip="HR_FOOT", cache=True)
+def test_a_chain_rebuilt_from_its_dict_keeps_reversed_joints():
+    """What a scan's worker rebuilds (Chain.from_dict of to_dict) is the same chain, reversed joints included."""
+    first = screwcli.load(erd(SOLO), base="FL_FOOT", tip="HR_FOOT")
+    second = Chain.from_dict(json.loads(json.dumps(first.to_dict())))
     assert [j.reversed for j in second.joints] == [j.reversed for j in first.joints]
     q = np.linspace(-1, 1, first.n)
     np.testing.assert_array_equal(second.fk(q), first.fk(q))
@@ -213,8 +214,8 @@ MULTI = [
 def test_several_tips_agree_with_pinocchio(rel, base, tips):
     """Each tip's block of fk and of the Jacobian over the union's variables is Pinocchio's, zero off its chain."""
     model, data = _model(rel)
-    multi = (screwcli.load(erd(rel), base=base, tip=tips, cache=False) if tips else
-             screwcli.load(erd(rel), base=base, leaves=True, cache=False))
+    multi = (screwcli.load(erd(rel), base=base, tip=tips) if tips else
+             screwcli.load(erd(rel), base=base, leaves=True))
     assert isinstance(multi, screwcli.MultiChain) and len(multi) == len(tips or multi.tips) > 1
     start = multi.base
     rng = np.random.default_rng(6)
@@ -234,13 +235,12 @@ def test_several_tips_agree_with_pinocchio(rel, base, tips):
 
 
 def test_the_union_is_base_first_in_the_order_of_the_tips():
-    multi = screwcli.load(erd(TALOS), base="torso_2_link", tip=["gripper_left_base_link", "left_sole_link"],
-                          cache=False)
+    multi = screwcli.load(erd(TALOS), base="torso_2_link", tip=["gripper_left_base_link", "left_sole_link"])
     arm = [f"arm_left_{i}_joint" for i in range(1, 8)]
     leg = [f"leg_left_{i}_joint" for i in range(1, 7)]
     assert multi.joint_names == (*arm, "torso_2_joint", "torso_1_joint", *leg)  # the leg's chain climbs the torso
     assert [j.reversed for j in multi["left_sole_link"].joints] == [True, True] + [False] * 6
-    feet = screwcli.load(erd(SOLO), tip=["FL_FOOT", "FR_FOOT"], cache=False)
+    feet = screwcli.load(erd(SOLO), tip=["FL_FOOT", "FR_FOOT"])
     assert feet.joint_names == ("FL_HAA", "FL_HFE", "FL_KFE", "FR_HAA", "FR_HFE", "FR_KFE")
     assert feet.tips == ("FL_FOOT", "FR_FOOT") and feet["FR_FOOT"].tip == "FR_FOOT"
     assert [list(c) for c in feet.columns] == [[0, 1, 2], [3, 4, 5]]
@@ -248,15 +248,15 @@ def test_the_union_is_base_first_in_the_order_of_the_tips():
 
 def test_several_tips_refuse_bad_requests():
     with pytest.raises(screwcli.ScrewError, match="tip 'FL_FOOT' is given twice"):
-        screwcli.load(erd(SOLO), tip=["FL_FOOT", "FL_FOOT"], cache=False)
+        screwcli.load(erd(SOLO), tip=["FL_FOOT", "FL_FOOT"])
     with pytest.raises(screwcli.ScrewError, match="empty list"):
-        screwcli.load(erd(SOLO), tip=[], cache=False)
+        screwcli.load(erd(SOLO), tip=[])
     with pytest.raises(screwcli.ScrewError, match="no link named 'FL_FOT'"):
-        screwcli.load(erd(SOLO), tip=["FL_FOOT", "FL_FOT"], cache=False)
+        screwcli.load(erd(SOLO), tip=["FL_FOOT", "FL_FOT"])
     with pytest.raises(screwcli.ScrewError, match="no leaf below 'FL_FOOT' has a moving joint"):
-        screwcli.load(erd(SOLO), base="FL_FOOT", leaves=True, cache=False)
+        screwcli.load(erd(SOLO), base="FL_FOOT", leaves=True)
     with pytest.raises(screwcli.ScrewError, match="give tip or leaves=True, not both"):
-        screwcli.load(erd(SOLO), tip="FL_FOOT", leaves=True, cache=False)
-    multi = screwcli.load(erd(SOLO), leaves=True, cache=False)
+        screwcli.load(erd(SOLO), tip="FL_FOOT", leaves=True)
+    multi = screwcli.load(erd(SOLO), leaves=True)
     with pytest.raises(screwcli.ScrewError, match=r"expected 12 joint values \(FL_HAA, "):
         multi.fk(np.zeros(6))

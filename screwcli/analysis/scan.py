@@ -714,13 +714,13 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
 
 
 def scan_many(sources: Iterable, samples: int = 10_000, *, base: str | None = None, tip: str | None = None,
-              cache: bool | None = None, client=None, task: int | None = None,
+              client=None, task: int | None = None,
               progress: Callable[[int, int], None] | None = None, **options) -> list[ScanReport]:
     """Scan several robots with the same options: one :class:`ScanReport` each, in the order of ``sources``.
 
     Args:
-        sources: chains, or what :func:`screwcli.load` takes (paths, robot names), each loaded with ``base``,
-            ``tip`` and ``cache``.
+        sources: chains, or what :func:`screwcli.load` takes (paths, robot names), each loaded with ``base``
+            and ``tip``.
         samples, options: as :func:`scan` (the same seed for every robot).
         client: a ``dask.distributed.Client``: every robot's tasks share the cluster at once; without one the
             robots are scanned side by side on the thread pool (each report the same either way).
@@ -729,7 +729,7 @@ def scan_many(sources: Iterable, samples: int = 10_000, *, base: str | None = No
     from ..model import loader
 
     t0 = time.perf_counter()
-    chains = [c if hasattr(c, "fk_jacobian_twists") else loader.load(c, base=base, tip=tip, cache=cache)
+    chains = [c if hasattr(c, "fk_jacobian_twists") else loader.load(c, base=base, tip=tip)
               for c in sources]
     if not chains:
         raise ScrewError("scan_many: no robots to scan")

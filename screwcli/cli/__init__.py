@@ -17,7 +17,7 @@ import traceback
 
 import click
 
-from .. import __version__
+from .. import __version__, _interrupts
 from ..errors import ScrewError
 from . import streams
 from .messages import error, flag_words, warn
@@ -173,12 +173,12 @@ def cli(debug):
 
 # ---------------------------------------------------------------------------------------------- signals
 class Interrupted(BaseException):
-    """SIGINT, SIGTERM or SIGHUP, raised by :func:`main`'s handlers in the main thread.
+    """SIGINT, SIGTERM or SIGHUP, raised by :func:`main`'s handlers in the main thread where the signal arrives.
 
     Not a KeyboardInterrupt: click would print a blank line for that, and it is not an Exception, so no
-    ``except Exception`` on the way up swallows it. ``finally`` blocks run as it passes. It is raised only
-    outside imports and model-cache writes (see :func:`_resume_point`), so nothing swallows it and a run never
-    leaves a half-written entry.
+    ``except Exception`` on the way up swallows it. ``finally`` blocks run as it passes. Inside a critical
+    section (:func:`screwcli._interrupts.critical`: importing trimesh, whose import swallows any exception) the
+    signal is held and raised as the section ends.
     """
 
     def __init__(self, signum: int):
@@ -187,60 +187,18 @@ class Interrupted(BaseException):
 
 
 _CAUGHT = tuple(getattr(signal, s) for s in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, s))
-_state = {"pending": None, "raised": False, "waiting": False}
-
-
-def _resume_point(frame):
-    """Where a signal may end the run, if not here: the caller of the outermost import in progress, or of the
-    model cache's ``put``; None when neither is in progress.
-
-    Code that runs while a module is imported may catch anything (trimesh wraps its optional imports in
-    ``try: ... except BaseException``), and a cache entry being written must be finished, so a signal that
-    arrives there is taken as soon as the import or the write returns to the code that asked for it.
-    """
-    cache = sys.modules.get("screwcli.model.cache")
-    cache_file = getattr(cache, "__file__", None)
-    outermost = None
-    while frame is not None:
-        code = frame.f_code
-        if code.co_filename.startswith("<frozen importlib") or (code.co_filename == cache_file
-                                                                  and code.co_name == "put"):
-            outermost = frame
-        frame = frame.f_back
-    return None if outermost is None else outermost.f_back or outermost
-
-
-def _untraced(frame, event, arg):
-    return None
+_state = {"raised": False}
 
 
 def _on_signal(signum, frame) -> None:
-    if _state["raised"]:  # already on the way out
+    if _state["raised"] or _interrupts.holding(signum):  # on the way out already, or in a critical section
         return
-    _state["pending"] = _state["pending"] or signum
-    resume = _resume_point(frame)
-    if resume is None:
-        _state["raised"] = True
-        raise Interrupted(_state["pending"])
-    if _state["waiting"]:
-        return
-    # Trace only the frame to resume in: its next event (the line after the import or the write) ends the run.
-    # No other frame is traced, so the rest of the import runs at nearly full speed.
-    _state["waiting"] = True
-    previous = sys.gettrace()
-
-    def resumed(f, event, arg):
-        f.f_trace = None
-        sys.settrace(previous)
-        _state["waiting"] = False
-        _on_signal(_state["pending"], f)
-
-    resume.f_trace = resumed
-    sys.settrace(_untraced)
+    _state["raised"] = True
+    raise Interrupted(signum)
 
 
 def install_signal_handlers() -> None:
-    """SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` (see :func:`_resume_point`); main thread only."""
+    """SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` (see there); main thread only."""
     if threading.current_thread() is not threading.main_thread():
         return
     for s in _CAUGHT:
@@ -267,7 +225,7 @@ def _exit_for(signum: int):
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """A library warning (an unsafe cache directory, ...) as one line, like every other message."""
+    """A library warning as one line, like every other message."""
     warn(_one_line(message))
 
 
@@ -282,17 +240,20 @@ def escape_unencodable(stream) -> None:
             pass
 
 
-def main(pending: int | None = None):
-    """The console script. ``pending``: a signal that arrived before the handlers were installed."""
+def main(pending=None):
+    """The console script. ``pending``: the signals that arrived before our handlers were installed, a signal
+    number or the list that the early handler of screwcli/__main__.py appends to; the list is read once ours
+    are installed, so that a signal arriving in between is not lost."""
     import warnings
 
     warnings.showwarning = _show_warning
     escape_unencodable(sys.stdout)  # standard error escapes already (Python's default for it)
-    install_signal_handlers()
+    early = pending if isinstance(pending, list) else [] if pending is None else [pending]
     try:
         try:
-            if pending is not None:
-                raise Interrupted(pending)
+            install_signal_handlers()  # (inside: a signal taken as they are installed is handled below)
+            if early:
+                raise Interrupted(early[0])
             if sys.stdout is None:  # started with >&-: every answer would vanish with exit code 0
                 sys.exit(_fail("standard output is closed; redirect it (> /dev/null) instead of closing it", USAGE))
             streams.guard()  # every byte printed passes here: a reader that goes away is exit 141 (streams.py)
@@ -301,12 +262,7 @@ def main(pending: int | None = None):
             finally:
                 _flush()  # what is still buffered meets a closed pipe here, not in the interpreter's exit
         finally:
-            # A signal put off (by an import, or a cache write) that the run outlived ends it now; one during the
-            # interpreter's exit changes nothing any more.
-            late = None if _state["raised"] else _state["pending"]
-            _state["raised"] = True
-            if late is not None:
-                raise Interrupted(late)
+            _state["raised"] = True  # a signal during the interpreter's exit changes nothing any more
     except Interrupted as e:
         _exit_for(e.signum)
     except (streams.ReaderGone, SystemExit):

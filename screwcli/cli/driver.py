@@ -26,22 +26,21 @@ from .options import output_format
 from .progress import Progress
 
 
-def load_chain(robot, base, tip, no_cache):
-    """The chain of the ``ROBOT``, ``--base``, ``--tip`` and ``--no-cache`` options."""
-    return load(robot, base=base, tip=tip, cache=False if no_cache else None)
+def load_chain(robot, base, tip):
+    """The chain of the ``ROBOT``, ``--base`` and ``--tip`` options."""
+    return load(robot, base=base, tip=tip)
 
 
-def load_chains(robot, base, tip, tips, no_cache):
+def load_chains(robot, base, tip, tips):
     """The chain of ``--base`` and one ``--tip`` (or none), or a MultiChain for several ``--tip`` or ``--tips``."""
     tip = tuple(tip) if isinstance(tip, (tuple, list)) else (tip,) if tip else ()
-    cache = False if no_cache else None
     if tips == "leaves":
         if tip:
             raise ScrewError("give --tip or --tips leaves, not both")
-        return load(robot, base=base, leaves=True, cache=cache)
+        return load(robot, base=base, leaves=True)
     if len(tip) > 1:
-        return load(robot, base=base, tip=list(tip), cache=cache)
-    return load_chain(robot, base, tip[0] if tip else None, no_cache)
+        return load(robot, base=base, tip=list(tip))
+    return load_chain(robot, base, tip[0] if tip else None)
 
 
 def renderer(as_json, as_csv, precision, deg=False):
@@ -110,7 +109,7 @@ class Limits:
             warn(f"... and {self.count - self.SHOWN} more values outside their joint limits")
 
 
-def run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
+def run(build, robot, base, tip, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
          precision, debug, tips=None):
     """Load the chain, read the configurations, and render ``build(chain, batch)`` for each chunk.
 
@@ -123,7 +122,7 @@ def run(build, robot, base, tip, no_cache, q, assignments, home, deg, input_file
             raise ScrewError("--input reads every configuration from the file: leave out Q, --set and --home")
         if input_file == "-" and robot == "-":
             raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
-    chain = load_chains(robot, base, tip, tips, no_cache)
+    chain = load_chains(robot, base, tip, tips)
     several = isinstance(chain, MultiChain)
     if several and as_csv:
         raise ScrewError(f"--csv holds one chain's table, and {len(chain)} tips were asked for: give one --tip, "

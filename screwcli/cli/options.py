@@ -11,6 +11,7 @@ import click
 from click.shell_completion import CompletionItem
 
 from .. import load
+from ..errors import ScrewError
 from ..model.loader import read_source, read_tree
 from ..model.parse import is_expression
 from ..model.robots import entries, lookup
@@ -142,6 +143,16 @@ def _one_tip(ctx, param, value):
     return value[0] if value else None
 
 
+def package_dirs(ctx, param, values):
+    """``--package NAME=DIR`` values -> ``[(NAME, DIR), ...]``, each checked (DIR must be a directory)."""
+    from ..model.packages import parse_package_option
+
+    try:
+        return [parse_package_option(v) for v in values]
+    except ScrewError as e:
+        raise click.BadParameter(str(e), ctx=ctx, param=param) from None
+
+
 chain_options = _compose(
     click.option("--base", metavar="LINK", shell_complete=complete_link, help="Base link (default: the URDF root)."),
     click.option(
@@ -152,7 +163,6 @@ chain_options = _compose(
         shell_complete=complete_link,
         help="Tip link (default: the only leaf, or the robot name's registered tip).",
     ),
-    click.option("--no-cache", is_flag=True, help="Do not read or write the model cache."),
 )
 
 def _leaves(ctx, param, value):
@@ -175,7 +185,6 @@ tips_options = _compose(
     ),
     click.option("--tips", metavar="leaves", callback=_leaves,
                  help="--tips leaves: every leaf below --base (sensor frames and leaves no joint moves skipped)."),
-    click.option("--no-cache", is_flag=True, help="Do not read or write the model cache."),
 )
 
 q_options = _compose(

@@ -1,3 +1,3 @@
 """Reading a robot: strict numbers (``parse``), bytes from a path, a name or stdin (``source``), the names table
-(``robots``), the strict URDF reader (``loader``), the model cache (``cache``) and the :class:`Chain` it builds
-(``chain``), which answers through the kinematics layer below."""
+(``robots``), the strict URDF reader (``loader``) and the :class:`Chain` it builds (``chain``), which answers
+through the kinematics layer below."""

@@ -1,9 +1,10 @@
 """The kinematic chain: unit twists, the home pose g_st(0), the variables and their limits.
 
-A :class:`Chain` is plain data, made once from a URDF by :mod:`screwcli.loader` (or read back from the
-model cache), plus its :class:`~screwcli.kinematics.Engine`, built with it, and methods over the engine's one
-call (:meth:`Chain.evaluate`). Every array it exposes is read-only. Conventions (docs/conventions.md): twists
-are ``(v, omega)`` in the base frame at home; ``q`` are the chain's variables in radians and metres, base to tip.
+A :class:`Chain` is plain data, made once from a URDF by :mod:`screwcli.loader` (or rebuilt from
+:meth:`Chain.to_dict` by a scan's worker), plus its :class:`~screwcli.kinematics.Engine`, built with it, and
+methods over the engine's one call (:meth:`Chain.evaluate`). Every array it exposes is read-only. Conventions
+(docs/conventions.md): twists are ``(v, omega)`` in the base frame at home; ``q`` are the chain's variables in
+radians and metres, base to tip.
 
 Two index spaces appear here:
 
@@ -311,7 +312,7 @@ class Chain:
             out[..., idx[j]] += scaled[..., j]
         return out
 
-    # ------------------------------------------------------------------ serialisation (model cache)
+    # ------------------------------------------------------------------ serialisation (a scan's workers)
     def to_dict(self) -> dict:
         """A JSON-able description, exact (floats round-trip through JSON)."""
         return {

@@ -32,13 +32,12 @@ import numpy as np
 from .._deferred import deferred
 from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError, did_you_mean
-from . import cache as model_cache
 from .chain import Chain, Joint, Limits, TreeJoint
 from .multichain import MultiChain
 from .parse import number, numbers
 from .source import MAX_BYTES, Source, read_source  # noqa: F401  (re-exported: loader.read_source)
 
-# Deferred (screwcli/_deferred.py): a warm call, served by the model cache, needs none of these.
+# Deferred (screwcli/_deferred.py): imported by the first parse, not by importing the loader.
 etree = deferred("lxml.etree")  # ~5 ms
 
 MOVING = ("revolute", "continuous", "prismatic")
@@ -81,6 +80,8 @@ class Finding(NamedTuple):
         code: a stable identifier, e.g. ``"non_unit_axis"``.
         message: one line a person can act on.
         joint, link: what it is about, where that applies.
+        element, line: the element (``"visual"``, ``"collision"``) and the line of the file it is about, where
+            that applies (the meshes' findings, :mod:`screwcli.visual.meshes`).
     """
 
     level: str
@@ -88,6 +89,8 @@ class Finding(NamedTuple):
     message: str
     joint: str | None = None
     link: str | None = None
+    element: str | None = None
+    line: int | None = None
 
 
 # ---------------------------------------------------------------------------------------------- strict XML
@@ -887,10 +890,10 @@ def origin_matrix(xyz, rpy) -> np.ndarray:
     ])
 
 
-def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cache: bool | None = None):
+def load(robot, base: str | None = None, tip=None, *, leaves: bool = False):
     """Load a chain, or one chain per tip (a :class:`~screwcli.multichain.MultiChain`); see :func:`screwcli.load`."""
     src = read_source(robot)
-    trees: list[Tree] = []  # read at most once, on the first cache miss (or for leaves=True)
+    trees: list[Tree] = []  # read at most once, whatever the number of tips
 
     def tree() -> Tree:
         if not trees:
@@ -898,7 +901,7 @@ def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cach
         return trees[0]
 
     if not leaves and (tip is None or isinstance(tip, str)):
-        return _load_one(src, base, tip, cache, tree)
+        return _load_one(src, base, tip, tree)
     if leaves:
         if tip is not None:
             raise ScrewError("give tip or leaves=True, not both", param="tip")
@@ -910,17 +913,8 @@ def load(robot, base: str | None = None, tip=None, *, leaves: bool = False, cach
         if bad is not None or not tips:
             raise ScrewError(f"tip must be a link name or a list of them, not {bad!r}" if tips else
                              "tip: an empty list; give at least one link", param="tip")
-    return MultiChain(tuple(_load_one(src, base, t, cache, tree) for t in tips))
+    return MultiChain(tuple(_load_one(src, base, t, tree) for t in tips))
 
 
-def _load_one(src: Source, base: str | None, tip: str | None, cache: bool | None, tree) -> Chain:
-    use_cache = model_cache.enabled(cache)
-    key = model_cache.key(src.digest, base, tip, src.default_tip, src.name or src.label) if use_cache else None
-    if use_cache:
-        hit = model_cache.get(key)
-        if hit is not None:
-            return hit
-    chain = build_chain(tree(), base, tip, source=src.name or src.label, default_tip=src.default_tip)
-    if use_cache:
-        model_cache.put(key, chain)
-    return chain
+def _load_one(src: Source, base: str | None, tip: str | None, tree) -> Chain:
+    return build_chain(tree(), base, tip, source=src.name or src.label, default_tip=src.default_tip)

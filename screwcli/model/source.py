@@ -10,7 +10,6 @@ input instead (``screw info - < fifo``), where the bound applies.
 from __future__ import annotations
 
 import errno
-import hashlib
 import os
 import stat
 import sys
@@ -34,10 +33,6 @@ class Source:
     name: str | None  # the robot name it was asked by, if any
     default_tip: str | None
     path: str | None
-
-    @property
-    def digest(self) -> str:
-        return hashlib.sha256(self.data).hexdigest()
 
 
 def file_kind(mode: int) -> str:
@@ -137,7 +132,10 @@ def _not_regular(label: str, mode: int) -> str:
 
 
 def read_source(robot) -> Source:
-    """Read a URDF given as a path, a robot name or ``"-"`` (standard input), at most :data:`MAX_BYTES`."""
+    """Read a URDF given as a path, a robot name or ``"-"`` (standard input), at most :data:`MAX_BYTES`; a
+    :class:`Source` already read is returned as it is (standard input is read once)."""
+    if isinstance(robot, Source):
+        return robot
     if robot is None or (isinstance(robot, str) and not robot.strip()):
         raise ScrewError("no robot given: pass a URDF path, a robot name (screw robots lists them) or - for stdin")
     robot = os.fspath(robot)

@@ -79,7 +79,7 @@ def main(argv=None) -> int:
         print("bench_dask needs Dask: pip install 'screw[dask]'", file=sys.stderr)
         return 2
     N = args.n
-    chain = screwcli.load(erd_path("panda_description/urdf/panda.urdf"), tip="panda_hand", cache=False)
+    chain = screwcli.load(erd_path("panda_description/urdf/panda.urdf"), tip="panda_hand")
     module.scan(chain, 20_000)  # warm up: the engine, the thread pool, numpy's caches
 
     def text(r):

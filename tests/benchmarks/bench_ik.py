@@ -197,7 +197,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
     path = erd_path("panda_description/urdf/panda.urdf")
-    chain = screwcli.load(path, tip="panda_hand", cache=False)
+    chain = screwcli.load(path, tip="panda_hand")
     rng = np.random.default_rng(args.seed)
     Q = rng.uniform(chain.lower, chain.upper, (args.n, chain.n))
     T = chain.fk(Q)

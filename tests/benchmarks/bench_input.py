@@ -1,6 +1,6 @@
 """``screw fk|jacobian|singular --input`` with many Panda configurations: a table, JSON and CSV side by side.
 
-Each format runs in a fresh process (warm model cache, output to /dev/null), ``--rounds`` times interleaved;
+Each format runs in a fresh process (output to /dev/null), ``--rounds`` times interleaved;
 the table gives the best wall time, its ratio to JSON's (the peer), and the peak resident memory of the
 process (``wait4``'s ``ru_maxrss``). Then the time until ``| head -1`` has its line and the process is gone.
 A program, not a test: it never fails on time. The CPU is named on the first line.
@@ -72,10 +72,9 @@ def _bench(command: str, args) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         rows = Path(tmp, "panda.txt")
         np.savetxt(rows, np.random.default_rng(0).uniform(LOWER, UPPER, (args.rows, 7)), fmt="%.6f")
-        env = {**os.environ, "SCREW_CACHE_DIR": str(Path(tmp, "cache")), "NO_COLOR": "1", "COLUMNS": "120"}
-        env.pop("SCREW_NO_CACHE", None)
+        env = {**os.environ, "NO_COLOR": "1", "COLUMNS": "120"}
         base = [SCREW, command, "panda", "--input", str(rows)]
-        run(base[:2] + ["panda", "--home", "--json"], env)  # fill the model cache
+        run(base[:2] + ["panda", "--home", "--json"], env)  # the OS file cache
         best = {name: (float("inf"), 0) for name, _ in FORMATS}
         for _ in range(args.rounds):
             for name, extra in FORMATS:

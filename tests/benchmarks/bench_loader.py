@@ -1,7 +1,7 @@
 """Benchmark: load and check of large URDFs (linear time), with Pinocchio's URDF parser in the same run.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_loader.py [--repeat 3]``. Prints, per file, the seconds of
-``screwcli.load`` (no cache: parse, yourdfpy, chain), of ``screwcli.analysis.validate.check`` (every leaf's chain), and
+``screwcli.load`` (the strict parse and the chain), of ``screwcli.analysis.validate.check`` (every leaf's chain), and
 of two peers: yourdfpy's own ``URDF.load`` of the file and Pinocchio's ``buildModelFromXML`` (urdfdom). Never
 fails on time.
 
@@ -47,7 +47,7 @@ def main(argv=None) -> int:
         import pinocchio as pin
     except ImportError:
         pin = None
-    screwcli.load("planar_2r", cache=False)  # imports (yourdfpy, lxml) before timing
+    screwcli.load("planar_2r")  # imports (lxml, numpy) before timing
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name, make, tip, pin_reads in CASES:
@@ -55,7 +55,7 @@ def main(argv=None) -> int:
             path = Path(tmp) / "robot.urdf"
             path.write_text(text)
             p = str(path)
-            t_load = best_of(lambda p=p, tip=tip: screwcli.load(p, tip=tip, cache=False), args.repeat)
+            t_load = best_of(lambda p=p, tip=tip: screwcli.load(p, tip=tip), args.repeat)
             t_check = best_of(lambda p=p: validate.check(p), args.repeat)
             t_ydf = best_of(lambda p=p: yourdfpy.URDF.load(p, build_scene_graph=False, load_meshes=False), args.repeat)
             t_pin = (best_of(lambda text=text: pin.buildModelFromXML(text), args.repeat) if pin and pin_reads

@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     N = args.n
     path = erd_path("panda_description/urdf/panda.urdf")
-    chain = screwcli.load(path, tip="panda_hand", cache=False)
+    chain = screwcli.load(path, tip="panda_hand")
     rng = np.random.default_rng(0)
     Q = rng.uniform(chain.lower, chain.upper, (N, chain.n))
     scan(chain, 20_000)  # warm up: the engine, the thread pool, numpy's caches

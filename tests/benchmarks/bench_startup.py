@@ -1,10 +1,13 @@
-"""Start-up time of the command line: a warm ``screw fk`` against ``python -c "import numpy"``, side by side.
+"""Start-up time of the command line: a cold ``screw fk`` of a URDF never seen before, a warm one, and
+``python -c "import numpy"``, side by side in one run.
 
-The issue's target: a warm ``screw fk`` (model cache filled by a first call) takes at most 2x the wall time of
-``python -c "import numpy"``. Every command is run in a fresh process, interleaved round by round so that
-machine noise hits all of them alike; the table gives the median and best wall times and their ratios to
-the numpy peer's (the best times are the steadier figure on a busy machine). A program, not a test: it
-never fails on time.
+The issue's target (#19): cold and warm ``screw fk`` both at most 1.5x the wall time of ``python -c "import
+numpy"``. *Cold*: each round writes a new copy of the UR5's URDF (another robot name, so other bytes) to a new
+path and runs ``screw fk`` on it once. *Warm*: the same file every round (the OS has it in memory). screw keeps
+nothing between runs, so the difference is the operating system's file cache alone. Every command runs in a fresh
+process, interleaved round by round so that machine noise hits all of them alike; the table gives the median and
+best wall times and their ratios to the numpy peer's (the best times are the steadier figure on a busy
+machine). A program, not a test: it never fails on time.
 
     .venv/bin/python tests/benchmarks/bench_startup.py [--rounds 30]
 """
@@ -13,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import platform
 import statistics
 import subprocess
 import sys
@@ -20,21 +24,24 @@ import tempfile
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+
+from screwcli.model import robots  # noqa: E402
+
 BIN = Path(sys.executable).parent
 SCREW = str(BIN / "screw")
-UR5 = ["ur5", "0", "-1.57", "1.2", "0", "0", "0"]
-
-CASES = [
-    ("python -c pass", [sys.executable, "-c", "pass"]),
-    ('python -c "import numpy"  (peer)', [sys.executable, "-c", "import numpy"]),
-    ("screw --help", [SCREW, "--help"]),
-    ("screw fk ur5 ... --json (warm)", [SCREW, "fk", *UR5, "--json"]),
-    ("screw fk ur5 ... table (warm)", [SCREW, "fk", *UR5]),
-    ("screw fk ur5 ... --no-cache", [SCREW, "fk", *UR5, "--no-cache", "--json"]),
-    ("screw jacobian ur5 ... (warm)", [SCREW, "jacobian", *UR5]),
-    ("screw singular ur5 ... (warm)", [SCREW, "singular", *UR5]),
-]
+Q = ["0", "-1.57", "1.2", "0", "0", "0"]
 PEER = 1
+
+
+def cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def wall(cmd, env) -> float:
@@ -47,26 +54,46 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=30)
     args = ap.parse_args()
-    with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "SCREW_CACHE_DIR": cache, "NO_COLOR": "1"}
-        env.pop("SCREW_NO_CACHE", None)
+    ur5 = robots.resolve("ur5")[0].read_text()
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NO_COLOR": "1"}
         # Compare like with like: numpy's bytecode was compiled when pip installed it, and so is screw's in
         # an installed wheel; an editable checkout needs Python allowed to write __pycache__ once.
         env.pop("PYTHONDONTWRITEBYTECODE", None)
-        for _, cmd in CASES:  # warm the model cache and the OS file cache
-            wall(cmd, env)
-        times = [[] for _ in CASES]
+        seen = Path(tmp, "ur5.urdf")
+        seen.write_text(ur5)
+        fresh = iter(range(10**9))
+
+        def new_urdf() -> str:
+            path = Path(tmp, f"new{next(fresh)}.urdf")
+            path.write_text(ur5.replace('name="ur5"', f'name="ur5_{path.stem}"', 1))
+            return str(path)
+
+        cases = [
+            ("python -c pass", lambda: [sys.executable, "-c", "pass"]),
+            ('python -c "import numpy"  (peer)', lambda: [sys.executable, "-c", "import numpy"]),
+            ("screw --help", lambda: [SCREW, "--help"]),
+            ("screw fk NEW.urdf ... (cold)", lambda: [SCREW, "fk", new_urdf(), *Q]),
+            ("screw fk ur5.urdf ... (warm)", lambda: [SCREW, "fk", str(seen), *Q]),
+            ("screw fk ur5 ... --json (warm)", lambda: [SCREW, "fk", "ur5", *Q, "--json"]),
+            ("screw jacobian ur5 ... (warm)", lambda: [SCREW, "jacobian", "ur5", *Q]),
+            ("screw singular ur5 ... (warm)", lambda: [SCREW, "singular", "ur5", *Q]),
+        ]
+        for _, cmd in cases:  # bytecode and the OS file cache
+            wall(cmd(), env)
+        times = [[] for _ in cases]
         for _ in range(args.rounds):
-            for i, (_, cmd) in enumerate(CASES):
-                times[i].append(wall(cmd, env))
+            for i, (_, cmd) in enumerate(cases):
+                times[i].append(wall(cmd(), env))
     peer, peer_best = statistics.median(times[PEER]), min(times[PEER])
-    width = max(len(name) for name, _ in CASES)
+    width = max(len(name) for name, _ in cases)
+    print(f"screw start-up, {args.rounds} rounds; {cpu()}, Python {platform.python_version()}")
     print(f"{'command':<{width}}  {'median ms':>9}  {'best ms':>8}  {'median / numpy':>14}  {'best / numpy':>12}")
     print("-" * (width + 53))
-    for (name, _), t in zip(CASES, times, strict=True):
+    for (name, _), t in zip(cases, times, strict=True):
         med = statistics.median(t)
         print(f"{name:<{width}}  {med * 1e3:9.1f}  {min(t) * 1e3:8.1f}  {med / peer:14.2f}  {min(t) / peer_best:12.2f}")
-    print(f"\n{args.rounds} rounds, Python {sys.version.split()[0]}; target: warm screw fk <= 2.00 x numpy")
+    print("\ntarget (#19): cold and warm screw fk <= 1.50 x numpy")
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ output_option = click.option("-o", "--output", metavar="FILE", required=True,
 @chain_options
 @debug_option
 def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, view, ellipsoid, size, base, tip,
-         no_cache, debug):
+         debug):
     """Draw the chain at Q in 3-D: links, joint axes, base and tool frames.
 
     Links are segments between successive joint origins; each revolute joint's axis is a dashed line
@@ -60,7 +60,7 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
         raise ScrewError("--input reads every configuration from the file: leave out Q, --set and --home")
     if input_file == "-" and robot == "-":
         raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
-    chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
+    chain = load(robot, base=base, tip=tip)
     limits = Limits(chain, strict_limits, deg)
     source = None
     if input_file is None:

@@ -22,7 +22,7 @@ FORMATS = ("mr", "json", "python")
 @click.option("--precision", type=Count(0, 17), default=4, show_default=True,
               help="Digits after the decimal point (mr only; json and python carry full precision).")
 @debug_option
-def export(robot, fmt, base, tip, no_cache, precision, debug):
+def export(robot, fmt, base, tip, precision, debug):
     """Slist, Blist and M for Modern Robotics (Lynch & Park).
 
     Screw axes are Modern Robotics' S = (omega, v), angular first (screw's own twists are (v, omega)),
@@ -37,7 +37,7 @@ def export(robot, fmt, base, tip, no_cache, precision, debug):
       screw export panda --format python > panda_mr.py
       screw export ur5 --format json | jq .Slist
     """
-    chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
+    chain = load(robot, base=base, tip=tip)
     e = modern_robotics(chain)
     out = render.get(fmt, precision=precision, command="export")
     out.render(Exported(e))

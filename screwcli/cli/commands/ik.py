@@ -188,7 +188,7 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
 @output_options
 @debug_option
 def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
-       base, tip, no_cache, as_json, as_csv, precision, debug):
+       base, tip, as_json, as_csv, precision, debug):
     """Inverse kinematics: joint values that put the tool at a pose.
 
     Newton-Raphson on the body twist error V_b = log(g_st(q)^-1 g_target) (MLS chapter 3), damped
@@ -217,7 +217,7 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
         target = None
     else:
         target = _single_target(position, quaternion, rpy, matrix, position_only, deg)
-    chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
+    chain = load(robot, base=base, tip=tip)
     start = None if q0 is None else _q0(chain, q0, deg)
     options = dict(seed=seed, restarts=restarts, tol=tol, position_only=position_only)
     out = render.get(fmt, precision=precision, deg=deg, command="ik", chain=chain, position_only=position_only,

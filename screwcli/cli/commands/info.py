@@ -23,7 +23,7 @@ from ..render.dot import to_dot
 @click.option("--dot", is_flag=True, help="Print the link/joint tree as Graphviz DOT instead (chain highlighted).")
 @output_options
 @debug_option
-def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug):
+def info(robot, base, tip, deg, dot, as_json, as_csv, precision, debug):
     """Show the chain: joints, twists, screws, limits, g_st(0), link tree.
 
     Per moving joint: its type, axis omega (v for a prismatic joint) and a point q on it, in base
@@ -42,7 +42,7 @@ def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug
             raise click.UsageError("--dot prints the tree as DOT: leave out --json and --csv")
         return _tree_dot(robot, base, tip)
     try:
-        result = results.info(load_chain(robot, base, tip, no_cache))
+        result = results.info(load_chain(robot, base, tip))
     except URDFError as e:
         if e.code != "several_tips":
             raise
@@ -55,7 +55,7 @@ def info(robot, base, tip, no_cache, deg, dot, as_json, as_csv, precision, debug
 def _tree_dot(robot, base: str | None, tip: str | None) -> None:
     """Print the DOT of ``robot``'s tree (``render.dot``), the chain ``base -> tip`` highlighted.
 
-    The tree is read without the model cache (its joints' axes as written are what the edges show).
+    The edges show its joints' axes as the URDF writes them.
     When neither ``base`` nor ``tip`` is given and the URDF has no default chain (several leaves), the whole
     tree is drawn with nothing highlighted and a warning says how to choose a chain.
     """

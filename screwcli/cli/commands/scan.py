@@ -82,7 +82,7 @@ def _finite(report) -> None:
 @output_options
 @debug_option
 def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, fail_above, worst, batch, plot,
-         grid, size, base, tip, no_cache, as_json, as_csv, precision, debug):
+         grid, size, base, tip, as_json, as_csv, precision, debug):
     """Scan the workspace: how often and where the robot is singular or near it.
 
     Draws N configurations uniformly within the joint limits (continuous joints, and revolute joints
@@ -105,7 +105,7 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
     chosen = library.Measure.parse(measure)  # refuse a bad measure before loading anything
     if plot is not None:
         check_output(plot)
-    chain = load(robot, base=base, tip=tip, cache=False if no_cache else None)
+    chain = load(robot, base=base, tip=tip)
     scale = configs.unit_scale(chain, deg)
     fixed = {name: x * scale[chain.joint_names.index(name)]
              for name, x in configs.assignments_by_name(chain, assignments, deg).items()}

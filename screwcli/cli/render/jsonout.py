@@ -108,7 +108,8 @@ class JsonRenderer(Renderer):
         r = result.report
 
         def finding(f):
-            return {"code": f.code, "message": f.message, "joint": f.joint, "link": f.link}
+            where = {"element": f.element, "line": f.line} if f.line is not None else {}  # the meshes' findings
+            return {"code": f.code, "message": f.message, "joint": f.joint, "link": f.link, **where}
 
         self._emit([{
             "source": r.source, "robot": r.robot, "ok": not result.failed,

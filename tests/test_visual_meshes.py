@@ -1,0 +1,190 @@
+"""The meshes a URDF names (screwcli/visual/meshes.py): found through every kind of URI, a missing or unreadable
+one reported with its link, element and line; with load=True a corrupt, empty or absurdly scaled one too."""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import subprocess
+import sys
+
+import pytest
+import trimesh
+
+from screwcli.model import robots
+from screwcli.model.source import read_source
+from screwcli.visual import meshes
+
+LINK = '<link name="{name}"><{element}><geometry><mesh filename="{uri}"{scale}/></geometry></{element}></link>\n'
+
+
+def urdf(*meshes_, name="r") -> str:
+    """A URDF whose links ``l0, l1, ...`` each hold one mesh ``(uri, element, scale)``; line of mesh k is k + 2."""
+    body = "".join(LINK.format(name=f"l{k}", element=el, uri=uri, scale=f' scale="{sc}"' if sc else "")
+                   for k, (uri, el, sc) in enumerate(meshes_))
+    return f'<robot name="{name}">\n{body}</robot>\n'
+
+
+def write(tmp_path, text, name="robot.urdf"):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def cube(path, size=0.1):
+    trimesh.creation.box(extents=(size, size, size)).export(str(path))
+    return path
+
+
+def package(root, name):
+    d = root / name
+    (d / "meshes").mkdir(parents=True)
+    (d / "package.xml").write_text(f"<package><name>{name}</name></package>")
+    return d
+
+
+def codes(findings):
+    return [(f.level, f.code, f.link, f.element, f.line) for f in findings]
+
+
+def test_a_missing_relative_mesh_is_reported_with_link_element_and_line(tmp_path):
+    cube(tmp_path / "here.stl")
+    path = write(tmp_path, urdf(("here.stl", "visual", None), ("gone.stl", "collision", None)))
+    (f,) = meshes.check(path)
+    assert codes([f]) == [("error", "missing_mesh", "l1", "collision", 3)]
+    assert f.message == (f"{path}: link 'l1' <collision> mesh at line 3: 'gone.stl': {tmp_path / 'gone.stl'} does "
+                         "not exist")
+
+
+def test_a_relative_mesh_is_relative_to_the_urdf_not_the_working_directory(tmp_path, monkeypatch):
+    (tmp_path / "robot").mkdir()
+    cube(tmp_path / "robot" / "m.stl")
+    path = write(tmp_path / "robot", urdf(("m.stl", "visual", None)))
+    monkeypatch.chdir(tmp_path)
+    assert meshes.check(path) == []
+
+
+def test_an_unresolvable_package_is_a_missing_mesh(tmp_path):
+    path = write(tmp_path, urdf(("package://nowhere_description/meshes/a.stl", "visual", None)))
+    (f,) = meshes.check(path, environ={})
+    assert codes([f]) == [("error", "missing_mesh", "l0", "visual", 2)]
+    assert "ROS package 'nowhere_description' not found" in f.message
+    assert "ROS_PACKAGE_PATH (not set)" in f.message and "AMENT_PREFIX_PATH (not set)" in f.message
+
+
+def test_package_uris_through_every_source(tmp_path):
+    ros = tmp_path / "ros"
+    cube(package(ros / "src", "arm_description") / "meshes" / "a.stl")
+    ament = tmp_path / "ament"
+    share = ament / "share" / "hand_description"
+    (share / "meshes").mkdir(parents=True)
+    (share / "package.xml").write_text("<package><name>hand_description</name></package>")
+    cube(share / "meshes" / "b.stl")
+    mine = package(tmp_path / "mine", "tool_description")
+    cube(mine / "meshes" / "c.stl")
+    text = urdf(("package://arm_description/meshes/a.stl", "visual", None),
+                ("package://hand_description/meshes/b.stl", "collision", None),
+                ("package://tool_description/meshes/c.stl", "visual", None))
+    path = write(tmp_path, text)
+    env = {"ROS_PACKAGE_PATH": str(ros), "AMENT_PREFIX_PATH": str(ament)}
+    assert [f.link for f in meshes.check(path, environ=env)] == ["l2"]  # tool_description: nobody knows it
+    assert meshes.check(path, {"tool_description": mine}, environ=env) == []
+    assert [f.link for f in meshes.check(path, {"tool_description": mine}, environ={})] == ["l0", "l1"]
+
+
+def test_file_uris_and_absolute_paths(tmp_path):
+    cube(tmp_path / "a b.stl")
+    path = write(tmp_path, urdf((f"file://{tmp_path}/a%20b.stl", "visual", None),
+                                (str(tmp_path / "a b.stl"), "visual", None),
+                                (f"file://{tmp_path}/none.stl", "visual", None),
+                                ("http://example.com/x.stl", "visual", None)))
+    found = meshes.check(path)
+    assert [f.link for f in found] == ["l2", "l3"]
+    assert "none.stl does not exist" in found[0].message and "no network" in found[1].message
+
+
+def test_a_directory_or_a_mesh_without_filename_is_missing(tmp_path):
+    (tmp_path / "dir.stl").mkdir()
+    path = write(tmp_path, urdf(("dir.stl", "visual", None), ("", "visual", None)))
+    found = meshes.check(path)
+    assert [f.code for f in found] == ["missing_mesh", "missing_mesh"]
+    assert "is a directory" in found[0].message and "no filename" in found[1].message
+
+
+@pytest.mark.parametrize("name", sorted(e.name for e in robots.entries()))
+def test_every_robot_name_finds_its_meshes_without_any_setting(name):
+    """example-robot-data's package:// URIs resolve with no ROS variable; the defects are the files' own."""
+    found = meshes.check(name, environ={})
+    own = {"talos_full": "no package name after package://",  # package:///example-robot-data/...: three slashes
+           "talos_full_box": "no package name after package://",
+           "romeo_laas_small": "/usr/Romeo/naoqi-sdk"}  # absolute paths of its authors' machine
+    if name in own:
+        assert found and all(f.code == "missing_mesh" and own[name] in f.message for f in found)
+    else:
+        assert found == [], found[:3]
+
+
+def test_load_reports_a_corrupt_an_empty_and_an_absurdly_scaled_mesh(tmp_path):
+    cube(tmp_path / "good.stl", 0.3)
+    (tmp_path / "corrupt.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 1000) + b"\1" * 100)  # cut short
+    (tmp_path / "empty.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 0))  # a binary STL of no triangles
+    cube(tmp_path / "mm.stl", 300.0)  # 300 "m": millimetres exported without a scale
+    text = urdf(("good.stl", "visual", None), ("corrupt.stl", "visual", None), ("empty.stl", "collision", None),
+                ("mm.stl", "visual", None), ("mm.stl", "collision", "0.001 0.001 0.001"),
+                ("good.stl", "visual", "1 0 1"), ("good.stl", "visual", "0.0001 0.0001 0.0001"))
+    path = write(tmp_path, text)
+    assert meshes.check(path) == []  # every file exists: nothing to say without load
+    found = meshes.check(path, load=True)
+    assert codes(found) == [("error", "bad_mesh", "l1", "visual", 3), ("error", "empty_mesh", "l2", "collision", 4),
+                            ("warning", "mesh_scale", "l3", "visual", 5), ("warning", "mesh_scale", "l5", "visual", 7),
+                            ("warning", "mesh_scale", "l6", "visual", 8)]
+    assert found[0].message.endswith("'corrupt.stl' does not parse as a mesh: a binary STL of 1000 triangles has "
+                                     "50084 bytes, this file 184")
+    assert "is 300 m across: millimetres read as metres?" in found[2].message  # its largest extent
+    assert "zero factor" in found[3].message and "under 0.1 mm" in found[4].message
+
+
+def test_load_reads_every_bundled_format():
+    """Panda's meshes are COLLADA (visual) and STL (collision): all parse, none is empty or absurd."""
+    refs = meshes.references(read_source("panda"))
+    assert {r.filename.rsplit(".", 1)[-1].lower() for r in refs} == {"dae", "stl"}
+    assert meshes.check("panda", load=True) == []
+
+
+def test_a_file_that_is_not_xml_has_no_mesh_findings(tmp_path):
+    """The kinematic check reports the file itself, once."""
+    assert meshes.check(write(tmp_path, "<robot><link name='a'>")) == []
+
+
+def _screw(*args, cwd):
+    env = {k: v for k, v in os.environ.items() if k not in ("ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH")}
+    r = subprocess.run([sys.executable, "-m", "screwcli", *args], capture_output=True, text=True, timeout=120,
+                       cwd=cwd, env={**env, "NO_COLOR": "1", "COLUMNS": "80"}, stdin=subprocess.DEVNULL)
+    return r.returncode, r.stdout, r.stderr
+
+
+def test_screw_check_reports_a_missing_mesh_an_unknown_package_and_with_meshes_a_corrupt_stl(tmp_path):
+    (tmp_path / "corrupt.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 7) + b"\1" * 10)
+    text = urdf(("gone.stl", "visual", None), ("package://nowhere/m.stl", "collision", None),
+                ("corrupt.stl", "visual", None))
+    write(tmp_path, text)
+    code, out, err = _screw("check", "robot.urdf", "--json", cwd=tmp_path)
+    assert code == 1 and err == ""
+    errors = json.loads(out)["errors"]
+    assert [(e["code"], e["link"], e["element"], e["line"]) for e in errors] == [
+        ("missing_mesh", "l0", "visual", 2), ("missing_mesh", "l1", "collision", 3)]
+    assert "--package nowhere=DIR" in errors[1]["message"]  # the CLI's words for the library's package=
+    code, out, err = _screw("check", "robot.urdf", "--json", "--meshes", "--package", f"nowhere={tmp_path}",
+                            cwd=tmp_path)
+    errors = json.loads(out)["errors"]
+    assert code == 1 and [(e["code"], e["line"]) for e in errors] == [("missing_mesh", 2), ("missing_mesh", 3),
+                                                                     ("bad_mesh", 4)]
+    assert "a binary STL of 7 triangles has 434 bytes, this file 94" in errors[2]["message"]
+    code, out, err = _screw("check", "robot.urdf", "--package", "nowhere=/no/such/dir", cwd=tmp_path)
+    assert code == 2 and out == "" and err.count("\n") == 1 and "--package" in err
+
+
+def test_screw_check_of_a_robot_name_finds_its_meshes(tmp_path):
+    code, out, err = _screw("check", "ur5", "--meshes", cwd=tmp_path)
+    assert code == 0 and "OK, 0 errors, 0 warnings" in out, err
