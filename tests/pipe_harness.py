@@ -3,7 +3,7 @@
     python tests/pipe_harness.py < cases.json     (cases: [[[argv...], rounds], ...]); prints JSON results
 
 One Python process imports screw and every command module once, runs each case once in-process (its output
-dropped) to warm the model cache, then forks a child per run: the child points
+dropped) to warm what a process keeps in memory, then forks a child per run: the child points
 fd 1 at the pipe's write end and runs the console script's ``main`` as ``screw ARGS`` would (its interpreter
 exits as usual, final flush included); the parent is the reader, and either closes its end at once
 (``| true``) or reads one byte first (``| head -c 1``). Forking skips the ~0.5 s of imports of a fresh
@@ -57,7 +57,7 @@ def run(cases: list[tuple[list[str], int]], parallel: int = 4) -> list[dict]:
 
     from screwcli.cli import cli
 
-    for argv, _ in cases:  # warm the model cache (and what a process keeps in memory) once, before the forks
+    for argv, _ in cases:  # warm what a process keeps in memory (modules, numpy's caches) once, before the forks
         CliRunner().invoke(cli, argv)
     jobs = [(argv, mode) for argv, rounds in cases for _ in range(rounds) for mode in ("true", "head -c 1")]
     results, running = [], {}

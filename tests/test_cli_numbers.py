@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from screwcli.cli import cli
 
-ENV = {"NO_COLOR": "1", "COLUMNS": "100", "SCREW_NO_CACHE": "1"}
+ENV = {"NO_COLOR": "1", "COLUMNS": "100"}
 
 #: what no numeric option may take: other scripts' digits, underscores, white space, hex, non-finite, overflow
 HOSTILE = ["\uff18\uff10\uff10", "\u0663", "1_0", " 5", "5 ", "0x10", "nan", "inf", "-inf", "1e400", "", "5,",

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import struct
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import trimesh
 
@@ -188,3 +190,99 @@ def test_screw_check_reports_a_missing_mesh_an_unknown_package_and_with_meshes_a
 def test_screw_check_of_a_robot_name_finds_its_meshes(tmp_path):
     code, out, err = _screw("check", "ur5", "--meshes", cwd=tmp_path)
     assert code == 0 and "OK, 0 errors, 0 warnings" in out, err
+
+
+# ---------------------------------------------------------------------------------------------- draw --visual
+TWO_LINKS = """<robot name="two">
+<link name="base"><visual><origin xyz="0 0 0.05" rpy="0 0 0.3"/><geometry><mesh filename="box.stl"/></geometry>
+</visual></link>
+<link name="arm"><visual><origin xyz="0.2 0.01 0" rpy="0.4 -0.2 0.1"/>
+<geometry><mesh filename="box.stl" scale="2 0.5 0.25"/></geometry></visual>
+<visual><geometry><mesh filename="gone.stl"/></geometry></visual></link>
+<link name="tip"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 0.1"/>
+<axis xyz="0 0 1"/><limit lower="-3" upper="3"/></joint>
+<joint name="j2" type="revolute"><parent link="arm"/><child link="tip"/><origin xyz="0.4 0 0" rpy="0 0.2 0"/>
+<axis xyz="0 1 0"/><limit lower="-3" upper="3"/></joint>
+</robot>
+"""
+
+
+def _svg_groups(data: bytes, prefix: str) -> dict[str, np.ndarray]:
+    """Every vertex of the paths in each ``<g id="PREFIX...">`` of an SVG, in its user units."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for g in ET.fromstring(data).iter("{http://www.w3.org/2000/svg}g"):
+        if (g.get("id") or "").startswith(prefix):
+            pts = [(float(x), float(y)) for p in g.iter("{http://www.w3.org/2000/svg}path")
+                   for x, y in re.findall(r"[ML]\s*(-?[\d.]+)\s+(-?[\d.]+)", p.get("d"))]
+            out[g.get("id")] = np.array(pts)
+    return out
+
+
+def test_draw_visual_puts_every_mesh_vertex_where_yourdfpy_does(tmp_path):
+    """The SVG's triangles are the meshes yourdfpy places (its own scene: link poses, <origin>, scale), projected
+    by the drawn axes' camera; a missing mesh is left out with a warning."""
+    import io
+
+    import yourdfpy
+    from mpl_toolkits.mplot3d import proj3d
+
+    from screwcli import load
+    from screwcli.analysis.scene import scene
+    from screwcli.cli.render import picture
+
+    cube(tmp_path / "box.stl", 0.1)
+    path = write(tmp_path, TWO_LINKS)
+    chain = load(path, tip="tip")
+    q = np.array([0.7, -0.4])
+    placed, problems = meshes.placed(path, chain, q)
+    assert [m.link for m in placed] == ["base", "arm"] and len(problems) == 1 and "gone.stl" in problems[0]
+    size = (700, 600)
+    fig = picture.draw(scene(chain, q), size=size, meshes=placed)
+    buf = io.BytesIO()
+    picture.render_svg(fig, buf, size)
+    got = _svg_groups(buf.getvalue(), "mesh-")
+    assert sorted(got) == ["mesh-0", "mesh-1"]
+    model = yourdfpy.URDF.load(path, build_scene_graph=True, load_meshes=True, build_collision_scene_graph=False,
+                               load_collision_meshes=False)
+    model.update_cfg(dict(zip(chain.joint_names, q, strict=True)))
+    ax = fig.axes[0]
+    for k, link in enumerate(["base", "arm"]):
+        (node,) = [n for n in model.scene.graph.nodes_geometry if model.scene.graph.transforms.parents[n] == link
+                   or n.startswith(link)]
+        T, geom = model.scene.graph.get(node)
+        V = trimesh.transform_points(model.scene.geometry[geom].vertices, T)
+        x, y, _ = proj3d.proj_transform(V[:, 0], V[:, 1], V[:, 2], ax.get_proj())
+        disp = ax.transData.transform(np.column_stack([x, y]))
+        pt = 72.0 / fig.dpi  # the SVG's user units are points
+        expected = np.column_stack([disp[:, 0] * pt, (fig.bbox.height - disp[:, 1]) * pt])
+        drawn = got[f"mesh-{k}"]
+        # every drawn vertex is a vertex of yourdfpy's mesh, and every one of those is drawn
+        d = np.linalg.norm(drawn[:, None, :] - expected[None, :, :], axis=2)
+        assert d.min(axis=1).max() < 2e-3 and d.min(axis=0).max() < 2e-3, link
+
+
+def test_decimate_keeps_the_shape_within_its_budget():
+    sphere = trimesh.creation.icosphere(subdivisions=5)  # 20,480 triangles
+    V, F = meshes.decimate(sphere.vertices, sphere.faces, 2_000)
+    assert 200 < len(F) <= 2_000 and F.max() < len(V)
+    r = np.linalg.norm(V, axis=1)
+    assert r.max() <= 1.0 + 1e-12 and r.min() > 0.9  # still the unit sphere, not a blob
+    small = trimesh.creation.box()
+    V2, F2 = meshes.decimate(small.vertices, small.faces, 2_000)
+    assert np.array_equal(V2, small.vertices) and np.array_equal(F2, small.faces)  # under budget: untouched
+
+
+def test_screw_draw_visual_draws_a_robot_names_meshes_within_the_budget(tmp_path):
+    from screwcli import load
+
+    q = ["0.3", "-1.2", "1.4", "-0.5", "0.8", "0.2"]
+    placed, problems = meshes.placed("ur5", load("ur5"), np.array([float(x) for x in q]))
+    assert problems == [] and {m.link for m in placed} >= {"base_link", "shoulder_link", "forearm_link"}
+    assert sum(len(m.faces) for m in placed) <= meshes.MAX_FACES
+    code, out, err = _screw("draw", "ur5", *q, "--visual", "-o", "ur5.svg", cwd=tmp_path)
+    assert (code, out, err) == (0, "", "")
+    groups = _svg_groups((tmp_path / "ur5.svg").read_bytes(), "mesh-")
+    assert len(groups) == len(placed) and "chain" not in _svg_groups((tmp_path / "ur5.svg").read_bytes(), "chain")

@@ -28,6 +28,8 @@ import struct
 from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
+
 from .._interrupts import critical
 from ..errors import ScrewError
 from ..model import loader, packages
@@ -48,6 +50,8 @@ class MeshRef(NamedTuple):
     filename: str
     line: int
     scale: str | None  # the scale attribute as written, or None
+    xyz: str | None = None  # the element's <origin xyz rpy> as written, or None
+    rpy: str | None = None
 
 
 def references(src: Source) -> list[MeshRef]:
@@ -56,10 +60,12 @@ def references(src: Source) -> list[MeshRef]:
     out = []
     for link in root.iterchildren("link"):
         for element in link.iterchildren(*ELEMENTS):
+            origin = next(element.iterchildren("origin"), None)
+            xyz, rpy = (None, None) if origin is None else (origin.get("xyz"), origin.get("rpy"))
             for geometry in element.iterchildren("geometry"):
                 for mesh in geometry.iterchildren("mesh"):
                     out.append(MeshRef(link.get("name") or "", element.tag, mesh.get("filename") or "",
-                                       mesh.sourceline or 0, mesh.get("scale")))
+                                       mesh.sourceline or 0, mesh.get("scale"), xyz, rpy))
     return out
 
 
@@ -202,3 +208,96 @@ def check(robot, overrides=(), *, load: bool = False, environ=None) -> list[Find
             if problem:
                 out.append(_finding("warning", "mesh_scale", src, ref, f"{ref.filename!r} {problem}"))
     return out
+
+
+# ---------------------------------------------------------------------------------------------- drawing
+MAX_FACES = 6_000  # triangles in one drawing, shared by its meshes: matplotlib draws each as a polygon
+
+
+class LinkMesh(NamedTuple):
+    """One visual mesh of a chain's link, placed: ``vertices`` ``(V, 3)`` in the base frame, ``faces`` ``(F, 3)``."""
+
+    link: str
+    vertices: np.ndarray
+    faces: np.ndarray
+
+
+def decimate(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[np.ndarray, np.ndarray]:
+    """At most ``max_faces`` triangles of the same shape: vertex clustering (the vertices in each cell of a grid
+    become their mean; triangles that collapse are dropped), the grid coarsened until few enough remain."""
+    V, F = np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64)
+    if len(F) <= max_faces:
+        return V, F
+    lo = V.min(axis=0)
+    extent = float((V.max(axis=0) - lo).max()) or 1.0
+    n = max(2, int(np.sqrt(max_faces)))
+    while True:
+        cells = np.minimum(np.floor((V - lo) / (extent / n)).astype(np.int64), n)  # 0..n on each axis
+        keys = (cells[:, 0] * (n + 1) + cells[:, 1]) * (n + 1) + cells[:, 2]  # one integer per cell: a 1-D sort
+        _, label, counts = np.unique(keys, return_inverse=True, return_counts=True)
+        label = label.reshape(-1)
+        centres = np.zeros((len(counts), 3))
+        np.add.at(centres, label, V)
+        centres /= counts[:, None]
+        G = label[F]  # (the order of each triangle's corners, its orientation, is kept)
+        S = np.sort(G, axis=1)
+        keep = (S[:, 0] != S[:, 1]) & (S[:, 1] != S[:, 2])
+        G, S = G[keep], S[keep]
+        m = len(counts)
+        if m ** 3 < 2 ** 62:  # triangles as one integer each, to drop the duplicates with a 1-D sort too
+            _, first = np.unique((S[:, 0] * m + S[:, 1]) * m + S[:, 2], return_index=True)
+        else:
+            _, first = np.unique(S, axis=0, return_index=True)
+        G = G[np.sort(first)]
+        if len(G) <= max_faces or n <= 2:
+            used, G = np.unique(G, return_inverse=True)
+            return centres[used], G.reshape(-1, 3)
+        n = max(2, int(n * 0.75))
+
+
+def _origin(ref: MeshRef) -> np.ndarray:
+    xyz = numbers(ref.xyz, "xyz", count=3) if ref.xyz else (0.0, 0.0, 0.0)
+    rpy = numbers(ref.rpy, "rpy", count=3) if ref.rpy else (0.0, 0.0, 0.0)
+    return loader.origin_matrix(xyz, rpy)
+
+
+def placed(robot, chain, q, overrides=(), *, max_faces: int = MAX_FACES, environ=None):
+    """The visual meshes of ``chain``'s links at ``q`` ``(n,)``, in the base frame, decimated to ``max_faces`` in all.
+
+    Returns ``(meshes, problems)``: a :class:`LinkMesh` per ``<visual>`` mesh of a link on the chain, and one
+    message per mesh that could not be had (missing, not parsing, empty), which is left out.
+    """
+    src = robot if isinstance(robot, Source) else read_source(robot)
+    on_chain = set(chain.links)
+    refs = [r for r in references(src) if r.element == "visual" and r.link in on_chain]
+    pkgs = packages.Packages(overrides, environ=environ, anchor=src.path)
+    poses = np.asarray(chain.evaluate(np.atleast_2d(q), links=True).links)[0]
+    index = {link: i for i, link in enumerate(chain.links)}
+    loaded: dict[Path, tuple] = {}
+    found, problems = [], []
+    for ref in refs:
+        try:
+            path = resolve(src, ref, pkgs)
+            why = _unreadable(path)
+            if why is None:
+                if path not in loaded:
+                    loaded[path] = _load(path)
+                mesh, why = loaded[path]
+                if mesh is not None and not len(mesh.faces):
+                    why = "no triangles"
+            scale = np.array(numbers(ref.scale, "scale", count=3) if ref.scale else (1.0, 1.0, 1.0))
+            g = poses[index[ref.link]] @ _origin(ref)
+        except ScrewError as e:
+            why = str(e)
+        if why is not None:
+            problems.append(f"{_where(src, ref)}: {ref.filename!r}: {why}; not drawn")
+            continue
+        V = np.asarray(mesh.vertices, dtype=float) * scale
+        found.append((ref.link, V @ g[:3, :3].T + g[:3, 3], np.asarray(mesh.faces, dtype=np.int64)))
+    total = sum(len(F) for _, _, F in found)
+    out = []
+    for link, V, F in found:
+        share = max(12, int(max_faces * len(F) / total)) if total > max_faces else len(F)
+        V, F = decimate(V, F, share)
+        out.append(LinkMesh(link, V, F))
+    return out, problems

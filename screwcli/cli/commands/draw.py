@@ -12,9 +12,11 @@ import numpy as np
 from ... import load
 from ...analysis.scene import ELLIPSOIDS, scene
 from ...errors import ScrewError
+from ...model.source import read_source
 from .. import configs
 from ..driver import Limits, open_input
-from ..options import ScrewCommand, chain_options, debug_option, q_options, robot_argument
+from ..messages import warn
+from ..options import ScrewCommand, chain_options, debug_option, package_dirs, q_options, robot_argument
 from ..pictures import check_output, size_option
 from ..values import Numbers
 
@@ -33,11 +35,15 @@ output_option = click.option("-o", "--output", metavar="FILE", required=True,
               help="Elevation and azimuth of the view, degrees.  [default: 25,-60]")
 @click.option("--ellipsoid", type=click.Choice(ELLIPSOIDS),
               help="Add the velocity manipulability ellipsoid at the tool (of the last configuration).")
+@click.option("--visual", is_flag=True,
+              help="Draw the links' visual meshes (decimated) instead of the stick figure.")
+@click.option("--package", "package_dirs", metavar="NAME=DIR", multiple=True, callback=package_dirs,
+              help="With --visual: ROS package NAME is in DIR (for package:// mesh URIs); repeatable.")
 @size_option("800x700")
 @chain_options
 @debug_option
-def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, view, ellipsoid, size, base, tip,
-         debug):
+def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, view, ellipsoid, visual, package_dirs,
+         size, base, tip, debug):
     """Draw the chain at Q in 3-D: links, joint axes, base and tool frames.
 
     Links are segments between successive joint origins; each revolute joint's axis is a dashed line
@@ -47,20 +53,24 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
     configuration of the file
     is overlaid as a faint sequence with the tool's path, the last one drawn in full. --ellipsoid adds
     the linear (m/s) or angular (rad/s) velocity manipulability ellipsoid at the tool: the tool
-    velocities of all joint rates with |qdot| <= 1.
+    velocities of all joint rates with |qdot| <= 1. --visual draws the links' visual meshes (found as
+    screw check finds them; at most 6,000 triangles in all, by vertex clustering) at the last
+    configuration instead of the segments; a mesh that cannot be had is left out with a warning.
 
     \b
     Example:
       screw draw ur5 0 -1.57 1.2 0 0 0 -o ur5.png
       screw draw panda --set panda_joint4=-90 --deg --ellipsoid linear -o p.svg
       screw draw planar_2r --input path.csv -o path.png --view 90,-90
+      screw draw panda --home --visual -o panda.png
     """
     check_output(output)  # a bad file name fails before any work
     if input_file is not None and (q or assignments or home):
         raise ScrewError("--input reads every configuration from the file: leave out Q, --set and --home")
     if input_file == "-" and robot == "-":
         raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
-    chain = load(robot, base=base, tip=tip)
+    src = read_source(robot)
+    chain = load(src, base=base, tip=tip)
     limits = Limits(chain, strict_limits, deg)
     source = None
     if input_file is None:
@@ -84,5 +94,14 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
     from ..render import picture  # matplotlib: loaded only here, once the arguments are good
 
     s = scene(chain, Q, ellipsoid)
-    fig = picture.draw(s, size=size, view=view, deg=deg, source=source)
+    shapes = None
+    if visual:
+        from ...visual import meshes
+
+        shapes, problems = meshes.placed(src, chain, Q[-1], dict(package_dirs))
+        for p in problems[:5]:
+            warn(p)
+        if len(problems) > 5:
+            warn(f"... and {len(problems) - 5} more meshes not drawn (screw check lists them)")
+    fig = picture.draw(s, size=size, view=view, deg=deg, source=source, meshes=shapes)
     picture.save(fig, output, size)

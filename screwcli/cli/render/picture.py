@@ -36,6 +36,7 @@ from ..pictures import check_output
 
 DPI = 100
 LINK = "#2c3e50"
+MESH, MESH_EDGE = "#b8c2cc", "#5d6d7e"  # the visual meshes, and their edges
 REVOLUTE = "#e67e22"
 PRISMATIC = "#8e44ad"
 TRIAD = ("#d62728", "#2ca02c", "#1f77b4")  # x, y, z
@@ -207,14 +208,16 @@ def ellipsoid_surface(e, scale: float, resolution: int = 28):
 
 @_plain_text
 def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg: bool = False,
-         source: str | None = None) -> Figure:
+         source: str | None = None, meshes=None) -> Figure:
     """A 3-D drawing of a :class:`screwcli.scene.Scene`: the last configuration in full, earlier ones faint.
 
     Links are segments between successive link origins (``gid="chain"``), revolute axes lines through their
     joint's origin (``gid="axis-<j>"``), prismatic axes arrows, joints labelled with their names at the
     positive end of their axes, the base
     and tool frames as small triads (x red, y green, z blue), equal scales on the three axes. ``view`` is
-    ``(elevation, azimuth)`` in degrees, default ``(25, -60)``.
+    ``(elevation, azimuth)`` in degrees, default ``(25, -60)``. ``meshes``
+    (:func:`screwcli.visual.meshes.placed`, of the last configuration) are drawn instead of the segments, each a
+    collection of triangles (``gid="mesh-<k>"``).
     """
     fig = figure(size)
     ax = fig.add_subplot(projection="3d")
@@ -228,7 +231,15 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
         ax.plot(*scene.tool[:, :3, 3].T, color="#7f8c8d", lw=1, ls=":", gid="tool-path")
         shown.extend(scene.points[:-1].reshape(-1, 3))
     P = scene.points[-1]
-    ax.plot(*P.T, "-o", color=LINK, lw=3.5, ms=3.5, solid_capstyle="round", gid="chain")
+    if meshes is None:
+        ax.plot(*P.T, "-o", color=LINK, lw=3.5, ms=3.5, solid_capstyle="round", gid="chain")
+    else:
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        for i, m in enumerate(meshes):
+            ax.add_collection3d(Poly3DCollection(m.vertices[m.faces], facecolor=MESH, edgecolor=MESH_EDGE,
+                                                 linewidths=0.1, alpha=0.9, gid=f"mesh-{i}"))
+            shown.extend(m.vertices)
     shown.extend(P)
     half = 0.13 * reach
     for j, kind in enumerate(scene.kinds):
@@ -251,7 +262,8 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
     triad = 0.12 * reach
     shown += _triad(ax, np.eye(4), triad, scene.base, "base-frame")
     shown += _triad(ax, scene.tool[-1], triad, scene.tip, "tool-frame")
-    handles = [Line2D([], [], color=LINK, lw=3, label="links")]
+    handles = [Line2D([], [], color=LINK, lw=3, label="links") if meshes is None else
+               Patch(color=MESH, label=f"visual meshes ({sum(len(m.faces) for m in meshes):,} triangles)")]
     if "prismatic" in scene.kinds:
         handles.append(Line2D([], [], color=PRISMATIC, lw=2, label="prismatic axis (arrow)"))
     if any(kd != "prismatic" for kd in scene.kinds):
