@@ -101,6 +101,8 @@ class ScrewGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         args = sys.argv[1:] if args is None else list(args)
         args = args or ["--help"]  # a bare `screw` prints the help, exit 0
+        if args[0] == "help":  # `screw help [CMD]`: the group's help or CMD's (not a command: no ROBOT, no options)
+            args = [*args[1:2], "--help"]
         try:
             rv = super().main(args, prog_name or "screw", complete_var, standalone_mode=False, **extra)
             code = rv if isinstance(rv, int) else 0
@@ -161,8 +163,10 @@ def cli(debug):
 
     ROBOT is a URDF path, - for standard input, or a name from `screw robots`. Exit codes: 0 success,
     1 the answer is "no" (check found errors, singular found a singular or near-singular configuration,
-    scan --fail-above exceeded, ik left a target unsolved), 2 bad usage or bad input, 130 interrupted, 141
-    standard output closed by its reader (| head). Test for 1, not with ||, which fires on 2 too.
+    scan --fail-above exceeded, ik left a target unsolved, diff found a difference), 2 bad usage or bad input,
+    130 interrupted, 141 standard output closed by its reader (| head). Test for 1, not with ||, which fires on
+    2 too.
+    `screw help CMD` (or `screw CMD --help`) shows a command's options and examples.
 
     \b
     Example:

@@ -26,9 +26,25 @@ MAX_LINE = 1024 * 1024  # bytes per --input line (a row of 1,000 joint values is
 BOM = b"\xef\xbb\xbf"
 
 
-def _value(text: str, what: str, radians: bool = True) -> float:
+DEGREE = "°"
+
+
+def degrees_sign(text: str, what: str, deg: bool, prismatic: bool = False) -> str:
+    """``text`` without a trailing ``°``, which is accepted only where ``--deg`` reads degrees."""
+    if not text.endswith(DEGREE):
+        return text
+    if prismatic:
+        raise ScrewError(f"{what}: {text!r} is in degrees, but the joint is prismatic (metres)")
+    if not deg:
+        raise ScrewError(f"{what}: {text!r} is in degrees, but values are radians without --deg: degrees? add --deg")
+    return text[: -len(DEGREE)]
+
+
+def _value(text: str, what: str, radians: bool = True, deg: bool = False) -> float:
     """One joint value: a strict number or, where the value is in radians (or metres), a pi expression; within
-    ±MAX_MAGNITUDE (the bound on lengths and joint values, docs/limits.md)."""
+    ±MAX_MAGNITUDE (the bound on lengths and joint values, docs/limits.md); a trailing ``°`` where ``deg``
+    reads the value in degrees (``radians`` False)."""
+    text = degrees_sign(text, what, deg, prismatic=radians and deg)
     if not radians and "pi" in text:
         raise ScrewError(f"{what}: {text!r} is in radians, but --deg reads degrees: write {_in_degrees(text)}")
     x = expression(text, what)
@@ -103,7 +119,7 @@ def assignments_by_name(chain, assignments, deg: bool) -> dict[str, float]:
         name = chain.joint_names[variable_index(chain, name, f"--set {a}")]
         if name in out:
             raise ScrewError(f"--set: joint {name!r} is set twice")
-        out[name] = _value(text.strip(), f"--set {name}", radians[name])
+        out[name] = _value(text.strip(), f"--set {name}", radians[name], deg)
     return out
 
 
@@ -121,7 +137,7 @@ def from_arguments(chain, values, assignments, home: bool, deg: bool) -> np.ndar
             raise ScrewError(f"expected {_expected(chain)}, got {len(values)}")
         radians = _radians(chain, deg)
         for i, (name, text) in enumerate(zip(chain.joint_names, values, strict=True)):
-            q[i] = _value(text, f"value {i + 1} for {name}", radians[i])
+            q[i] = _value(text, f"value {i + 1} for {name}", radians[i], deg)
     elif home or chain.n == 0:
         q[:] = 0.0
     elif not assignments:
@@ -253,14 +269,14 @@ class _Reading:
 
     def __init__(self, chain, deg: bool, label: str):
         self.chain, self.label = chain, label
-        self.radians = _radians(chain, deg)
+        self.radians, self.deg = _radians(chain, deg), deg
         self.sep: str | None | bool = False  # False: not decided yet
         self.order: list[int] | None = None  # column -> variable, from a header
 
     def start(self, text: str, lineno: int) -> None:
         self.sep = "," if "," in text else None
         fields = self.split(text)
-        if not all(is_expression(f) for f in fields):
+        if not all(is_expression(f.removesuffix(DEGREE)) for f in fields):
             self.order = _header(fields, self.chain, self.label, lineno)
 
     def split(self, text: str) -> list[str]:
@@ -271,7 +287,7 @@ class _Reading:
     def value(self, text: str, column: int, lineno: int) -> float:
         var = self.order[column] if self.order is not None else column
         what = f"{self.label}, line {lineno}, column {column + 1} ({self.chain.joint_names[var]})"
-        return _value(text, what, self.radians[var])
+        return _value(text, what, self.radians[var], self.deg)
 
 
 def _header(fields, chain, label: str, lineno: int) -> list[int]:

@@ -80,6 +80,9 @@ class Limits:
     def __init__(self, chain, strict: bool, deg: bool):
         self.chain, self.strict, self.deg = chain, strict, deg
         self.count = 0
+        self.turns_warned = False  # an unlimited joint beyond one turn: warned once per run
+        kinds = np.array([k != "prismatic" for k in chain.variable_kinds], dtype=bool)
+        self.revolute = kinds.reshape(-1) if chain.n else np.zeros(0, dtype=bool)
 
     def _show(self, x: float, kind: str) -> str:
         if kind == "prismatic":
@@ -99,10 +102,37 @@ class Limits:
                                                                                         self.chain.upper[c])
             where = f"{label}, line {lines[r]}: " if label and lines else f"{label} " if label else ""
             msg = f"{where}{name} = {self._show(q[r, c], kind)} is {side} limit {self._show(bound, kind)}"
+            if self._degrees_fit(q[r, c], c):
+                msg += f" ({q[r, c]:.6g} deg would be inside: degrees? add --deg)"
             if self.strict:
                 raise ScrewError(f"{msg} (--strict-limits)")
             warn(msg)
         self.count += len(rows)
+        self._turns(q, lines, label, only)
+
+    def _degrees_fit(self, x: float, c: int) -> bool:
+        """Whether the revolute value ``x``, typed without --deg, would be within its limits read as degrees."""
+        tol = validate.LIMIT_TOL
+        return (not self.deg and bool(self.revolute[c])
+                and self.chain.lower[c] - tol <= math.radians(x) <= self.chain.upper[c] + tol)
+
+    def _turns(self, q, lines, label, only) -> None:
+        """A revolute joint without limits (continuous) may turn many times, but a value beyond 2π typed without
+        --deg is more often degrees: said once per run, and allowed."""
+        if self.deg or self.turns_warned or not self.chain.n:
+            return
+        q = np.asarray(q, dtype=float).reshape(-1, self.chain.n)
+        free = self.revolute & ~(np.isfinite(self.chain.lower) & np.isfinite(self.chain.upper))
+        if only is not None:
+            free = free & np.asarray(only, dtype=bool)
+        rows, cols = np.nonzero(free & (np.abs(q) > 2 * np.pi))
+        if not len(rows):
+            return
+        r, c = rows[0], cols[0]
+        where = f"{label}, line {lines[r]}: " if label and lines else f"{label} " if label else ""
+        warn(f"{where}{self.chain.joint_names[c]} = {q[r, c]:.6g} rad is more than a turn (beyond 2π, allowed on a "
+             "joint without limits): degrees? add --deg")
+        self.turns_warned = True
 
     def finish(self) -> None:
         if self.count > self.SHOWN:

@@ -19,7 +19,8 @@ from .messages import note, warn
 from .values import Count, Real
 
 # A token that is a negative number (Q values such as -1.57, -.5, -1e-3, -inf, or -pi/2), not an option.
-NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE)
+# A degree sign may follow (``-90°``): the value is then read, or refused, by configs (never "No such option '-9'").
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|inf|infinity|nan)°?$", re.IGNORECASE)
 
 FORMATS = ("table", "json", "csv")
 

@@ -37,9 +37,16 @@ def _numbers(ctx, param, value):
 
 
 def _angles(values, what: str, deg: bool) -> np.ndarray:
-    """Angles as ``Q`` takes them: strict numbers, or pi expressions (``-pi/2``) in radians; radians out."""
-    x = np.array([configs.joint_value(t, f"{what} value {i + 1}", not deg) for i, t in enumerate(values)])
-    return np.radians(x) if deg else x
+    """Angles as ``Q`` takes them: strict numbers, or pi expressions (``-pi/2``) in radians (a ``°`` after a
+    number with ``deg`` only); radians out. Without ``deg`` an angle beyond 2π is refused as degrees typed as
+    radians: an orientation never needs more than a turn (180 rad is never meant)."""
+    x = np.array([configs.joint_value(t, f"{what} value {i + 1}", not deg, deg) for i, t in enumerate(values)])
+    if deg:
+        return np.radians(x)
+    big = [t for t, v in zip(values, x, strict=True) if abs(v) > 2 * np.pi]
+    if big:
+        raise ScrewError(f"{what}: {', '.join(big)} rad is beyond 2π (one turn): degrees? add --deg")
+    return x
 
 
 def _q0(chain, text: str, deg: bool) -> np.ndarray:
@@ -48,7 +55,7 @@ def _q0(chain, text: str, deg: bool) -> np.ndarray:
     if len(values) != chain.n:
         raise ScrewError(f"--q0: expected {chain.n} joint values ({', '.join(chain.joint_names)}), got {len(values)}")
     radians = configs.in_radians(chain, deg)
-    q = np.array([configs.joint_value(f, f"--q0 value {i + 1} ({chain.joint_names[i]})", radians[i])
+    q = np.array([configs.joint_value(f, f"--q0 value {i + 1} ({chain.joint_names[i]})", radians[i], deg)
                   for i, f in enumerate(values)])
     return q * configs.unit_scale(chain, deg)
 
@@ -144,16 +151,16 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
         want = ", ".join(f"{k} ({COUNTS[k]})" for k in allowed)
         hint = "" if position_only or len(fields) != 3 else "; 3 numbers need --position-only"
         raise ScrewError(f"{label}, line {lineno}: expected {want} numbers, got {len(fields)}{hint}")
-    angle = len(fields) == 6  # x y z roll pitch yaw: the angles as Q takes them (pi expressions in radians)
-    x = np.array([configs.joint_value(f, f"{label}, line {lineno}, column {c + 1}", not deg) if angle and c >= 3
-                  else number(f, f"{label}, line {lineno}, column {c + 1}") for c, f in enumerate(fields)])
+    angle = len(fields) == 6  # x y z roll pitch yaw: the angles as Q takes them, read by _angles below
+    x = np.array([0.0 if angle and c >= 3 else number(f, f"{label}, line {lineno}, column {c + 1}")
+                  for c, f in enumerate(fields)])
     try:
         if len(x) == 16:
             g = library.check_targets(x.reshape(4, 4))
         elif len(x) == 7:
             g = library.pose(x[:3], quaternion_wxyz=x[3:])
         elif len(x) == 6:
-            g = library.pose(x[:3], rpy=np.radians(x[3:]) if deg else x[3:])
+            g = library.pose(x[:3], rpy=_angles(fields[3:], "roll, pitch, yaw", deg))
         else:
             return x
     except ScrewError as e:

@@ -18,6 +18,7 @@ from ...constants import CHUNK
 from ...errors import ScrewError
 from .. import configs, results
 from ..driver import Limits, renderer
+from ..messages import note
 from ..options import (
     ScrewCommand,
     chain_options,
@@ -122,8 +123,14 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
         scan_plot(chain, report, plot, grid=grid, size=size, deg=deg, tol=tol)
     r.render(results.ScanResult(report, results.Invocation(robot, base, tip, tol), tuple(chain.variable_kinds)))
     r.close()
-    if fail_above is not None and report.fraction(report.near_singular) > fail_above:
-        click.get_current_context().exit(1)
+    if fail_above is not None:
+        # the figures the exit code was decided on, on stderr (stdout stays the report)
+        f = report.fraction(report.near_singular)
+        failed = f > fail_above
+        note(f"near-singular fraction {f:.4g} ({report.near_singular} of {report.samples} samples) "
+             f"{'above' if failed else 'within'} --fail-above {fail_above:g}")
+        if failed:
+            click.get_current_context().exit(1)
 
 
 def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> None:

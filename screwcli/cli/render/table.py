@@ -514,9 +514,8 @@ class TableRenderer(Renderer):
             else:
                 text = f"{verdict}: full rank {r.full_rank}" + (", close to singular" if near and verdict == "regular"
                                                                   else "")
-            test = f"{m} = {self.sig(result.value[0])} {'<' if near else '>='} {result.limit:g}"
-            if result.threshold is None:
-                test += " (flag: no --threshold)"
+            # the measure and the rule, never a formula that reads as the rule ("x = 0.09 >= 0.001")
+            test = f"{m} {self.sig(result.value[0])} (near-singular below {result.limit:g})"
             g = self._grid(1)
             g.columns[1].justify = "left"
             g.columns[1].no_wrap = False  # many singular values, a long test: fold between words, never cut one
@@ -526,7 +525,7 @@ class TableRenderer(Renderer):
             g.add_row("sigma_min", self.sig(r.sigma_min))
             g.add_row("inverse condition", self.sig(r.inverse_condition))
             g.add_row("yoshikawa", self.sig(r.yoshikawa))
-            g.add_row("near-singular if", test)
+            g.add_row("threshold", test)
             g.add_row("rank tolerance", f"{float(r.tol):.3g}")
             self.print(self._title(h), "", self._q_table(h, b.q[0]), "", g)
             if r.cases:
