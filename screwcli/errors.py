@@ -23,11 +23,19 @@ class ScrewError(ValueError):
 def did_you_mean(name: str, options) -> str:
     """``"; did you mean a, b?"`` with up to three close matches of ``name`` among ``options``, else ``""``.
 
+    Only the close ones: a match far below the best (``wrist_1_joint`` beside ``elbow_joint`` for ``elbw_joint``)
+    is left out, as a person reading the list would skip it.
+
     Example:
         >>> did_you_mean("panda_link8", ["panda_link7", "panda_hand", "panda_link0"])
-        '; did you mean panda_link7, panda_link0, panda_hand?'
+        '; did you mean panda_link7, panda_link0?'
+        >>> did_you_mean("elbw_joint", ["shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint"])
+        '; did you mean elbow_joint?'
         >>> did_you_mean("xyz", ["shoulder", "elbow"])
         ''
     """
     near = difflib.get_close_matches(name, list(options), n=3)
+    if near:
+        best = difflib.SequenceMatcher(None, name, near[0]).ratio()
+        near = [x for x in near if difflib.SequenceMatcher(None, name, x).ratio() >= best - 0.15]
     return f"; did you mean {', '.join(near)}?" if near else ""

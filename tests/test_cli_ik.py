@@ -186,7 +186,8 @@ def test_unsolved_targets_exit_1_with_the_best_answer(tmp_path, ur5, ur5_target)
     far[:3, 3] = [3.0, 0.0, 0.0]  # the UR5 reaches about 0.95 m
     r = run("ur5", "--matrix", *numbers(far), "--restarts", "2")
     assert r.exit_code == 1
-    assert "NO (best answer found)" in r.stdout and "position error (m)" in r.stdout
+    best = next(line for line in r.stdout.splitlines() if line.startswith("position error (m)")).split()[-1]
+    assert f"NO: not reached; best answer off by {best} m, " in r.stdout
     path = tmp_path / "mixed.txt"
     path.write_text(" ".join(numbers(ur5_target)) + "\n" + " ".join(numbers(far)) + "\n")
     r = run("ur5", "--input", path, "--restarts", "2", "--json")

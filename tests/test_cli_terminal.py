@@ -132,3 +132,69 @@ def test_the_groups_help_lists_diff_under_exit_1():
     for what in ("check", "singular", "scan --fail-above", "ik", "diff"):
         assert what in exit_one, what
     assert "screw help CMD" in out
+
+
+def test_did_you_mean_offers_only_the_close_names():
+    code, out, err = run("fk", "ur5", "--home", "--set", "elbw_joint=0.3")
+    assert code == 2 and "did you mean elbow_joint? (joints:" in err  # not wrist_1_joint, wrist_2_joint too
+    code, out, err = run("fk", "panda", "--home", "--tip", "panda_hnd")
+    assert code == 2 and "did you mean panda_hand?" in err
+
+
+def test_ik_on_a_target_out_of_reach_says_how_far_the_best_answer_is():
+    far = ["--position", "5", "0", "0", "--rpy", "0", "0", "0", "--restarts", "2"]
+    code, out, err = run("ik", "elbow", *far, "--json")
+    best = json.loads(out)
+    assert code == 1 and not best["success"]
+    code, out, err = run("ik", "elbow", *far)
+    assert code == 1
+    assert f"NO: not reached; best answer off by {best['position_error']:.3g} m, " in out
+    code, out, err = run("ik", "elbow", *far, "--all")
+    found = [json.loads(line) for line in run("ik", "elbow", *far, "--all", "--json")[1].splitlines()]
+    assert code == 1 and not any(o["success"] for o in found)
+    i = min(range(len(found)), key=lambda k: found[k]["position_error"])
+    assert (f"not reached; best answer (solution {i + 1}) off by {found[i]['position_error']:.3g} m, "
+            in out) and "distinct solutions" not in out
+
+
+def _width(text: str) -> int:
+    return max(len(line) for line in text.splitlines())
+
+
+def test_ik_all_fits_80_columns_with_a_row_per_joint():
+    target = ["--position", "0.2", "0.5", "0.3", "--rpy", "0.1", "0.2", "0.3", "--all", "--restarts", "40"]
+    for extra in ([], ["--precision", "8"], ["--deg"], ["--precision", "8", "--deg"]):
+        deg = ["--deg"] if "--deg" in extra else []  # (--rpy in degrees then: another target)
+        found = [json.loads(line) for line in run("ik", "elbow", *target, *deg, "--json")[1].splitlines()]
+        code, out, err = run("ik", "elbow", *target, *extra)
+        assert code == 0 and _width(out) <= 80, extra
+        assert f"{len(found)} distinct solutions within the limits" in out
+        # a row per joint, a column per solution, in as many tables side by side as 80 columns need
+        waist = [x for line in out.splitlines() if line.startswith("waist ") for x in line.split()[2:]]
+        scale = 180 / 3.141592653589793 if "--deg" in extra else 1.0
+        digits = 8 if "--precision" in extra else 4
+        assert waist == [f"{o['q'][0] * scale:.{digits}f}" for o in found]
+    wide = CliRunner().invoke(cli, ["ik", "elbow", *target], env={**ENV, "COLUMNS": "200"}).stdout
+    assert "solution   waist (rad)" in wide and _width(wide) <= 200  # wide enough: a row per solution
+
+
+def test_the_json_help_says_one_object_or_one_per_line():
+    for command in ("info", "check", "scan", "diff", "robots"):
+        out = " ".join(run(command, "--help")[1].split())
+        assert "--json Print JSON: one object." in out, command
+    for command in ("fk", "jacobian", "singular"):
+        assert "one object per configuration and line" in " ".join(run(command, "--help")[1].split()), command
+    assert "one object per target (per solution with --all) and line" in " ".join(run("ik", "--help")[1].split())
+
+
+def test_info_dot_speaks_in_flags_and_long_candidate_lists_are_cut_to_ten(tmp_path):
+    links = "".join(f'<link name="l{i}"/>' for i in range(15))  # l0, the root, and 14 leaves below it
+    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l0"/><child link="l{i}"/>'
+                     f'<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+                     for i in range(1, 15))
+    urdf = tmp_path / "star.urdf"
+    urdf.write_text(f'<robot name="star">{links}{joints}</robot>', encoding="utf-8")
+    code, out, err = run("info", str(urdf), "--dot")
+    assert code == 0 and out.startswith("digraph")
+    assert "tip=LINK" not in err and "choose one with --tip LINK" in err
+    assert err.count("(1 joint)") == 10 and "(14 in all;" in err

@@ -270,8 +270,16 @@ def _precision(ctx, param, value):
     return value
 
 
-output_options = _compose(
-    click.option("--json", "as_json", is_flag=True, help="Print JSON (one object per configuration and line)."),
+def output_options_for(json_help: str):
+    """``--json``, ``--csv`` and ``--precision``, the --json help saying what this command prints: one object
+    (``info``, ``check``, ``scan``, ...) or one object per configuration and line (``fk``, ``ik``, ...)."""
+    return _compose(click.option("--json", "as_json", is_flag=True, help=json_help), *_OUTPUT_REST)
+
+
+JSON_PER_LINE = "Print JSON: one object per configuration and line (JSON Lines)."
+JSON_ONE = "Print JSON: one object."
+
+_OUTPUT_REST = (
     click.option("--csv", "as_csv", is_flag=True, help="Print CSV with a header row (full precision, SI units)."),
     click.option(
         "--precision",
@@ -282,6 +290,8 @@ output_options = _compose(
         "singular values and manipulability measures (2.9e-06). JSON and CSV carry full precision.",
     ),
 )
+
+output_options = output_options_for(JSON_PER_LINE)
 
 debug_option = click.option("--debug", is_flag=True, help="Show a traceback on errors.")
 

@@ -721,8 +721,9 @@ def choose(tree: Tree, base: str | None, tip: str | None, default_tip: str | Non
             return base, default_tip
         tip, cands = tip_candidates(tree, base)
         if tip is None:
-            shown = ", ".join(f"{x} ({n} joint{'s' if n != 1 else ''})" for x, n in cands[:12])
-            more = f", ... ({len(cands)} in all)" if len(cands) > 12 else ""
+            # the best ten (tip_candidates' order: the longest chains first) and a count, never a list of 117
+            shown = ", ".join(f"{x} ({n} joint{'s' if n != 1 else ''})" for x, n in cands[:10])
+            more = f", ... ({len(cands)} in all; screw info lists the links)" if len(cands) > 10 else ""
             raise URDFError(f"{label}: the chain has several possible tips: {shown}{more}; choose one with tip=LINK",
                             code="several_tips", param="tip", candidates=cands, link=base)
         return base, tip

@@ -8,7 +8,7 @@ from ...analysis import validate
 from ...model.source import read_source
 from .. import results
 from ..driver import renderer
-from ..options import ScrewCommand, debug_option, output_options, package_dirs, robot_argument
+from ..options import JSON_ONE, ScrewCommand, debug_option, output_options_for, package_dirs, robot_argument
 
 
 @click.command(cls=ScrewCommand)
@@ -21,7 +21,7 @@ from ..options import ScrewCommand, debug_option, output_options, package_dirs, 
 @click.option("--package", "package_dirs", metavar="NAME=DIR", multiple=True, callback=package_dirs,
               help="ROS package NAME is in DIR (for package:// mesh URIs); repeatable. Else the nearest "
                    "package.xml, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH and the packages screw knows.")
-@output_options
+@output_options_for(JSON_ONE)
 @debug_option
 def check(robot, base, tip, strict, load_meshes, package_dirs, as_json, as_csv, precision, debug):
     """Validate a URDF for CI: exit 0 when clean, 1 on errors.

@@ -9,7 +9,15 @@ import click
 
 from ...analysis import diff as library
 from .. import render
-from ..options import ScrewCommand, complete_link, complete_robot, debug_option, output_format, output_options
+from ..options import (
+    JSON_ONE,
+    ScrewCommand,
+    complete_link,
+    complete_robot,
+    debug_option,
+    output_format,
+    output_options_for,
+)
 from ..results import Compared
 from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
 
@@ -29,7 +37,7 @@ from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
               help="Configurations (within the joint limits) at which the tip poses are compared; 0 for none.")
 @click.option("--seed", type=Count(0, MOST_SEED), default=library.SEED, show_default=True,
               help="Seed of those configurations: the same seed gives the same samples.")
-@output_options
+@output_options_for(JSON_ONE)
 @debug_option
 def diff(a, b, base, tip, tol, samples, seed, as_json, as_csv, precision, debug):
     """Compare the kinematics of two URDFs: exit 0 if the same, 1 if they differ.

@@ -20,7 +20,7 @@ from ...model.parse import fields, number
 from .. import configs, render
 from ..driver import open_input
 from ..messages import warn
-from ..options import chain_options, debug_option, output_format, output_options, robot_argument
+from ..options import chain_options, debug_option, output_format, output_options_for, robot_argument
 from ..progress import Progress
 from ..results import Solved
 from ..values import MOST_SEED, Count, Real
@@ -192,7 +192,7 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
 @click.option("--deg", is_flag=True, help="Degrees for --rpy and --q0 in, and revolute values out (tables).")
 @click.option("--all", "all_", is_flag=True, help="Every distinct solution found over all the starts (one target).")
 @chain_options
-@output_options
+@output_options_for("Print JSON: one object per target (per solution with --all) and line.")
 @debug_option
 def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
        base, tip, as_json, as_csv, precision, debug):

@@ -11,8 +11,8 @@ from ...model.loader import URDFError, build_chain, read_tree
 from ...model.source import read_source
 from .. import results
 from ..driver import load_chain, renderer
-from ..messages import warn
-from ..options import ScrewCommand, chain_options, debug_option, output_options, robot_argument
+from ..messages import flag_words, warn
+from ..options import JSON_ONE, ScrewCommand, chain_options, debug_option, output_options_for, robot_argument
 from ..render.dot import to_dot
 
 
@@ -21,7 +21,7 @@ from ..render.dot import to_dot
 @chain_options
 @click.option("--deg", is_flag=True, help="Show revolute limits and offsets in degrees.")
 @click.option("--dot", is_flag=True, help="Print the link/joint tree as Graphviz DOT instead (chain highlighted).")
-@output_options
+@output_options_for(JSON_ONE)
 @debug_option
 def info(robot, base, tip, deg, dot, as_json, as_csv, precision, debug):
     """Show the chain: joints, twists, screws, limits, g_st(0), link tree.
@@ -66,7 +66,7 @@ def _tree_dot(robot, base: str | None, tip: str | None) -> None:
     except ScrewError as e:
         if base is not None or tip is not None:
             raise
-        warn(f"no chain highlighted ({e})")
+        warn(f"no chain highlighted ({flag_words(str(e), getattr(e, 'param', None))})")  # --tip LINK, not tip=LINK
         chain = None
     # to sys.stdout itself: click would re-encode an ASCII stream as UTF-8 rather than escape (docs/safety.md)
     click.echo(to_dot(tree, chain), nl=False, file=sys.stdout)

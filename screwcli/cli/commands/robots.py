@@ -6,11 +6,11 @@ import click
 
 from .. import results
 from ..driver import renderer
-from ..options import ScrewCommand, debug_option, output_options
+from ..options import JSON_ONE, ScrewCommand, debug_option, output_options_for
 
 
 @click.command(cls=ScrewCommand)
-@output_options
+@output_options_for(JSON_ONE)
 @debug_option
 def robots(as_json, as_csv, precision, debug):
     """List the robot names that ROBOT accepts.

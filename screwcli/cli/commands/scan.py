@@ -20,12 +20,13 @@ from .. import configs, results
 from ..driver import Limits, renderer
 from ..messages import note
 from ..options import (
+    JSON_ONE,
     ScrewCommand,
     chain_options,
     complete_joint,
     debug_option,
     measure_options,
-    output_options,
+    output_options_for,
     robot_argument,
     tol_option,
 )
@@ -80,7 +81,7 @@ def _finite(report) -> None:
               help="Grid points per joint of the --plot map.")
 @size_option("800x600")
 @chain_options
-@output_options
+@output_options_for(JSON_ONE)
 @debug_option
 def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, fail_above, worst, batch, plot,
          grid, size, base, tip, as_json, as_csv, precision, debug):

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+from rich.console import Group
+from rich.text import Text
 
 from ...lie import euler, quaternion
 from ..results import Solved
@@ -33,7 +35,7 @@ class IkTable(Common, TableRenderer):
 
     def _residual(self, r, i: int):
         g = self._grid(1)
-        g.add_row("solved", "yes" if r.success[i] else "NO (best answer found)")
+        g.add_row("solved", "yes" if r.success[i] else f"NO: not reached; best answer off by {self._off(r, i)}")
         g.add_row("position error (m)", f"{float(r.position_error[i]):.3g}")
         if not self.position_only:
             g.add_row(f"rotation error ({self.angle_unit})", f"{float(self.angle_value(r.rotation_error[i])):.3g}")
@@ -42,6 +44,44 @@ class IkTable(Common, TableRenderer):
         g.add_row("tolerance", f"{p:.3g} m" + ("" if self.position_only else f", {self.angle_value(a):.3g} "
                                                                              f"{self.angle_unit}"))
         return g
+
+    def _off(self, r, i: int) -> str:
+        """How far answer ``i`` is from its target: ``4.16 m`` (and the rotation, unless --position-only)."""
+        off = f"{float(r.position_error[i]):.3g} m"
+        return off if self.position_only else f"{off}, {self.angle_value(r.rotation_error[i]):.3g} {self.angle_unit}"
+
+    def _distinct_caption(self, r) -> str:
+        """What ``--all`` found: the distinct solutions, or, when none reaches the target, how far the best is."""
+        n = len(r.q)
+        if n and not np.asarray(r.success, dtype=bool).any():
+            best = int(np.argmin(r.position_error))
+            return f"not reached; best answer (solution {best + 1}) off by {self._off(r, best)}"
+        return f"{n} distinct solution{'' if n == 1 else 's'} within the limits"
+
+    def _solutions_by_joint(self, r, h):
+        """``--all`` transposed to fit: a row per joint (and per error), a column per solution; as many
+        solutions side by side as the console holds, the rest in further tables below."""
+        rows = [[name, self.unit(k), *(self.value(r.q[i, j], k) for i in range(len(r.q)))]
+                for j, (name, k) in enumerate(zip(h.joints, h.kinds, strict=True))]
+        rows.append(["position error", "m", *(f"{float(x):.3g}" for x in r.position_error)])
+        if not self.position_only:
+            rows.append(["rotation error", self.angle_unit,
+                         *(f"{self.angle_value(x):.3g}" for x in r.rotation_error)])
+
+        def build(cols):
+            t = self._table("joint", "unit", *(f"solution {i + 1}" for i in cols), numeric_from=2)
+            for row in rows:
+                t.add_row(row[0], row[1], *(row[2 + i] for i in cols))
+            return t
+
+        n, tables, start = len(r.q), [], 0
+        while start < n:
+            k = n - start
+            while k > 1 and self._width_of(build(range(start, start + k))) > self.console.width:
+                k -= 1
+            tables += [Text(""), build(range(start, start + k))] if tables else [build(range(start, start + k))]
+            start += k
+        return Group(*tables)
 
     def angle_value(self, x) -> float:
         return float(np.degrees(x)) if self.deg else float(x)
@@ -66,8 +106,9 @@ class IkTable(Common, TableRenderer):
                 t.add_row(str(i + 1), *(self.value(x, k) for x, k in zip(r.q[i], h.kinds, strict=True)),
                           f"{float(r.position_error[i]):.3g}",
                           *([] if self.position_only else [f"{self.angle_value(r.rotation_error[i]):.3g}"]))
-            self.print(self._title(h), "", self._target_grid(solved.targets[0]), "",
-                       f"{len(r.q)} distinct solutions within the limits", t)
+            if self._width_of(t) > self.console.width:  # too wide: a row per joint, a column per solution
+                t = self._solutions_by_joint(r, h)
+            self.print(self._title(h), "", self._target_grid(solved.targets[0]), "", self._distinct_caption(r), t)
             self.count += len(r.q)
             return
         t = self._batch_table("line", "solved", *(f"{n} ({self.unit(k)})" for n, k in zip(h.joints, h.kinds,
