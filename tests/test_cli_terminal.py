@@ -198,3 +198,21 @@ def test_info_dot_speaks_in_flags_and_long_candidate_lists_are_cut_to_ten(tmp_pa
     assert code == 0 and out.startswith("digraph")
     assert "tip=LINK" not in err and "choose one with --tip LINK" in err
     assert err.count("(1 joint)") == 10 and "(14 in all;" in err
+
+
+def test_scan_vary_holds_the_other_joints_within_their_limits_and_says_so_once():
+    import screwcli
+
+    panda = screwcli.load("panda")
+    j4 = panda.joint_names.index("panda_joint4")  # limits -3.0718 .. -0.0698: 0 is outside
+    middle = (panda.lower[j4] + panda.upper[j4]) / 2
+    code, out, err = run("scan", "panda", "--vary", "panda_joint1,panda_joint2", "-n", "200", "--json")
+    assert code == 0
+    fixed = json.loads(out)["fixed"]
+    assert fixed["panda_joint4"] == middle and fixed["panda_joint3"] == 0.0 and fixed["panda_joint7"] == 0.0
+    assert err == (f"screw: held at the middle of their range, since 0 is outside it: panda_joint4 = {middle:.6g} "
+                   "rad (--set NAME=VALUE holds them elsewhere)\n")  # and no warning about a --set never given
+    code, out, err = run("scan", "panda", "--vary", "panda_joint1", "--set", "panda_joint4=-1", "-n", "200", "--json")
+    assert code == 0 and json.loads(out)["fixed"]["panda_joint4"] == -1.0 and err == ""
+    code, out, err = run("scan", "panda", "--vary", "panda_joint1", "--set", "panda_joint4=1", "-n", "200", "--json")
+    assert err.count("\n") == 1 and err.startswith("screw: warning: --set panda_joint4 = 1 rad is above")

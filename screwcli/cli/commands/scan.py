@@ -14,6 +14,7 @@ import numpy as np
 from ... import load
 from ...analysis import scan as library
 from ...analysis.gridmap import grid_map
+from ...analysis.validate import LIMIT_TOL
 from ...constants import CHUNK
 from ...errors import ScrewError
 from .. import configs, results
@@ -111,9 +112,14 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
     scale = configs.unit_scale(chain, deg)
     fixed = {name: x * scale[chain.joint_names.index(name)]
              for name, x in configs.assignments_by_name(chain, assignments, deg).items()}
+    given = set(fixed)
     p = library.plan(chain, _names(vary), fixed)
-    held = [i not in p.varied for i in range(chain.n)]
-    Limits(chain, strict=False, deg=deg)(p.fixed[None], label="--set", only=held)
+    moved = _held_within_limits(chain, p, given, deg)
+    if moved:
+        fixed.update(moved)
+        p = library.plan(chain, _names(vary), fixed)
+    Limits(chain, strict=False, deg=deg)(p.fixed[None], label="--set",
+                                         only=[name in given for name in chain.joint_names])
     # a measure that overflows a double (yoshikawa of a chain 1e100 m long) is an error below, not numpy's warning
     with Progress(f"scan {chain.robot}", samples, unit="items") as bar, np.errstate(over="ignore", invalid="ignore"):
         report = library.scan(chain, samples, seed=seed, tol=tol, measure=chosen, threshold=threshold,
@@ -132,6 +138,28 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
              f"{'above' if failed else 'within'} --fail-above {fail_above:g}")
         if failed:
             click.get_current_context().exit(1)
+
+
+def _held_within_limits(chain, p, given, deg: bool) -> dict[str, float]:
+    """The joints that neither vary nor are --set: held at 0 where 0 is within their limits, else at the middle
+    of their range (the nearer limit if only one is finite), which a note says once."""
+    moved = {}
+    for i, name in enumerate(chain.joint_names):
+        if i in p.varied or name in given:
+            continue
+        lo, hi = float(chain.lower[i]), float(chain.upper[i])
+        if lo - LIMIT_TOL <= 0.0 <= hi + LIMIT_TOL:
+            continue
+        moved[name] = (lo + hi) / 2 if math.isfinite(lo) and math.isfinite(hi) else lo if math.isfinite(lo) else hi
+    if moved:
+        def show(name, x):
+            if chain.variable_kinds[chain.joint_names.index(name)] == "prismatic":
+                return f"{name} = {x:.6g} m"
+            return f"{name} = {math.degrees(x):.6g} deg" if deg else f"{name} = {x:.6g} rad"
+
+        note(f"held at the middle of their range, since 0 is outside it: {', '.join(show(*kv) for kv in moved.items())}"
+             " (--set NAME=VALUE holds them elsewhere)")
+    return moved
 
 
 def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> None:
