@@ -185,9 +185,9 @@ def test_mr_text_golden():
 # T(theta) = e^[S1]theta1 ... e^[Sn]thetan M = M e^[B1]theta1 ... e^[Bn]thetan,
 # theta in radians and metres.
 
-#  joint     type           lower      upper     velocity      effort
-1  shoulder  revolute  -3.142 rad  3.142 rad  3.000 rad/s  20.000 N m
-2  elbow     revolute  -3.142 rad  3.142 rad  3.000 rad/s  10.000 N m
+#  joint     type           lower      upper  velocity  effort
+1  shoulder  revolute  -3.142 rad  3.142 rad   3 rad/s  20 N m
+2  elbow     revolute  -3.142 rad  3.142 rad   3 rad/s  10 N m
 
 M (the tool pose at theta = 0) =
       1.000  0.000  0.000  0.800
@@ -254,3 +254,21 @@ def test_every_example_robot_data_chain_exports_or_is_refused_for_a_reason():
         np.testing.assert_allclose(mr.JacobianBody(e.Blist, q), _mr_rows(chain.jacobian(q, "body")), atol=1e-12)
         exported += 1
     assert exported > 600 and 0 < refused < 50
+
+
+def test_mr_text_fits_80_columns_at_every_precision():
+    # 7 joints at --precision 8 (Slist and Blist in two blocks), names of 19 characters (the units said once)
+    for robot in ("panda", "ur5", "stanford"):
+        for precision in ("4", "8"):
+            res = CliRunner().invoke(cli, ["export", robot, "--precision", precision])
+            assert res.exit_code == 0
+            lines = res.output.splitlines()
+            assert max(map(len, lines)) <= 80, (robot, precision)
+            # every column of Slist is there once, in order, whatever the blocks
+            s_list = lines[lines.index("Slist (space frame, one column per joint) ="):
+                           lines.index("Blist (tool frame, one column per joint) =")]
+            heads = [h for i, line in enumerate(s_list[:-1]) if s_list[i + 1].startswith("  wx") for h in line.split()]
+            n = {"panda": 7, "ur5": 6, "stanford": 6}[robot]
+            assert heads == [str(k) for k in range(1, n + 1)], (robot, precision)
+    out = CliRunner().invoke(cli, ["export", "panda"]).output
+    assert "2.175 rad/s  87 N m" in out  # significant digits, not 87.0000

@@ -129,13 +129,23 @@ def _num(x: float, precision: int) -> str:
     return s[1:] if s.startswith("-") and float(s) == 0 else s
 
 
+WIDTH = 80  # the text is read in a terminal or an editor: no line wider (long joint names only can be)
+
+
+def _sig(x: float, precision: int) -> str:
+    """A rate or an effort: ``precision`` significant digits (``87 N m``, ``2.175 rad/s``, never ``87.0000``)."""
+    if math.isinf(x) or math.isnan(x):
+        return _num(x, precision) if math.isinf(x) else "-"
+    return f"{x:.{max(precision, 1)}g}"
+
+
 def _width(arrays, precision: int) -> int:
     return max([len(_num(x, precision)) for A in arrays for x in A.flat] + [1])
 
 
 def _matrix(label: str, A, heads, row_labels, precision: int, width: int) -> list[str]:
     cells = [[_num(x, precision) for x in row] for row in A]
-    out = [label]
+    out = [label] if label else []
     if heads:
         out.append("      " + "  ".join(h.rjust(width) for h in heads))
     for name, row in zip(row_labels, cells, strict=True):
@@ -149,25 +159,41 @@ def render_mr(e, precision: int = 4) -> str:
              "# screw axes S = (omega, v), angular first (screw's own twists are (v, omega));",
              "# T(theta) = e^[S1]theta1 ... e^[Sn]thetan M = M e^[B1]theta1 ... e^[Bn]thetan,",
              "# theta in radians and metres.", ""]
-    unit = {"prismatic": "m"}
-    rows = [("#", "joint", "type", "lower", "upper", "velocity", "effort")]
-    for i, (name, kind) in enumerate(zip(e.joints, e.kinds, strict=True)):
-        u = unit.get(kind, "rad")
-        rows.append((str(i + 1), _safe(name), kind, f"{_num(e.lower[i], precision)} {u}",
-                     f"{_num(e.upper[i], precision)} {u}", f"{_num(e.velocity[i], precision)} {u}/s",
-                     _num(e.effort[i], precision) + (" N" if kind == "prismatic" else " N m")))
-    widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
-    for r in rows:
-        cells = [c.ljust(w) if k in (1, 2) else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths, strict=True))]
-        lines.append("  ".join(cells).rstrip())
-    lines.append("")
+    table = _joint_rows(e, precision, units=True)
+    if max(map(len, table)) > WIDTH:  # long names or many digits: the units said once, above the table
+        lines.append("# units: rad, rad/s, N m (revolute); m, m/s, N (prismatic)")
+        table = _joint_rows(e, precision, units=False)
+    lines += [*table, ""]
     lines += _matrix("M (the tool pose at theta = 0) =", e.M, [], [""] * 4, precision,
                      _width([e.M], precision))
     heads = [str(i + 1) for i in range(e.n)]
     width = max(_width([e.Slist, e.Blist], precision), len(heads[-1]) if heads else 1)
-    lines += ["", *_matrix("Slist (space frame, one column per joint) =", e.Slist, heads, ROWS, precision, width)]
-    lines += ["", *_matrix("Blist (tool frame, one column per joint) =", e.Blist, heads, ROWS, precision, width)]
-    return "\n".join(lines) + "\n"
+    for label, A in (("Slist (space frame, one column per joint) =", e.Slist),
+                     ("Blist (tool frame, one column per joint) =", e.Blist)):
+        # as many columns side by side as WIDTH holds, the rest in further blocks below (never a wider line)
+        per = max(1, (WIDTH - 6 + 2) // (width + 2))
+        for start in range(0, max(e.n, 1), per):
+            cols = slice(start, start + per)
+            lines += ["", *_matrix(label if start == 0 else "", A[:, cols], heads[cols], ROWS, precision, width)]
+    return "\n".join(x for x in lines) + "\n"
+
+
+def _joint_rows(e, precision: int, units: bool) -> list[str]:
+    """The joints with their limits as aligned text rows, units after each number or (``units=False``) none."""
+    unit = {"prismatic": "m"}
+    rows = [("#", "joint", "type", "lower", "upper", "velocity", "effort")]
+    for i, (name, kind) in enumerate(zip(e.joints, e.kinds, strict=True)):
+        u = unit.get(kind, "rad")
+        f = (lambda text, suffix: f"{text} {suffix}") if units else (lambda text, suffix: text)
+        rows.append((str(i + 1), _safe(name), kind, f(_num(e.lower[i], precision), u),
+                     f(_num(e.upper[i], precision), u), f(_sig(e.velocity[i], precision), f"{u}/s"),
+                     f(_sig(e.effort[i], precision), "N" if kind == "prismatic" else "N m")))
+    widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
+    out = []
+    for r in rows:
+        cells = [c.ljust(w) if k in (1, 2) else c.rjust(w) for k, (c, w) in enumerate(zip(r, widths, strict=True))]
+        out.append("  ".join(cells).rstrip())
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- the renderer
