@@ -216,3 +216,22 @@ def test_scan_vary_holds_the_other_joints_within_their_limits_and_says_so_once()
     assert code == 0 and json.loads(out)["fixed"]["panda_joint4"] == -1.0 and err == ""
     code, out, err = run("scan", "panda", "--vary", "panda_joint1", "--set", "panda_joint4=1", "-n", "200", "--json")
     assert err.count("\n") == 1 and err.startswith("screw: warning: --set panda_joint4 = 1 rad is above")
+
+
+def test_check_gives_a_long_path_once_shortened_from_the_left(tmp_path):
+    folder = tmp_path / ("a_very_long_directory_name_for_testing" * 2) / "another_long_subdirectory_of_robots"
+    folder.mkdir(parents=True)
+    urdf = folder / "scara_with_a_long_file_name.urdf"
+    from conftest import BUNDLED
+
+    urdf.write_text((BUNDLED / "scara.urdf").read_text(encoding="utf-8").replace('xyz="0 0 1"', 'xyz="0 0 0"'),
+                    encoding="utf-8")
+    for columns in (80, 200):
+        r = CliRunner().invoke(cli, ["check", str(urdf)], env={**ENV, "COLUMNS": str(columns)})
+        assert r.exit_code == 1
+        lines = r.stdout.splitlines()
+        assert max(map(len, lines)) <= columns
+        assert lines[0].startswith("…") and lines[0].endswith("scara_with_a_long_file_name.urdf: FAILED, 4 errors, "
+                                                              "0 warnings")
+        assert str(urdf)[-(len(lines[0].split(": FAILED")[0]) - 1):] == lines[0].split(": FAILED")[0][1:]
+        assert str(folder) not in r.stdout and "zero axis" in r.stdout

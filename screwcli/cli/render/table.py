@@ -126,6 +126,16 @@ def _label_of(row) -> str:
     return row.description.removesuffix(f", {row.kinds}") if row.kinds else row.description
 
 
+def _without_source(message: str, source: str) -> str:
+    """A finding's message without the path the header already gives (``path: ...``, ``path, line 3: ...``)."""
+    if source and message.startswith(source):
+        rest = message[len(source):]
+        for sep in (": ", ", "):
+            if rest.startswith(sep):
+                return rest[len(sep):]
+    return message
+
+
 class TableRenderer(Renderer):
     def __init__(self, out=None, *, precision: int = 4, deg: bool = False, console: Console | None = None):
         super().__init__(out, precision=precision, deg=deg)
@@ -398,13 +408,18 @@ class TableRenderer(Renderer):
         r = result.report
         ne, nw = len(r.errors), len(r.warnings)
         verdict = "FAILED" if result.failed else "OK"
-        self.print(f"{r.source}: {verdict}, {ne} error{'' if ne == 1 else 's'}, {nw} warning{'' if nw == 1 else 's'}")
+        tail = f": {verdict}, {ne} error{'' if ne == 1 else 's'}, {nw} warning{'' if nw == 1 else 's'}"
+        # the path once, in the header, shortened from the left to fit (the file name is the end of it)
+        room = max(self.console.width - len(tail), 12)
+        source = str(r.source)
+        shown = source if len(source) <= room else "…" + source[-(room - 1):]
+        self._write(shown, tail, "\n")
         if r.findings:
             t = self._table("level", "code", "where", "message", numeric_from=4)
             t.columns[3].no_wrap = False
             for f in r.findings:
                 where = f"joint {f.joint}" if f.joint else f"link {f.link}" if f.link else "-"
-                t.add_row(f.level, f.code, where, f.message)
+                t.add_row(f.level, f.code, where, _without_source(f.message, source))
             self.print("", t)
         if r.chains_checked:
             self.print("", "chains checked: " + ", ".join(f"{base} -> {tip}" for base, tip in r.chains_checked))
