@@ -235,3 +235,27 @@ def test_check_gives_a_long_path_once_shortened_from_the_left(tmp_path):
                                                               "0 warnings")
         assert str(urdf)[-(len(lines[0].split(": FAILED")[0]) - 1):] == lines[0].split(": FAILED")[0][1:]
         assert str(folder) not in r.stdout and "zero axis" in r.stdout
+
+
+def test_diff_never_folds_inside_a_name(tmp_path):
+    from conftest import BUNDLED
+
+    joint, link = "panda_grasptarget_hand_joint_with_a_long_name", "panda_grasptarget_hand_link_with_a_long_name"
+    text = (BUNDLED / "planar_2r.urdf").read_text(encoding="utf-8")
+    text = text.replace('name="shoulder"', f'name="{joint}"').replace('"tool"', f'"{link}"')
+    long_elbow = "elbow_joint_of_the_second_robot_named_at_length"
+    text = text.replace('"elbow"', f'"{long_elbow}"')
+    text = text.replace('"link1"', '"link_one_of_the_second_robot_named_at_length"')
+    b = tmp_path / "long_names.urdf"
+    b.write_text(text, encoding="utf-8")
+    for columns in (80, 200):
+        for extra in ([], ["--precision", "8"]):
+            r = CliRunner().invoke(cli, ["diff", "planar_2r", str(b), *extra], env={**ENV, "COLUMNS": str(columns)})
+            assert r.exit_code == 1
+            assert max(map(len, r.stdout.splitlines())) <= columns
+            rows = [line.strip() for line in r.stdout.splitlines()]
+            for name in (joint, link, long_elbow):  # whole on one line, or shortened with a marker
+                assert name in r.stdout or any(row.endswith("…") and name.startswith(row.split()[-1][:-1])
+                                               for row in rows if row)
+                # never the rest of a name alone on the next line (the old 'panda_grasptarget_ha' / 'nd')
+                assert not any(row and name.endswith(row) and row != name for row in rows), name

@@ -45,12 +45,13 @@ class DiffTable(TableRenderer):
         verdict = "same kinematics" if r.same else f"{n} difference{'' if n == 1 else 's'}"
         lines: list = [f"{r.a} vs {r.b}: {verdict} (tolerance {r.tol:g})"]
         if n:
+            # never fold inside a name: a joint name whole (shortened with … only if it alone cannot fit), values
+            # wrapped between their words, a word wider than its column shortened with …
             t = self._table("joint", "what", "A", "B", numeric_from=4)
-            t.columns[0].no_wrap = False
-            t.columns[0].overflow = "fold"
+            t.columns[0].overflow = "ellipsis"
             for c in t.columns[2:]:
                 c.no_wrap = False
-                c.overflow = "fold"
+                c.overflow = "ellipsis"
             for d in r.differences:
                 what = d.kind if d.kind in ("added", "removed", "renamed") else d.field
                 if d.kind == "pose":
