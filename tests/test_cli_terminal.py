@@ -259,3 +259,14 @@ def test_diff_never_folds_inside_a_name(tmp_path):
                                                for row in rows if row)
                 # never the rest of a name alone on the next line (the old 'panda_grasptarget_ha' / 'nd')
                 assert not any(row and name.endswith(row) and row != name for row in rows), name
+
+
+def test_every_help_fits_80_columns():
+    commands = ["", "robots", "info", "check", "fk", "jacobian", "singular", "scan", "diff", "ik", "draw", "export"]
+    for command in commands:
+        for columns in (80, 200):
+            r = CliRunner().invoke(cli, [*([command] if command else []), "--help"],
+                                   env={**ENV, "COLUMNS": str(columns)})
+            assert r.exit_code == 0
+            wide = [line for line in r.stdout.splitlines() if len(line) > 80]
+            assert not wide, (command, columns, wide)  # examples too: wrapped or shortened in the source

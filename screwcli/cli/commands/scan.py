@@ -100,9 +100,9 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
     Example:
       screw scan panda
       screw scan ur5 --samples 100000 --measure sigma_min:linear --threshold 0.05
-      screw scan planar_2r --vary shoulder --set elbow=0 --measure yoshikawa:linear --json
-      screw scan robot.urdf --fail-above 0.05; [ $? -eq 1 ] && echo "too often near-singular"
-      screw scan planar_2r --vary shoulder,elbow --measure yoshikawa:linear --plot map.png --deg
+      screw scan planar_2r --vary shoulder --set elbow=0.5 --json
+      screw scan robot.urdf --fail-above 0.05; [ $? -eq 1 ] && echo "too often"
+      screw scan planar_2r --vary shoulder,elbow --plot map.png --deg
     """
     r = renderer(as_json, as_csv, precision, deg)  # refuses --json --csv before any work
     chosen = library.Measure.parse(measure)  # refuse a bad measure before loading anything
