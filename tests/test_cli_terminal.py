@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 
+import pytest
 from click.testing import CliRunner
 
 from screwcli.cli import cli
@@ -270,3 +271,56 @@ def test_every_help_fits_80_columns():
             assert r.exit_code == 0
             wide = [line for line in r.stdout.splitlines() if len(line) > 80]
             assert not wide, (command, columns, wide)  # examples too: wrapped or shortened in the source
+
+
+PANDA_Q = ["0", "-0.3", "0", "-1.5", "0", "1.5", "0.7"]
+SWEEP = [
+    ["robots"], ["info", "panda"], ["info", "ur5"], ["check", "panda"], ["fk", "panda", *PANDA_Q],
+    ["jacobian", "panda", *PANDA_Q], ["jacobian", "ur5", "0", "-1", "1", "0", "1", "0", "--frame", "body"],
+    ["singular", "panda", *PANDA_Q], ["scan", "ur5", "-n", "300"], ["diff", "ur5", "ur5_limited"],
+    ["diff", "panda", "ur5"], ["ik", "ur5", "--position", "0.3", "0.2", "0.4", "--rpy", "3", "0", "1"],
+    ["ik", "elbow", "--position", "0.2", "0.5", "0.3", "--rpy", "0.1", "0.2", "0.3", "--all", "--restarts", "30"],
+    ["export", "ur5"], ["export", "panda"],
+]
+TAKES_DEG = {"info", "fk", "jacobian", "singular", "scan", "ik"}
+
+
+@pytest.mark.parametrize("args", SWEEP, ids=[" ".join(a[:2]) for a in SWEEP])
+def test_every_command_fits_80_columns_at_both_precisions_with_and_without_deg(args):
+    flags = [[], ["--precision", "8"]]
+    if args[0] in TAKES_DEG:
+        flags += [["--deg"], ["--precision", "8", "--deg"]]
+    for extra in flags if args[0] != "robots" else [[]]:
+        r = CliRunner().invoke(cli, [*args, *extra], env=ENV)
+        assert r.exit_code in (0, 1), r.stderr
+        wide = [line for line in r.stdout.splitlines() if len(line) > 80]
+        assert not wide, (extra, wide)
+
+
+@pytest.mark.parametrize("columns", [80, 200])
+def test_ik_all_and_export_golden(columns):
+    from test_cli_render import golden
+
+    env = {**ENV, "COLUMNS": str(columns)}
+    g = ["--matrix", *(f"{x:.12g}" for x in _elbow_target().flat)]
+    out = CliRunner().invoke(cli, ["ik", "elbow", *g, "--all", "--restarts", "60"], env=env).stdout
+    assert max(map(len, out.splitlines())) <= columns
+    # the residuals (1e-13 and below) are rounding, which may differ between machines: left out of the golden
+    kept = [line for line in out.splitlines() if "error" not in line.split("   ")[0] and " e-" not in line]
+    if columns == 200:
+        # a row per solution: its two errors are its last cells
+        kept = [" ".join(line.split()[:-2]) if line[:1].isdigit() and "distinct" not in line else line
+                for line in kept]
+    golden(f"terminal_ik_all_elbow_{columns}.txt", "\n".join(kept) + "\n")
+    assert ("solution 1" in out) == (columns == 80)  # a column per solution only where a row per one is too wide
+    out = CliRunner().invoke(cli, ["export", "ur5", "--precision", "8"], env=env).stdout
+    assert max(map(len, out.splitlines())) <= 80  # a file format: 80 whatever the terminal
+    golden(f"terminal_export_ur5_p8_{columns}.txt", out)
+
+
+def _elbow_target():
+    import numpy as np
+
+    import screwcli
+
+    return screwcli.load("elbow").fk(np.array([0.3, -0.5, 1.1, 0.4, 0.8, -0.6]))

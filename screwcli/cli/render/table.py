@@ -345,19 +345,32 @@ class TableRenderer(Renderer):
         title = f"{c.robot}{source}: {c.base} -> {c.tip}, {c.n} variable{'' if c.n == 1 else 's'}{moving}"
         mimic = any(j.mimic for j in c.joints)
         climbs = any(j.reversed for j in c.joints)  # the base is not an ancestor of the tip (docs/trees.md)
-        cols = ["joint", "type", *(["reversed"] if climbs else []), *(["follows"] if mimic else []), "pitch",
-                "lower", "upper", "unit"]
-        t = self._table(*cols, numeric_from=len(cols) - 4)
-        t.columns[-1].justify = "left"
-        for i, j in enumerate(c.joints):
-            lim = c.limits[j.variable]
-            follows = []
-            if mimic:
-                master = c.joint_names[j.variable]
-                follows = [f"{self.num(j.multiplier)} {master} + {self.value(j.offset, j.kind)}" if j.mimic else "-"]
-            lower, upper = ("-", "-") if j.mimic else (self.value(lim.lower, j.kind), self.value(lim.upper, j.kind))
-            way = [("yes" if j.reversed else "-")] if climbs else []
-            t.add_row(j.name, j.kind, *way, *follows, self.num(result.pitch[i]), lower, upper, self.unit(j.kind))
+
+        def joints_table(pitch: bool):
+            cols = ["joint", "type", *(["reversed"] if climbs else []), *(["follows"] if mimic else []),
+                    *(["pitch"] if pitch else []), "lower", "upper", "unit"]
+            t = self._table(*cols, numeric_from=len(cols) - (4 if pitch else 3))
+            t.columns[-1].justify = "left"
+            for i, j in enumerate(c.joints):
+                lim = c.limits[j.variable]
+                follows = []
+                if mimic:
+                    master = c.joint_names[j.variable]
+                    follows = [f"{self.num(j.multiplier)} {master} + {self.value(j.offset, j.kind)}" if j.mimic
+                               else "-"]
+                lower, upper = ("-", "-") if j.mimic else (self.value(lim.lower, j.kind),
+                                                           self.value(lim.upper, j.kind))
+                way = [("yes" if j.reversed else "-")] if climbs else []
+                t.add_row(j.name, j.kind, *way, *follows, *([self.num(result.pitch[i])] if pitch else []), lower,
+                          upper, self.unit(j.kind))
+            return t
+
+        t = joints_table(pitch=True)
+        zero_pitch = bool(len(c.joints)) and all(float(x) == 0.0 for x in result.pitch)
+        if zero_pitch and self._width_of(t) > self.console.width:  # too wide: every pitch is 0, said in a word
+            t = joints_table(pitch=False)
+        else:
+            zero_pitch = False
         names = [j.name for j in c.joints]
         a = self._joint_table(names, ("axis x", "axis y", "axis z", "point x", "point y", "point z"),
                               [(*j.axis, *j.point) for j in c.joints])
@@ -366,7 +379,8 @@ class TableRenderer(Renderer):
         self._matrix_rows(g, "g_st(0)", c.home)
         self.print(
             title, "",
-            "Joints (limits are the URDF's; pitch of each joint's screw)" + (
+            ("Joints (limits are the URDF's; every joint's screw has pitch 0)" if zero_pitch else
+             "Joints (limits are the URDF's; pitch of each joint's screw)") + (
                 "; reversed: climbed from child to parent, its twist negated" if climbs else ""), t, "",
             "Axes at home, base coordinates: omega (v for prismatic) through the point q", a, "",
             "Unit twists xi = (v, omega) = (-omega x q, omega), or (v, 0) for prismatic", x, "",
