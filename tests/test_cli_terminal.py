@@ -324,3 +324,22 @@ def _elbow_target():
     import screwcli
 
     return screwcli.load("elbow").fk(np.array([0.3, -0.5, 1.1, 0.4, 0.8, -0.6]))
+
+
+def test_the_maps_legend_is_outside_the_data():
+    import screwcli
+    from screwcli.analysis.gridmap import grid_map
+    from screwcli.cli.render import picture
+
+    ur5 = screwcli.load("ur5")
+    m = grid_map(ur5, ["shoulder_lift_joint", "wrist_2_joint"], {"elbow_joint": 1.0}, grid=41, threshold=0.05)
+    fig = picture.plot_map(m, ur5.variable_kinds, size=(800, 600))
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    ax = fig.axes[0]
+    legend = ax.get_legend()
+    assert legend is not None and legend.get_gid() == "legend"
+    box, data = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
+    assert not box.overlaps(data)  # never over the map
+    assert not box.overlaps(ax.xaxis.label.get_window_extent(renderer))
+    assert fig.bbox.contains(box.x0, box.y0) and fig.bbox.contains(box.x1, box.y1)  # and inside the picture

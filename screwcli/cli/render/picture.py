@@ -373,9 +373,9 @@ def plot_map(m, kinds, *, size=(800, 600), deg: bool = False) -> Figure:
         ax.contour(X, Y, m.values, levels=[m.threshold], colors="white", linewidths=1.2, linestyles="--")
         handles.append(Line2D([], [], color="white", ls="--", label=f"{m.measure} = {m.threshold:g} (threshold)"))
     if handles:
-        leg = ax.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.7, facecolor="#333333",
-                        labelcolor="white", edgecolor="none")
-        leg.set_zorder(10)
+        # outside the data, under the x label (the white threshold line needs the dark frame)
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=len(handles), fontsize=8,
+                  framealpha=1.0, facecolor="#333333", labelcolor="white", edgecolor="none").set_gid("legend")
     ax.set_xlabel(_axis_label(m.joints[ix], kinds[ix], deg))
     ax.set_ylabel(_axis_label(m.joints[iy], kinds[iy], deg))
     fixed = _fixed_text(m.joints, m.fixed, {ix, iy}, kinds, deg)
