@@ -343,3 +343,43 @@ def test_the_maps_legend_is_outside_the_data():
     assert not box.overlaps(data)  # never over the map
     assert not box.overlaps(ax.xaxis.label.get_window_extent(renderer))
     assert fig.bbox.contains(box.x0, box.y0) and fig.bbox.contains(box.x1, box.y1)  # and inside the picture
+
+
+def _label_boxes(fig):
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    ax = fig.axes[0]
+    texts = [t for t in ax.texts if (t.get_gid() or "").startswith("label-")]
+    from matplotlib.text import Text
+
+    # the text's own box (an annotation's extent would include its leader line)
+    return ax, renderer, {t.get_text(): Text.get_window_extent(t, renderer) for t in texts}
+
+
+@pytest.mark.parametrize("robot, q, ellipsoid", [
+    ("panda", None, None), ("panda", "wrist", "linear"), ("g1", None, None), ("g1", None, "angular")])
+def test_joint_labels_overlap_neither_each_other_nor_the_ellipsoid(robot, q, ellipsoid):
+    import itertools
+
+    import numpy as np
+
+    import screwcli
+    from screwcli.analysis.scene import scene
+    from screwcli.cli.render import picture
+
+    chain = screwcli.load(robot)
+    q = np.zeros(chain.n) if q is None else np.array([0, -0.3, 0, -1.6, 0, 1.5, 0.7])
+    fig = picture.draw(scene(chain, q, ellipsoid), size=(800, 700))
+    ax, renderer, boxes = _label_boxes(fig)
+    assert sorted(boxes) == sorted(chain.joint_names)  # every joint labelled, once
+    for (a, ba), (b, bb) in itertools.combinations(boxes.items(), 2):
+        assert not ba.overlaps(bb), (a, b)
+    if ellipsoid:
+        surface = next(c for c in ax.collections if c.get_gid() == "ellipsoid")
+        # the drawn surface's faces, as matplotlib projected them for this figure
+        faces = np.concatenate([p.vertices for p in surface.get_paths()])
+        faces = faces[np.isfinite(faces).all(axis=1)]
+        shown = surface.get_transform().transform(faces)
+        lo, hi = shown.min(axis=0), shown.max(axis=0)
+        for name, box in boxes.items():
+            assert box.x1 <= lo[0] or box.x0 >= hi[0] or box.y1 <= lo[1] or box.y0 >= hi[1], name

@@ -253,12 +253,12 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
             shown.extend(ends)
     ax.scatter(*scene.joint_points[-1].T, s=28, color="white", edgecolors=LINK, linewidths=1.2, depthshade=False,
                zorder=5)
+    labels = []
     for j, (name, kind) in enumerate(zip(scene.joints, scene.kinds, strict=True)):
-        # at the positive end of the axis, as a book labels omega_i: joints that share a point (a wrist) have
-        # different axes, so their labels part
+        # at the positive end of the axis, as a book labels omega_i; placed once the view is set (_place_labels)
         reach_out = (2.15 if kind == "prismatic" else 1.1) * half
-        ax.text(*(scene.joint_points[-1, j] + reach_out * scene.joint_axes[-1, j]), _safe(name), fontsize=8,
-                color="#222222", zorder=10)
+        labels.append((scene.joint_points[-1, j] + reach_out * scene.joint_axes[-1, j], _safe(name)))
+    avoid = None
     triad = 0.12 * reach
     shown += _triad(ax, np.eye(4), triad, scene.base, "base-frame")
     shown += _triad(ax, scene.tool[-1], triad, scene.tip, "tool-frame")
@@ -282,6 +282,7 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
             ax.plot_surface(X, Y, Z, color=ELLIPSOID, alpha=0.25, linewidth=0, shade=True, gid="ellipsoid")
         ax.plot_wireframe(X, Y, Z, color=ELLIPSOID, alpha=0.35, linewidth=0.4, rstride=3, cstride=3)
         shown.extend(np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1))
+        avoid = np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
         unit = "m/s" if e.kind == "linear" else "rad/s"
         radii = ", ".join(f"{r:.3g}" for r in e.radii)
         handles.append(Patch(color=ELLIPSOID, alpha=0.5, label=f"{e.kind} velocity ellipsoid, |qdot| = 1: "
@@ -306,7 +307,67 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
                  fontsize=10)
     fig.legend(handles=handles, loc="lower left", bbox_to_anchor=(0.01, 0.005), ncol=2, fontsize=7, frameon=False)
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.92)
+    _place_labels(fig, ax, labels, avoid)
     return fig
+
+
+# offsets tried for a label, in pixels from its anchor: on it, then rings further out, 12 directions each
+_RINGS = (0.0, 16.0, 30.0, 46.0, 64.0, 84.0, 106.0)
+_DIRECTIONS = np.radians([45, 135, -45, -135, 0, 180, 90, -90, 22.5, 157.5, -22.5, -157.5])
+
+
+def _place_labels(fig, ax, labels, avoid=None) -> None:
+    """Joint labels where they overlap neither each other nor the ellipsoid (``avoid``, points of its surface):
+    each at its anchor if that is free, else at the nearest free place on rings around it, with a thin leader
+    line back to the anchor (``gid="label-<j>"``). Placed in the view's projection, so after the view is set."""
+    from matplotlib.transforms import Bbox
+    from mpl_toolkits.mplot3d import proj3d
+
+    if not labels:
+        return
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    M = ax.get_proj()
+
+    def display(points):
+        x, y, _ = proj3d.proj_transform(*np.asarray(points, dtype=float).T, M)
+        return ax.transData.transform(np.column_stack([x, y]))
+
+    taken = []
+    if avoid is not None and len(avoid):
+        d = display(avoid)
+        ok = np.isfinite(d).all(axis=1)
+        if ok.any():
+            taken.append(Bbox([d[ok].min(axis=0), d[ok].max(axis=0)]))
+    frame = ax.bbox
+    anchors = display([a for a, _ in labels])
+    pt = 72.0 / fig.dpi  # pixels to points
+    for j, ((_, name), (ax0, ay0)) in enumerate(zip(labels, anchors, strict=True)):
+        probe = ax.text2D(0, 0, name, fontsize=8, transform=None)
+        box = probe.get_window_extent(renderer)
+        probe.remove()
+        w, h = box.width + 2, box.height + 2
+        best = None
+        for r in _RINGS:
+            for t in (_DIRECTIONS if r else [0.0]):
+                cx, cy = (ax0 + w / 2, ay0 + h / 2) if r == 0 else (ax0 + r * np.cos(t) + np.sign(np.cos(t).round(6))
+                                                                    * w / 2, ay0 + r * np.sin(t))
+                b = Bbox.from_bounds(cx - w / 2, cy - h / 2, w, h)
+                if frame.contains(b.x0, b.y0) and frame.contains(b.x1, b.y1) and not any(b.overlaps(o) for o in taken):
+                    best = (cx, cy, b, r)
+                    break
+            if best is not None:
+                break
+        if best is None:  # nowhere free: on the anchor, as before
+            best = (ax0 + w / 2, ay0 + h / 2, Bbox.from_bounds(ax0, ay0, w, h), 0.0)
+        cx, cy, b, r = best
+        taken.append(b)
+        x2, y2 = ax.transData.inverted().transform((ax0, ay0))
+        ax.annotate(name, xy=(x2, y2), xycoords="data", xytext=((cx - ax0) * pt, (cy - ay0) * pt),
+                    textcoords="offset points", ha="center", va="center", fontsize=8, color="#222222", zorder=10,
+                    arrowprops=None if r == 0 else {"arrowstyle": "-", "lw": 0.8, "color": "#555555",
+                                                    "shrinkA": 0, "shrinkB": 2},
+                    annotation_clip=False).set_gid(f"label-{j}")
 
 
 # ---------------------------------------------------------------------------------------------- scan plots
