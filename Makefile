@@ -6,7 +6,7 @@ HASH := $(shell $(PYTHON) -c "import hashlib;print(hashlib.sha1(open('pyproject.
 RUNTIME := $(VENV)/.runtime-$(HASH)
 TESTING := $(VENV)/.testing-$(HASH)
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-fast lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +37,12 @@ lint: $(TESTING)
 # The whole suite, which includes tests/test_install.py: a wheel built, installed into a fresh venv, run there.
 test: lint
 	$(BIN)/python -m pytest -q
+
+# What a contributor runs while working: the suite without the slow sweeps and the wheel build (markers in
+# pyproject.toml), and the docstring examples of the library as pytest collects them (conftest.py's namespace).
+test-fast: $(TESTING)
+	$(BIN)/python -m pytest -q -m "not slow and not wheel"
+	$(BIN)/python -m pytest -q --doctest-modules screwcli
 
 bench: $(TESTING)
 	$(BIN)/python tests/benchmarks/bench_kinematics.py

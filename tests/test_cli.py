@@ -11,14 +11,13 @@ import math
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 from conftest import erd
+from helpers import fails, run
 from textbook import scara_fk
 
 import screwcli
 from screwcli import quaternion
 from screwcli.analysis import singularity
-from screwcli.cli import cli
 
 PANDA = erd("panda_description/urdf/panda.urdf")
 UR5_Q = ["0", "-1.57", "1.2", "0", "0", "0"]
@@ -31,13 +30,6 @@ SINGULAR_KEYS = {"robot", "base", "tip", "joints", "q", "singular", "rank", "ful
 @pytest.fixture(autouse=True)
 def _no_debug(monkeypatch):
     monkeypatch.delenv("SCREW_DEBUG", raising=False)
-
-
-def run(*args, input=None, env=None):
-    """Invoke ``screw ARGS`` as a user would: through the group's own error handling."""
-    runner = CliRunner()
-    return runner.invoke(cli, [str(a) for a in args], input=input,
-                         env={"NO_COLOR": "1", "COLUMNS": "100", **(env or {})}, catch_exceptions=False)
 
 
 def ok(*args, **kw):
@@ -57,19 +49,6 @@ def js(*args, **kw):
 
 def _refuse(name):
     raise AssertionError(f"non-finite {name} in JSON")
-
-
-def fails(*args, match: str, code: int = 2, **kw) -> str:
-    """A user error: exit code 2, one line on stderr starting 'screw: error:', no traceback, nothing on stdout."""
-    r = run(*args, **kw)
-    assert r.exit_code == code, (r.exit_code, r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1, r.stderr
-    assert lines[0].startswith("screw: error: ")
-    assert "Traceback" not in r.stderr
-    assert match in lines[0], lines[0]
-    assert r.stdout == ""
-    return lines[0]
 
 
 # ---------------------------------------------------------------------------------------------- fk

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from conftest import erd
-from test_cli import fails, run
+from helpers import fails, run
 
 import screwcli
 from screwcli.analysis import validate

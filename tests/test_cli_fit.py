@@ -7,8 +7,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from test_cli import run
-from test_cli_render import golden
+from helpers import golden, run
 
 from screwcli.cli.results import Invocation
 

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_cli import run
+from helpers import run
 
 import screwcli
 from screwcli.cli import COMMANDS as REGISTRY

@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 import pytest
-from test_cli import fails, run
+from helpers import fails, run
 
 import screwcli
 from screwcli.cli import configs, progress

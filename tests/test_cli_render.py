@@ -11,13 +11,11 @@ import csv
 import io
 import json
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import golden, run
 from rich.console import Console
-from test_cli import run
 
 import screwcli
 from screwcli.analysis import validate
@@ -26,18 +24,6 @@ from screwcli.cli import render, results
 from screwcli.cli.render.csvout import cell
 from screwcli.cli.render.jsonout import clean, dumps
 from screwcli.cli.render.table import TableRenderer
-
-GOLDEN = Path(__file__).parent / "golden"
-
-
-
-def golden(name: str, text: str) -> None:
-    path = GOLDEN / name
-    if os.environ.get("SCREW_UPDATE_GOLDEN"):
-        GOLDEN.mkdir(exist_ok=True)
-        path.write_text(text)
-    assert path.exists(), f"no golden file {path}: run with SCREW_UPDATE_GOLDEN=1 and review it"
-    assert text == path.read_text(), f"output differs from {path}"
 
 
 def table(result, **kw) -> str:

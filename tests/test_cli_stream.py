@@ -16,8 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_cli import run
-from test_cli_render import golden
+from helpers import golden, run
 
 BIN = Path(sys.executable).parent
 SCREW = BIN / "screw"

@@ -10,8 +10,7 @@ import json
 import numpy as np
 import pytest
 from conftest import erd
-from test_cli import fails, run
-from test_cli_render import golden
+from helpers import fails, golden, run
 from test_trees import ANYMAL, SOLO, _columns, _model, _pin_q, reference
 
 import screwcli

@@ -10,8 +10,8 @@ import re
 
 import numpy as np
 import pytest
+from helpers import run
 from scipy.linalg import svdvals
-from test_cli import run
 
 import screwcli
 from screwcli.analysis import scan as library

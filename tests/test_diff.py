@@ -13,7 +13,7 @@ import sys
 import numpy as np
 import pytest
 from conftest import erd
-from test_cli import run
+from helpers import run
 
 from screwcli import ScrewError
 from screwcli.analysis.diff import TOL, diff, rotation_angle
@@ -114,10 +114,9 @@ def test_a_flipped_axis_against_yourdfpy_at_every_sample(tmp_path):
     # the same 20 configurations (numpy's default_rng(3) within the limits), through yourdfpy
     import yourdfpy
 
-    chain_limits = [(-2 * math.pi, 2 * math.pi)] * 6  # 6.28318530718 in the file, except the elbow's pi
+    # the file's limits: 6.28318530718 for every joint but the elbow's 3.14159265359
     lo = np.array([-6.28318530718, -6.28318530718, -3.14159265359, -6.28318530718, -6.28318530718, -6.28318530718])
     hi = -lo
-    assert len(chain_limits) == len(lo)
     q = lo + (hi - lo) * np.random.default_rng(3).random((20, 6))
     models = [yourdfpy.URDF.load(p, load_meshes=False, build_collision_scene_graph=False) for p in (UR5, b)]
     perr, rerr = [], []

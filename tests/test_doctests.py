@@ -40,3 +40,16 @@ def test_every_math_function_has_an_example(name):
     assert functions
     without = [n for n in functions if ">>>" not in (getattr(module, n).__doc__ or "")]
     assert not without, f"screwcli.{name}: no example in {without}"
+
+
+def test_pytest_doctest_modules_passes_as_is():
+    """``pytest --doctest-modules screwcli``, as a contributor types it (the globals from conftest.py at the root)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--doctest-modules",
+                        "screwcli"], cwd=root, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    assert " passed" in r.stdout and "failed" not in r.stdout

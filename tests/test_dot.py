@@ -10,7 +10,7 @@ import xml.etree.ElementTree as ET
 import pydot
 import pytest
 from conftest import erd
-from test_cli import run
+from helpers import run
 
 import screwcli
 from screwcli.cli.render.dot import CHAIN

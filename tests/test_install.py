@@ -29,6 +29,9 @@ def _run(cmd, cwd, env, timeout=300) -> subprocess.CompletedProcess:
     return r
 
 
+pytestmark = pytest.mark.wheel
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     pytest.importorskip("setuptools", minversion="68")

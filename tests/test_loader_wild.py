@@ -320,7 +320,7 @@ def test_a_urdf_error_is_a_screw_error():
 
 # ---------------------------------------------------------------------------------------------- the CLI's words
 def test_the_cli_names_flags_where_the_library_names_parameters(tmp_path):
-    from test_cli import fails
+    from helpers import fails
 
     body = ARM + links("world") + joint("free", "world", "base", kind="floating")
     path = write(tmp_path, robot(body))
@@ -377,7 +377,7 @@ def test_candidates_are_listed_best_first(tmp_path):
 def test_info_without_tip_shows_the_tree_and_the_candidates(tmp_path):
     import json
 
-    from test_cli import run
+    from helpers import run
 
     path = write(tmp_path, robot(HUMANOID))
     r = run("info", path)

@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 import yourdfpy
 from conftest import BUNDLED, erd
+from helpers import run
 from matplotlib import colors as mcolors
 from matplotlib import image as mimage
 from mpl_toolkits.mplot3d import proj3d
-from test_cli import run
 
 import screwcli
 from screwcli.analysis.gridmap import grid_map

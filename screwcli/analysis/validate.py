@@ -179,11 +179,6 @@ def _vec(v) -> str:
     return "(" + " ".join(f"{float(x):.6g}" for x in v) + ")"
 
 
-def main_root(tree) -> str:
-    """The root with the most links below it (the first such in file order)."""
-    return tree.root
-
-
 def _unreachable(tree) -> list[Finding]:
     if len(tree.roots) < 2:
         return []

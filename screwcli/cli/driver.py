@@ -140,7 +140,7 @@ class Limits:
 
 
 def run(build, robot, base, tip, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
-         precision, debug, tips=None):
+         precision, tips=None):
     """Load the chain, read the configurations, and render ``build(chain, batch)`` for each chunk.
 
     With several tips (a MultiChain), the configurations are over the union of the chains' variables; each

@@ -293,7 +293,8 @@ _OUTPUT_REST = (
 
 output_options = output_options_for(JSON_PER_LINE)
 
-debug_option = click.option("--debug", is_flag=True, help="Show a traceback on errors.")
+# Read by the group from the command line (cli._debugging), before any command runs: no command takes its value.
+debug_option = click.option("--debug", is_flag=True, expose_value=False, help="Show a traceback on errors.")
 
 
 def output_format(as_json: bool, as_csv: bool) -> str:

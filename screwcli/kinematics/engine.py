@@ -307,8 +307,6 @@ def _reframe(F, Jc, frame: str) -> None:
 
 
 # ---------------------------------------------------------------------------------------------- resolved rates
-RATE_METHODS = ("inverse", "least_squares", "damped")
-
 
 @dataclass(frozen=True)
 class Rates:

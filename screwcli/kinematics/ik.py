@@ -327,6 +327,18 @@ class _Rows:
     FIELDS = ("t", "k", "T", "q", "e", "J", "cost", "lam", "mark", "it", "perr", "rerr")
     LAST = frozenset(("T", "e", "J"))
     __slots__ = FIELDS
+    t: np.ndarray
+    k: np.ndarray
+    T: np.ndarray
+    q: np.ndarray
+    e: np.ndarray
+    J: np.ndarray
+    cost: np.ndarray
+    lam: np.ndarray
+    mark: np.ndarray
+    it: np.ndarray
+    perr: np.ndarray
+    rerr: np.ndarray
 
     def __init__(self, *values):
         for name, value in zip(self.FIELDS, values, strict=True):

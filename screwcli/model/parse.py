@@ -24,11 +24,6 @@ NON_FINITE = re.compile(r"[+-]?(?:inf|infinity|nan)\Z", re.ASCII | re.IGNORECASE
 SEPARATORS = " \t\n\r"  # XML white space; nothing else separates numbers
 
 
-def is_number(text: str, *, allow_inf: bool = False) -> bool:
-    """Whether ``text`` is one number in strict ASCII decimal notation (no surrounding white space)."""
-    return bool(DECIMAL.match(text) or (allow_inf and NON_FINITE.match(text) and "nan" not in text.lower()))
-
-
 def number(text: str, what: str = "value", *, allow_inf: bool = False) -> float:
     """Parse one number strictly.
 

@@ -23,7 +23,7 @@ from ..options import JSON_ONE, ScrewCommand, debug_option, output_options_for, 
                    "package.xml, ROS_PACKAGE_PATH, AMENT_PREFIX_PATH and the packages screw knows.")
 @output_options_for(JSON_ONE)
 @debug_option
-def check(robot, base, tip, strict, load_meshes, package_dirs, as_json, as_csv, precision, debug):
+def check(robot, base, tip, strict, load_meshes, package_dirs, as_json, as_csv, precision):
     """Validate a URDF for CI: exit 0 when clean, 1 on errors.
 
     Errors are everything the loader refuses (XML that is not well-formed, entities, a cycle, a zero axis,

@@ -39,7 +39,7 @@ from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
               help="Seed of those configurations: the same seed gives the same samples.")
 @output_options_for(JSON_ONE)
 @debug_option
-def diff(a, b, base, tip, tol, samples, seed, as_json, as_csv, precision, debug):
+def diff(a, b, base, tip, tol, samples, seed, as_json, as_csv, precision):
     """Compare the kinematics of two URDFs: exit 0 if the same, 1 if they differ.
 
     A and B are each a URDF path, a robot name or - (standard input, for one of them). Reports the

@@ -43,7 +43,7 @@ output_option = click.option("-o", "--output", metavar="FILE", required=True,
 @chain_options
 @debug_option
 def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, view, ellipsoid, visual, package_dirs,
-         size, base, tip, debug):
+         size, base, tip):
     """Draw the chain at Q in 3-D: links, joint axes, base and tool frames.
 
     Links are segments between successive joint origins; each revolute joint's axis is a dashed line

@@ -22,7 +22,7 @@ FORMATS = ("mr", "json", "python")
 @click.option("--precision", type=Count(0, 17), default=4, show_default=True,
               help="Digits after the decimal point (mr only; json and python carry full precision).")
 @debug_option
-def export(robot, fmt, base, tip, precision, debug):
+def export(robot, fmt, base, tip, precision):
     """Slist, Blist and M for Modern Robotics (Lynch & Park).
 
     Screw axes are Modern Robotics' S = (omega, v), angular first (screw's own twists are (v, omega)),

@@ -195,7 +195,7 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
 @output_options_for("Print JSON: one object per target (per solution with --all) and line.")
 @debug_option
 def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
-       base, tip, as_json, as_csv, precision, debug):
+       base, tip, as_json, as_csv, precision):
     """Inverse kinematics: joint values that put the tool at a pose.
 
     Newton-Raphson on the body twist error V_b = log(g_st(q)^-1 g_target) (MLS chapter 3), damped

@@ -23,7 +23,7 @@ from ..render.dot import to_dot
 @click.option("--dot", is_flag=True, help="Print the link/joint tree as Graphviz DOT instead (chain highlighted).")
 @output_options_for(JSON_ONE)
 @debug_option
-def info(robot, base, tip, deg, dot, as_json, as_csv, precision, debug):
+def info(robot, base, tip, deg, dot, as_json, as_csv, precision):
     """Show the chain: joints, twists, screws, limits, g_st(0), link tree.
 
     Per moving joint: its type, axis omega (v for a prismatic joint) and a point q on it, in base

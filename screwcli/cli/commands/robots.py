@@ -12,7 +12,7 @@ from ..options import JSON_ONE, ScrewCommand, debug_option, output_options_for
 @click.command(cls=ScrewCommand)
 @output_options_for(JSON_ONE)
 @debug_option
-def robots(as_json, as_csv, precision, debug):
+def robots(as_json, as_csv, precision):
     """List the robot names that ROBOT accepts.
 
     Each with the joint count of its default chain and its default tip.

@@ -85,7 +85,7 @@ def _finite(report) -> None:
 @output_options_for(JSON_ONE)
 @debug_option
 def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, fail_above, worst, batch, plot,
-         grid, size, base, tip, as_json, as_csv, precision, debug):
+         grid, size, base, tip, as_json, as_csv, precision):
     """Scan the workspace: how often and where the robot is singular or near it.
 
     Draws N configurations uniformly within the joint limits (continuous joints, and revolute joints

@@ -1,0 +1,43 @@
+"""What several test modules share: running ``screw`` as a user would, and golden files. Test modules import these
+from here, never from one another (a test module is collected once, with its own tests, not as a library)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from click.testing import CliRunner
+
+from screwcli.cli import cli
+
+GOLDEN = Path(__file__).parent / "golden"
+
+
+def run(*args, input=None, env=None):
+    """Invoke ``screw ARGS`` as a user would: through the group's own error handling."""
+    runner = CliRunner()
+    return runner.invoke(cli, [str(a) for a in args], input=input,
+                         env={"NO_COLOR": "1", "COLUMNS": "100", **(env or {})}, catch_exceptions=False)
+
+
+def fails(*args, match: str, code: int = 2, **kw) -> str:
+    """A user error: exit code 2, one line on stderr starting 'screw: error:', no traceback, nothing on stdout."""
+    r = run(*args, **kw)
+    assert r.exit_code == code, (r.exit_code, r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("screw: error: ")
+    assert "Traceback" not in r.stderr
+    assert match in lines[0], lines[0]
+    assert r.stdout == ""
+    return lines[0]
+
+
+def golden(name: str, text: str) -> None:
+    """``text`` is the golden file ``tests/golden/NAME`` (``SCREW_UPDATE_GOLDEN=1`` writes it, for review)."""
+    path = GOLDEN / name
+    if os.environ.get("SCREW_UPDATE_GOLDEN"):
+        GOLDEN.mkdir(exist_ok=True)
+        path.write_text(text)
+    assert path.exists(), f"no golden file {path}: run with SCREW_UPDATE_GOLDEN=1 and review it"
+    assert text == path.read_text(), f"output differs from {path}"
