@@ -124,6 +124,7 @@ def test_resolve_uri(tmp_path):
     pkg = package(tmp_path / "p", "p_pkg")
     p = Packages({"p_pkg": pkg}, environ={}, bundled=False)
     assert resolve_uri("package://p_pkg/meshes/a%20b.stl", p) == pkg / "meshes" / "a b.stl"
+    assert resolve_uri("package:///p_pkg/meshes/a.stl", p) == pkg / "meshes" / "a.stl"  # as Pinocchio reads it
     assert resolve_uri("file:///abs/mesh.stl") == Path("/abs/mesh.stl")
     assert resolve_uri("file://localhost/abs/m%C3%A9sh.stl") == Path("/abs/mésh.stl")
     assert resolve_uri("meshes/a.stl", base=tmp_path) == tmp_path / "meshes" / "a.stl"

@@ -118,11 +118,12 @@ def test_a_directory_or_a_mesh_without_filename_is_missing(tmp_path):
 def test_every_robot_name_finds_its_meshes_without_any_setting(name):
     """example-robot-data's package:// URIs resolve with no ROS variable; the defects are the files' own."""
     found = meshes.check(name, environ={})
-    own = {"talos_full": "no package name after package://",  # package:///example-robot-data/...: three slashes
-           "talos_full_box": "no package name after package://",
-           "romeo_laas_small": "/usr/Romeo/naoqi-sdk"}  # absolute paths of its authors' machine
+    own = {"talos_full": ("package_uri", "no package name after package://"),  # package:///example-robot-data/...
+           "talos_full_box": ("package_uri", "no package name after package://"),
+           "romeo_laas_small": ("missing_mesh", "/usr/Romeo/naoqi-sdk")}  # absolute paths of its authors' machine
     if name in own:
-        assert found and all(f.code == "missing_mesh" and own[name] in f.message for f in found)
+        code, words = own[name]
+        assert found and all(f.code == code and words in f.message for f in found), found[:3]
     else:
         assert found == [], found[:3]
 

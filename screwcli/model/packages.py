@@ -245,10 +245,18 @@ def bundled_packages() -> dict[str, Path]:
     return found
 
 
+def empty_package_name(uri: str) -> bool:
+    """Whether ``uri`` is ``package:///NAME/REL``: a package URI whose name is empty, which ROS tools refuse."""
+    scheme, sep, rest = uri.strip().partition("://")
+    return bool(sep) and scheme.lower() == "package" and rest.startswith("/") and "/" in rest.lstrip("/")
+
+
 def resolve_uri(uri: str, packages: Packages | None = None, base: os.PathLike | str | None = None) -> Path:
     """The path a URI of a robot description names.
 
-    - ``package://NAME/REL`` -> ``packages.find(NAME) / REL``;
+    - ``package://NAME/REL`` -> ``packages.find(NAME) / REL``; ``package:///NAME/REL`` (three slashes, as
+      example-robot-data's Talos writes) is read the same way, as Pinocchio reads it (ROS's resource retriever
+      refuses it: :func:`empty_package_name` says so);
     - ``file:///abs/path`` (or ``file://localhost/...``) -> ``/abs/path``, percent-escapes decoded;
     - anything else without a scheme is a path, relative to ``base`` (the directory of the file naming it; the
       current directory when None).
@@ -263,6 +271,8 @@ def resolve_uri(uri: str, packages: Packages | None = None, base: os.PathLike | 
     scheme, sep, rest = text.partition("://")
     if sep and scheme.lower() == "package":
         name, _, rel = rest.partition("/")
+        if not name and "/" in rest.lstrip("/"):  # package:///NAME/REL, read as Pinocchio reads it (see above)
+            name, _, rel = rest.lstrip("/").partition("/")
         if not name:
             raise ScrewError(f"{uri!r}: no package name after package://")
         root = (packages or Packages()).find(name)

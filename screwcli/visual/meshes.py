@@ -191,6 +191,9 @@ def check(robot, overrides=(), *, load: bool = False, environ=None) -> list[Find
         if files[path] is not None:
             out.append(_finding("error", "missing_mesh", src, ref, f"{ref.filename!r}: {files[path]}"))
             continue
+        if packages.empty_package_name(ref.filename):
+            out.append(_finding("warning", "package_uri", src, ref, f"{ref.filename!r}: no package name after "
+                                "package:// (read as package://NAME/..., as Pinocchio does; ROS tools refuse it)"))
         if not load:
             continue
         if path not in loaded:
