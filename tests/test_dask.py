@@ -134,3 +134,79 @@ def test_a_local_scan_imports_no_dask():
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "[]"
 
+
+
+# ---------------------------------------------------------------------------------------------- the command line
+def cli(*args, env=None):
+    from click.testing import CliRunner
+
+    from screwcli.cli import cli as screw
+
+    return CliRunner().invoke(screw, [str(a) for a in args], env={"NO_COLOR": "1", "COLUMNS": "100", **(env or {})},
+                              catch_exceptions=False)
+
+
+def test_screw_scan_dask_prints_the_local_json(cluster, monkeypatch):
+    monkeypatch.delenv("SCREW_DASK", raising=False)
+    args = ["scan", "ur5", "-n", "6000", "--seed", "5", "--worst", "4", "--vary",
+            "shoulder_lift_joint,elbow_joint,wrist_2_joint", "--measure", "yoshikawa:linear", "--threshold", "0.05",
+            "--batch", "1500", "--json"]
+    local = cli(*args)
+    assert local.exit_code == 0, local.stderr
+    for run in (cli(*args, "--dask", cluster.scheduler_address),
+                cli(*args, env={"SCREW_DASK": cluster.scheduler_address}),
+                cli(*args, "--dask", "off", env={"SCREW_DASK": "tcp://127.0.0.1:9"})):  # off: run here
+        assert run.exit_code == 0, run.stderr
+        assert run.stdout == local.stdout
+
+
+def test_screw_scan_summary_rows_are_each_robots_scan(cluster):
+    planar = str(REPO / "robots" / "planar_2r.urdf")
+    args = ["-n", "3000", "--seed", "2", "--json"]
+    rows = cli("scan", "ur5", "panda", planar, *args)
+    assert rows.exit_code == 0, rows.stderr
+    assert cli("scan", "ur5", "panda", planar, *args, "--summary", "--dask", cluster.scheduler_address).stdout == \
+        rows.stdout
+    import json
+
+    for line, robot in zip(rows.stdout.splitlines(), ("ur5", "panda", planar), strict=True):
+        row = json.loads(line)
+        alone = json.loads(cli("scan", robot, *args).stdout)
+        assert row["source"] == robot and row["robot"] == alone["robot"] and row["tip"] == alone["tip"]
+        for key in ("samples", "seed", "measure", "threshold", "singular", "near_singular"):
+            assert row[key] == alone[key], key
+        m = alone["measures"][alone["measure"]]
+        assert (row["min"], row["mean"], row["max"], row["percentiles"]) == (m["min"], m["mean"], m["max"],
+                                                                             m["percentiles"])
+    assert cli("scan", "ur5", "panda", "-n", "500", "--fail-above", "0.1").exit_code == 1  # ur5: 0.19 near
+    table = cli("scan", "ur5", "panda", "-n", "500")
+    assert table.exit_code == 0
+    assert [line.split()[0] for line in table.stdout.splitlines() if line.startswith(("ur5", "panda"))] == \
+        ["ur5", "panda"]
+
+
+BLOCK_DASK = """
+import sys
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("dask", "distributed"):
+            raise ImportError(f"No module named {name!r} (blocked by the test)")
+sys.meta_path.insert(0, Block())
+from screwcli.__main__ import main
+sys.argv = ["screw", *sys.argv[1:]]
+main()
+"""
+
+
+@pytest.mark.parametrize("args", [["scan", "planar_2r", "-n", "100", "--dask", "local:2"],
+                                  ["scan", "planar_2r", "ur5", "-n", "100", "--dask", "127.0.0.1:8786"]])
+def test_without_dask_the_option_says_how_to_install_it(args):
+    r = subprocess.run([sys.executable, "-c", BLOCK_DASK, *args], capture_output=True, text=True, timeout=120,
+                       env={**os.environ, "SCREW_NO_CACHE": "1"})
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.splitlines() == ["screw: error: --dask needs Dask, which is not installed: "
+                                     "pip install 'screw[dask]' (or pip install 'dask[distributed]')"]
+    env = {**os.environ, "SCREW_NO_CACHE": "1", "SCREW_DASK": "local:2"}
+    r = subprocess.run([sys.executable, "-c", BLOCK_DASK, *args[: args.index("--dask")]], capture_output=True,
+                       text=True, timeout=120, env=env)
+    assert r.returncode == 2 and "pip install 'screw[dask]'" in r.stderr

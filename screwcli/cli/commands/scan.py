@@ -7,6 +7,7 @@ renderer of the chosen format (:mod:`screwcli.cli.render`).
 from __future__ import annotations
 
 import math
+import sys
 
 import click
 import numpy as np
@@ -17,7 +18,7 @@ from ...analysis.gridmap import grid_map
 from ...analysis.validate import LIMIT_TOL
 from ...constants import CHUNK
 from ...errors import ScrewError
-from .. import configs, results
+from .. import cluster, configs, results
 from ..driver import Limits, renderer
 from ..messages import note
 from ..options import (
@@ -27,6 +28,7 @@ from ..options import (
     complete_joint,
     debug_option,
     measure_options,
+    output_format,
     output_options_for,
     robot_argument,
     tol_option,
@@ -58,6 +60,7 @@ def _finite(report) -> None:
 
 @click.command("scan", cls=ScrewCommand)
 @robot_argument
+@click.argument("more", nargs=-1, metavar="[ROBOT]...")
 @click.option("--samples", "-n", type=Count(1, MOST_SAMPLES), default=10_000, show_default=True, metavar="N",
               help="Configurations to draw.")
 @click.option("--seed", type=Count(0, MOST_SEED), default=0, show_default=True, metavar="S",
@@ -81,11 +84,14 @@ def _finite(report) -> None:
 @click.option("--grid", type=Count(2), default=201, show_default=True, metavar="N",
               help="Grid points per joint of the --plot map.")
 @size_option("800x600")
+@click.option("--summary", is_flag=True, help="One row per robot (fractions singular and near-singular, percentiles "
+              "of the measure); needed for several ROBOTs.")
+@cluster.dask_option
 @chain_options
 @output_options_for(JSON_ONE)
 @debug_option
-def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, fail_above, worst, batch, plot,
-         grid, size, base, tip, as_json, as_csv, precision):
+def scan(robot, more, samples, seed, tol, measure, threshold, vary, assignments, deg, fail_above, worst, batch, plot,
+         grid, size, summary, dask_address, base, tip, as_json, as_csv, precision):
     """Scan the workspace: how often and where the robot is singular or near it.
 
     Draws N configurations uniformly within the joint limits (continuous joints, and revolute joints
@@ -103,9 +109,16 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
       screw scan planar_2r --vary shoulder --set elbow=0.5 --json
       screw scan robot.urdf --fail-above 0.05; [ $? -eq 1 ] && echo "too often"
       screw scan planar_2r --vary shoulder,elbow --plot map.png --deg
+      screw scan panda ur5 --summary -n 100000
+      screw scan panda -n 100000000 --dask local:2
     """
-    r = renderer(as_json, as_csv, precision, deg)  # refuses --json --csv before any work
     chosen = library.Measure.parse(measure)  # refuse a bad measure before loading anything
+    if more or summary:
+        _summary((robot, *more), samples, seed, tol, chosen, threshold, vary, assignments, deg, fail_above, batch,
+                 plot, dask_address, base, tip, output_format(as_json, as_csv), precision)
+        return
+    r = renderer(as_json, as_csv, precision, deg)  # refuses --json --csv before any work
+    cluster.address(dask_address)
     if plot is not None:
         check_output(plot)
     chain = load(robot, base=base, tip=tip)
@@ -121,10 +134,11 @@ def scan(robot, samples, seed, tol, measure, threshold, vary, assignments, deg, 
     Limits(chain, strict=False, deg=deg)(p.fixed[None], label="--set",
                                          only=[name in given for name in chain.joint_names])
     # a measure that overflows a double (yoshikawa of a chain 1e100 m long) is an error below, not numpy's warning
-    with Progress(f"scan {chain.robot}", samples, unit="items") as bar, np.errstate(over="ignore", invalid="ignore"):
+    with cluster.client(dask_address) as client, Progress(f"scan {chain.robot}", samples, unit="items") as bar, \
+            np.errstate(over="ignore", invalid="ignore"):
         report = library.scan(chain, samples, seed=seed, tol=tol, measure=chosen, threshold=threshold,
                               vary=[chain.joint_names[i] for i in p.varied], fixed=fixed, batch=batch, worst=worst,
-                              progress=bar)
+                              progress=bar, client=client)
     _finite(report)
     if plot is not None:
         scan_plot(chain, report, plot, grid=grid, size=size, deg=deg, tol=tol)
@@ -177,3 +191,44 @@ def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> N
     else:
         fig = picture.plot_histogram(report, kinds, size=size)
     picture.save(fig, path, size)
+
+
+def _summary(robots, samples, seed, tol, chosen, threshold, vary, assignments, deg, fail_above, batch, plot,
+             dask_address, base, tip, fmt, precision):
+    """``screw scan ROBOT... --summary``: each robot scanned with the same options, one row each."""
+    if plot is not None:
+        raise ScrewError("--plot draws one robot's scan: leave it out with --summary or several ROBOTs")
+    if robots.count("-") > 1:
+        raise ScrewError("ROBOT - (standard input) can be given once")
+    chains = [load(r, base=base, tip=tip) for r in robots]
+    jobs = []
+    for chain in chains:
+        scale = configs.unit_scale(chain, deg)
+        fixed = {name: x * scale[chain.joint_names.index(name)]
+                 for name, x in configs.assignments_by_name(chain, assignments, deg).items()}
+        p = library.plan(chain, _names(vary), fixed)
+        held = [i not in p.varied for i in range(chain.n)]
+        Limits(chain, strict=False, deg=deg)(p.fixed[None], label=f"{chain.robot}: --set", only=held)
+        jobs.append((chain, p, fixed))
+    with cluster.client(dask_address) as client, \
+            Progress(f"scan {len(chains)} robots", samples * len(chains), unit="items") as bar, \
+            np.errstate(over="ignore", invalid="ignore"):
+        names = _names(vary)
+        if all(f == jobs[0][2] for _, _, f in jobs):
+            reports = library.scan_many(chains, samples, seed=seed, tol=tol, measure=chosen, threshold=threshold,
+                                        vary=names, fixed=jobs[0][2], batch=batch, worst=0, client=client,
+                                        progress=bar)
+        else:  # --set with --deg, a joint revolute in one robot and prismatic in another: one robot at a time
+            reports, done = [], 0
+            for chain, _, f in jobs:
+                reports += library.scan_many([chain], samples, seed=seed, tol=tol, measure=chosen,
+                                             threshold=threshold, vary=names, fixed=f, batch=batch, worst=0,
+                                             client=client, progress=lambda d, _n, done=done: bar(done + d))
+                done += samples
+    for report in reports:
+        _finite(report)
+    from ..render import scan_summary
+
+    scan_summary.write(reports, robots, fmt, sys.stdout, precision)
+    if fail_above is not None and any(r.fraction(r.near_singular) > fail_above for r in reports):
+        click.get_current_context().exit(1)
