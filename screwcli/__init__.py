@@ -2,7 +2,7 @@
 
 The public surface is ``__all__``, every name of it imported on first use (``import screwcli`` imports no
 numpy): :func:`load` a robot into a :class:`Chain` (or a :class:`MultiChain`), analyse it with :func:`check`,
-:func:`analyze`, :func:`scan`, :func:`diff` and :func:`modern_robotics`, read their results
+:func:`analyze`, :func:`scan` (:func:`scan_many`), :func:`diff` and :func:`modern_robotics`, read their results
 (:class:`CheckReport`, :class:`SingularityReport`, :class:`ScanReport`, :class:`DiffReport`,
 :class:`ModernRobotics`, and :class:`IKResult`, :class:`Kinematics`, :class:`Rates` from a chain's methods),
 and catch :class:`ScrewError`. The mathematics of MLS chapter 2 is six modules, ``screwcli.so3``, ``se3``,
@@ -32,6 +32,7 @@ _PUBLIC = {
     "analyze": ("analysis.singularity", "analyze"),
     "SingularityReport": ("analysis.singularity", "SingularityReport"),
     "scan": ("analysis.scan", "scan"),
+    "scan_many": ("analysis.scan", "scan_many"),
     "ScanReport": ("analysis.scan", "ScanReport"),
     "diff": ("analysis.diff", "diff"),
     "DiffReport": ("analysis.diff", "DiffReport"),
@@ -53,7 +54,7 @@ _MOVED = {
 __all__ = [
     "CheckReport", "Chain", "DiffReport", "IKResult", "Kinematics", "ModernRobotics", "MultiChain", "Rates",
     "ScanReport", "ScrewError", "SingularityReport", "__version__", "analyze", "check", "diff", "load",
-    "modern_robotics", "scan",
+    "modern_robotics", "scan", "scan_many",
     "euler", "quaternion", "screws", "se3", "so3", "velocity",
 ]
 

@@ -61,7 +61,7 @@ _FINE = 4096  # bins of the exact histogram kept while scanning (a power of two)
 _BLOCK = 1024  # samples per block of the exact sums
 TASK = 1 << 14  # the fewest samples per task of a cluster scan (~0.1 s of a core), and the most (~30 s): between
 TASK_MOST = 1 << 22  # them 1/16 of a thread's share, and at least PER_THREAD per thread of the cluster (_span)
-PER_THREAD = 1 << 11  # ~15 ms of a core per thread: tasks 10x the ~1 ms the scheduler spends on each (docs/scale.md)
+PER_THREAD = 1 << 12  # ~15 ms of a core per thread: the scheduler (~1 ms a task) busy < 1/10 (docs/scale.md)
 
 
 # ---------------------------------------------------------------------------------------------- what to measure
