@@ -46,7 +46,7 @@ _PUBLIC = {
 _MATH = ("so3", "se3", "euler", "quaternion", "screws", "velocity")
 # Where the modules that used to be reached by a short name (screwcli.loader) live now, for the error message.
 _MOVED = {
-    **{m: f"kinematics.{m}" for m in ("conditioning", "extremes", "subproblems", "ik", "engine")},
+    **{m: f"kinematics.{m}" for m in ("conditioning", "extremes", "subproblems", "ik", "engine", "analytic")},
     **{m: f"model.{m}" for m in ("parse", "source", "robots", "loader", "chain", "multichain", "packages")},
     **{m: f"analysis.{m}" for m in ("singularity", "cases", "prefilter", "gridmap", "export", "scene", "validate")},
 }

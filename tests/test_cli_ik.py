@@ -15,7 +15,9 @@ from screwcli import quaternion
 from screwcli.cli import cli
 
 PANDA = erd("panda_description/urdf/panda.urdf")
-KEYS = {"robot", "base", "tip", "joints", "target", "q", "success", "position_error", "rotation_error", "iterations"}
+KEYS = {"robot", "base", "tip", "joints", "target", "q", "success", "position_error", "rotation_error", "iterations",
+        "method"}
+CLOSED = KEYS | {"branch", "singular"}  # a closed-form answer (the UR5 and the elbow have one: docs/ik.md)
 UR5_Q = np.array([0.3, -1.2, 1.4, -0.5, 0.8, 0.2])
 
 
@@ -58,9 +60,12 @@ def test_position_and_quaternion_json(ur5, ur5_target):
     Q = quaternion.from_matrix(g[:3, :3])
     r = ok("ur5", "--position", *numbers(g[:3, 3]), "--quaternion", *numbers(Q), "--json")
     (o,) = objects(r)
-    assert set(o) == KEYS
+    assert set(o) == CLOSED and o["method"] == "analytic" and o["singular"] is False
+    (n,) = objects(ok("ur5", "--position", *numbers(g[:3, 3]), "--quaternion", *numbers(Q), "--json", "--method",
+                      "numeric"))
+    assert set(n) == KEYS and n["method"] == "numeric"
     assert o["robot"] == ur5.robot and o["tip"] == "tool0" and o["joints"] == list(ur5.joint_names)
-    assert o["success"] is True and o["iterations"] > 0
+    assert o["success"] is True and o["iterations"] == 0 and n["success"] is True and n["iterations"] > 0
     np.testing.assert_allclose(o["target"], g, atol=1e-15)
     np.testing.assert_allclose(ur5.fk(o["q"]), g, atol=1e-9)
     assert o["position_error"] <= 1e-9 * 1.0 and o["rotation_error"] <= 1e-9
@@ -89,7 +94,7 @@ def test_position_only(ur5):
 
 def test_q0_seed_restarts_and_tol(ur5, ur5_target):
     g = ur5_target
-    args = ["ur5", "--matrix", *numbers(g), "--json"]
+    args = ["ur5", "--matrix", *numbers(g), "--json", "--method", "numeric"]
     near = objects(ok(*args, "--q0", " ".join(numbers(UR5_Q + 0.01))))[0]
     assert near["iterations"] <= 10
     np.testing.assert_allclose(near["q"], UR5_Q, atol=1e-7)
@@ -99,8 +104,8 @@ def test_q0_seed_restarts_and_tol(ur5, ur5_target):
     assert loose["iterations"] <= near["iterations"] and loose["position_error"] <= 1e-3
     far = np.eye(4)
     far[:3, 3] = [3.0, 0.0, 0.0]
-    few = run("ur5", "--matrix", *numbers(far), "--restarts", "0", "--json")
-    more = run("ur5", "--matrix", *numbers(far), "--restarts", "3", "--seed", "5", "--json")
+    few = run("ur5", "--matrix", *numbers(far), "--restarts", "0", "--json", "--method", "numeric")
+    more = run("ur5", "--matrix", *numbers(far), "--restarts", "3", "--seed", "5", "--json", "--method", "numeric")
     assert few.exit_code == more.exit_code == 1
     assert objects(few)[0]["iterations"] < objects(more)[0]["iterations"]
 
@@ -108,14 +113,18 @@ def test_q0_seed_restarts_and_tol(ur5, ur5_target):
 def test_all_lists_the_elbow_solutions():
     elbow = screwcli.load("elbow")
     g = elbow.fk(np.array([0.3, -0.5, 1.1, 0.4, 0.8, -0.6]))
-    r = ok("elbow", "--matrix", *numbers(g), "--all", "--restarts", "60", "--json")
-    found = objects(r)
-    assert [o["solution"] for o in found] == list(range(1, 9))
-    for o in found:
-        assert o["success"]
-        np.testing.assert_allclose(elbow.fk(o["q"]), g, atol=1e-9)
-    table = ok("elbow", "--matrix", *numbers(g), "--all", "--restarts", "60").stdout
+    for method in ("numeric", "auto"):  # the starts' distinct solutions; the closed form's, with their branches
+        r = ok("elbow", "--matrix", *numbers(g), "--all", "--restarts", "60", "--json", "--method", method)
+        found = objects(r)
+        assert [o["solution"] for o in found] == list(range(1, 9))
+        for o in found:
+            assert o["success"] and o["method"] == ("numeric" if method == "numeric" else "analytic")
+            np.testing.assert_allclose(elbow.fk(o["q"]), g, atol=1e-9)
+    assert len({o["branch"] for o in found}) == 8
+    table = ok("elbow", "--matrix", *numbers(g), "--all", "--restarts", "60", "--method", "numeric").stdout
     assert "8 distinct solutions within the limits" in table
+    table = ok("elbow", "--matrix", *numbers(g), "--all").stdout
+    assert "8 closed-form solutions within the limits" in table and "shoulder+ elbow+ wrist+" in table
 
 
 def test_base_and_tip():
@@ -137,10 +146,13 @@ def test_csv(ur5, ur5_target):
 
 
 def test_table_shows_the_solution_with_limits_and_the_residual(ur5_target):
-    out = ok("ur5", "--matrix", *numbers(ur5_target), "--deg").stdout
+    out = ok("ur5", "--matrix", *numbers(ur5_target), "--deg", "--method", "numeric").stdout
     assert "ur5: world -> tool0" in out
     for word in ("shoulder_pan_joint", "lower", "upper", "-360.0000", "360.0000", "deg", "solved", "yes",
                  "position error (m)", "rotation error (deg)", "iterations", "tolerance"):
+        assert word in out, word
+    out = ok("ur5", "--matrix", *numbers(ur5_target), "--deg").stdout  # the closed form: its branch, no iterations
+    for word in ("method", "closed form", "branch", "shoulder"):
         assert word in out, word
 
 
@@ -158,7 +170,7 @@ def test_input_rows_of_every_kind_streamed(tmp_path, ur5):
     found = objects(ok("ur5", "--input", path, "--json"))
     assert [o["line"] for o in found] == [2, 4, 5, 6]
     for o, t in zip(found, g, strict=True):
-        assert o["success"] and set(o) == KEYS | {"line"}
+        assert o["success"] and set(o) == CLOSED | {"line"}
         np.testing.assert_allclose(ur5.fk(o["q"]), t, atol=1e-9)
     piped = objects(ok("ur5", "--input", "-", "--json", input=path.read_text()))
     assert [o["q"] for o in piped] == [o["q"] for o in found]

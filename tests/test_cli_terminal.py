@@ -150,8 +150,9 @@ def test_ik_on_a_target_out_of_reach_says_how_far_the_best_answer_is():
     code, out, err = run("ik", "elbow", *far)
     assert code == 1
     assert f"NO: not reached; best answer off by {best['position_error']:.3g} m, " in out
-    code, out, err = run("ik", "elbow", *far, "--all")
-    found = [json.loads(line) for line in run("ik", "elbow", *far, "--all", "--json")[1].splitlines()]
+    code, out, err = run("ik", "elbow", *far, "--all", "--method", "numeric")
+    found = [json.loads(line) for line in run("ik", "elbow", *far, "--all", "--json",
+                                                  "--method", "numeric")[1].splitlines()]
     assert code == 1 and not any(o["success"] for o in found)
     i = min(range(len(found)), key=lambda k: found[k]["position_error"])
     assert (f"not reached; best answer (solution {i + 1}) off by {found[i]['position_error']:.3g} m, "
@@ -163,7 +164,8 @@ def _width(text: str) -> int:
 
 
 def test_ik_all_fits_80_columns_with_a_row_per_joint():
-    target = ["--position", "0.2", "0.5", "0.3", "--rpy", "0.1", "0.2", "0.3", "--all", "--restarts", "40"]
+    target = ["--position", "0.2", "0.5", "0.3", "--rpy", "0.1", "0.2", "0.3", "--all", "--restarts", "40", "--method",
+              "numeric"]  # the numeric solver's distinct solutions (the closed form's: tests/test_cli_ik_closed.py)
     for extra in ([], ["--precision", "8"], ["--deg"], ["--precision", "8", "--deg"]):
         deg = ["--deg"] if "--deg" in extra else []  # (--rpy in degrees then: another target)
         found = [json.loads(line) for line in run("ik", "elbow", *target, *deg, "--json")[1].splitlines()]
@@ -303,7 +305,8 @@ def test_ik_all_and_export_golden(columns):
 
     env = {**ENV, "COLUMNS": str(columns)}
     g = ["--matrix", *(f"{x:.12g}" for x in _elbow_target().flat)]
-    out = CliRunner().invoke(cli, ["ik", "elbow", *g, "--all", "--restarts", "60"], env=env).stdout
+    out = CliRunner().invoke(cli, ["ik", "elbow", *g, "--all", "--restarts", "60",
+                                                     "--method", "numeric"], env=env).stdout
     assert max(map(len, out.splitlines())) <= columns
     # the residuals (1e-13 and below) are rounding, which may differ between machines: left out of the golden
     kept = [line for line in out.splitlines() if "error" not in line.split("   ")[0] and " e-" not in line]

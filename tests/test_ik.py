@@ -203,31 +203,32 @@ def test_continuous_mimic_and_prismatic_joints(tmp_path):
 
 
 def test_the_answer_does_not_depend_on_batch_size_or_threads(monkeypatch, ur5):
+    """The numeric solver (the UR5 has a closed form, which chain.ik would use by default)."""
     chain = ur5
     _, T = reachable(chain, 24, seed=7)
-    whole = chain.ik(T)
+    whole = chain.ik(T, method="numeric")
     monkeypatch.setattr(ik, "CHUNK", 7)  # several chunks, on the thread pool
     monkeypatch.setenv("SCREW_THREADS", "2")
-    parts = chain.ik(T)
+    parts = chain.ik(T, method="numeric")
     monkeypatch.setenv("SCREW_THREADS", "1")
-    single = [chain.ik(t) for t in T[:6]]
+    single = [chain.ik(t, method="numeric") for t in T[:6]]
     for a in (parts,):
         np.testing.assert_array_equal(a.q, whole.q)
         np.testing.assert_array_equal(a.iterations, whole.iterations)
     for i, s in enumerate(single):
         np.testing.assert_array_equal(s.q, whole.q[i])
         assert s.q.shape == (chain.n,) and s.success.shape == ()
-    other = chain.ik(T, seed=1)
+    other = chain.ik(T, seed=1, method="numeric")
     assert not np.array_equal(other.iterations, whole.iterations)  # another seed: other restarts
 
 
 def test_q0_and_tolerances(ur5):
     chain = ur5
     Q, T = reachable(chain, 5, seed=8)
-    r = chain.ik(T, Q + 0.01)  # a start near the answer: a few Newton steps
+    r = chain.ik(T, Q + 0.01, method="numeric")  # a start near the answer: a few Newton steps
     assert r.success.all() and np.all(r.iterations <= 10)
     np.testing.assert_allclose(r.q, Q, atol=1e-6)
-    loose = chain.ik(T, Q + 0.01, tol=1e-4)
+    loose = chain.ik(T, Q + 0.01, tol=1e-4, method="numeric")
     assert np.all(loose.iterations <= r.iterations)
     assert ik.tolerances(chain, (1e-3, 1e-2)) == (1e-3, 1e-2)
 

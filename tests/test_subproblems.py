@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from strategies import SETTINGS, angles, batch_shapes, unit_vectors, vectors
 
 from screwcli import ScrewError, se3
-from screwcli.kinematics.subproblems import subproblem1, subproblem2, subproblem3, wrap_angle
+from screwcli.kinematics.subproblems import subproblem1, subproblem2, subproblem3, subproblem4, wrap_angle
 
 
 def revolute(w, r) -> np.ndarray:
@@ -256,3 +256,52 @@ def test_elbow_closed_form_ik_knows_an_unreachable_target():
     g = textbook.pose(np.eye(3), [0.0, 0.9, 0.4])  # the wrist centre 0.9 m from the shoulder: l1 + l2 = 0.8
     _, valid = textbook.elbow_ik(g)
     assert not valid.any()
+
+
+# ---------------------------------------------------------------------------------------------- subproblem 4
+@FEWER
+@given(shape=batch_shapes, data=st.data())
+def test_subproblem4_recovers_the_rotation(shape, data):
+    w, r, p = data.draw(unit_vectors(shape)), data.draw(vectors(shape)), data.draw(vectors(shape))
+    h = data.draw(unit_vectors(shape))
+    theta = data.draw(angles(shape))
+    xi = revolute(w, r)
+    d = np.sum(h * apply(motion(xi, theta), p), axis=-1)  # the plane through the turned point
+    s = subproblem4(xi, h, p, d)
+    assert s.theta.shape == shape + (2,) and s.valid.shape == shape + (2,)
+    assert np.all(s.valid)
+    assert np.all((s.theta > -np.pi) & (s.theta <= np.pi))
+    heights = np.sum(h[..., None, :] * apply(motion(xi[..., None, :], s.theta), p[..., None, :]), axis=-1)
+    scale = np.maximum(1.0, np.linalg.norm(p - r, axis=-1))[..., None]
+    np.testing.assert_array_less(np.abs(heights - d[..., None]), 1e-8 * np.broadcast_to(scale, shape + (2,)))
+    # the circle crosses the plane (not tangent, not parallel): the truth is one of the two
+    radius = distance_to_axis(w, r, p)
+    tilt = np.linalg.norm(np.cross(w, h), axis=-1)
+    clear = (radius > 1e-2) & (tilt > 1e-2)
+    assert np.all(np.any(same_angle(s.theta, theta[..., None], 1e-5), axis=-1)[clear])
+
+
+def test_subproblem4_counts_its_solutions_and_gives_the_nearest_where_none():
+    xi = revolute(np.array([0.0, 0.0, 1.0]), np.zeros(3))
+    s = subproblem4(xi, [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.5, 1.0, 1.5, -2.0])
+    np.testing.assert_allclose(np.sort(s.theta[0]), [np.pi / 6, 5 * np.pi / 6], atol=1e-15)  # two
+    np.testing.assert_allclose(s.theta[1], [np.pi / 2, np.pi / 2], atol=1e-7)  # tangent: one
+    np.testing.assert_allclose(s.theta[2], [np.pi / 2, np.pi / 2], atol=1e-15)  # beyond: nearest, y = 1
+    np.testing.assert_allclose(s.theta[3], [-np.pi / 2, -np.pi / 2], atol=1e-15)  # below: nearest, y = -1
+    np.testing.assert_array_equal(s.valid, [[True, True], [True, True], [False, False], [False, False]])
+
+
+def test_subproblem4_parallel_circle_and_refusals():
+    xi = revolute(np.array([0.0, 0.0, 1.0]), np.zeros(3))
+    s = subproblem4(xi, [0.0, 0.0, 1.0], [1.0, 0.0, 2.0], [2.0, 3.0])  # the circle lies in z = 2
+    np.testing.assert_array_equal(s.theta, [[0.0, 0.0], [0.0, 0.0]])
+    np.testing.assert_array_equal(s.valid, [[True, True], [False, False]])
+    with pytest.raises(ScrewError, match="h must be a unit"):
+        subproblem4(xi, [0.0, 0.0, 2.0], [1.0, 0.0, 0.0], 0.0)
+    with pytest.raises(ScrewError, match="d contains nan"):
+        subproblem4(xi, [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], np.nan)
+
+
+def test_wrap_angle_just_above_pi_is_pi_not_minus_pi():
+    t = np.nextafter(np.pi, 4.0)
+    assert wrap_angle(t) == np.pi

@@ -217,6 +217,8 @@ class InfoResult(NamedTuple):
 
     chain: Any
     pitch: np.ndarray  # (m,)
+    ik_family: str | None = None  # the closed-form family's summary, or None with
+    ik_family_reason: str | None = None  # why the chain has none
 
     command = "info"
 
@@ -311,7 +313,12 @@ def singular(chain, batch: Batch, tol: float | None, measure, threshold: float |
 
 def info(chain) -> InfoResult:
     pitch = screws.twist_to_screw(chain.twists).pitch if len(chain.joints) else np.zeros(0)
-    return InfoResult(chain, np.asarray(pitch, dtype=float).reshape(len(chain.joints)))
+    family, reason = None, None
+    try:
+        family = chain.ik_family().summary
+    except ScrewError as e:  # NoClosedForm: the reason, e.g. "no closed form: axes 4, 5 and 6 miss ..."
+        reason = str(e)
+    return InfoResult(chain, np.asarray(pitch, dtype=float).reshape(len(chain.joints)), family, reason)
 
 
 def tree(robot, base, error) -> TreeResult:

@@ -15,7 +15,9 @@ The three subproblems, as MLS names them:
 1. *Rotation about a single axis*: find ``theta`` with ``exp(xi theta) p = q`` (:func:`subproblem1`);
 2. *Rotation about two subsequent axes*: find ``(theta1, theta2)`` with
    ``exp(xi1 theta1) exp(xi2 theta2) p = q``, the axes meeting in a point (:func:`subproblem2`);
-3. *Rotation to a given distance*: find ``theta`` with ``|q - exp(xi theta) p| = delta`` (:func:`subproblem3`).
+3. *Rotation to a given distance*: find ``theta`` with ``|q - exp(xi theta) p| = delta`` (:func:`subproblem3`);
+4. *Circle and plane* (IK-Geo's subproblem 4, Elias & Wen): find ``theta`` with ``h^T exp(xi theta) p = d``,
+   the point turned about the axis onto a plane (:func:`subproblem4`).
 
 Where infinitely many angles solve a subproblem (``p`` on the axis), one of them, 0, is returned. ``valid``
 says that the returned angles solve the subproblem to within ``tol`` metres times ``max(1, |p - r|, |q - r|)``
@@ -31,7 +33,8 @@ import numpy as np
 from .._array import as_array, as_scalar_batch, require_unit
 from ..errors import ScrewError
 
-__all__ = ["Subproblem1", "Subproblem2", "Subproblem3", "subproblem1", "subproblem2", "subproblem3", "wrap_angle"]
+__all__ = ["Subproblem1", "Subproblem2", "Subproblem3", "Subproblem4", "subproblem1", "subproblem2", "subproblem3",
+           "subproblem4", "wrap_angle"]
 
 TOL = 1e-9  # metres, times max(1, the distance of the points from the axis point)
 
@@ -62,6 +65,13 @@ class Subproblem3(NamedTuple):
     valid: np.ndarray
 
 
+class Subproblem4(NamedTuple):
+    """Both solutions of subproblem 4: ``theta (..., 2)`` and ``valid (..., 2)`` (both slots equal for one)."""
+
+    theta: np.ndarray
+    valid: np.ndarray
+
+
 def wrap_angle(theta) -> np.ndarray:
     """Angles in ``(-pi, pi]``, equal to ``theta`` modulo ``2 pi``; ``(...) -> (...)``.
 
@@ -71,7 +81,9 @@ def wrap_angle(theta) -> np.ndarray:
         array([-1.57079633,  3.14159265,  3.14159265])
     """
     t = np.asarray(theta, dtype=np.float64)
-    return np.pi - np.remainder(np.pi - t, 2.0 * np.pi)
+    w = np.pi - np.remainder(np.pi - t, 2.0 * np.pi)
+    # just above pi, pi - t is a tiny negative number whose remainder rounds to 2 pi itself: -pi, not pi
+    return np.where(w <= -np.pi, np.pi, w)[()]
 
 
 def _dot(a, b):
@@ -206,7 +218,11 @@ def subproblem2(xi1, xi2, p, q, *, tol: float = TOL) -> Subproblem2:
     r = 0.5 * (c1 + c2)
     if np.any(gap > 1e-9 * np.maximum(1.0, np.linalg.norm(r, axis=-1))):
         raise ScrewError(f"subproblem 2 needs two axes that meet in a point; they pass {np.max(gap):.3g} m apart")
-    u, v = p - r, q - r
+    return _subproblem2(w1, w2, p - r, q - r, tol)
+
+
+def _subproblem2(w1, w2, u, v, tol) -> Subproblem2:
+    """Subproblem 2 for unit axes ``omega1``, ``omega2`` through one point ``r``, ``u = p - r``, ``v = q - r``."""
     w1, w2, u, v = np.broadcast_arrays(w1, w2, u, v)
     # c = exp(xi2 theta2) p must lie at omega1's height of q: omega1^T (c - r) = omega1^T v, i.e.
     # A cos(theta2) + B sin(theta2) = C for the part of u about axis 2.
@@ -265,10 +281,14 @@ def subproblem3(xi, p, q, delta, *, tol: float = TOL) -> Subproblem3:
     if np.any(delta < 0):
         raise ScrewError("delta must be a distance >= 0")
     tol = _check_tol(tol)
-    u, v = p - r, q - r
+    return _subproblem3(w, p - r, q - r, delta, tol)
+
+
+def _subproblem3(w, u, v, delta, tol) -> Subproblem3:
+    """Subproblem 3 for the unit axis ``omega`` through ``r``, ``u = p - r``, ``v = q - r``."""
     u1, v1 = _project(w, u), _project(w, v)
     theta0 = np.arctan2(_dot(w, np.cross(u1, v1)), _dot(u1, v1))
-    height = np.abs(_dot(w, p - q))
+    height = np.abs(_dot(w, u - v))
     d1 = np.sqrt(np.maximum((delta - height) * (delta + height), 0.0))
     a, b = np.linalg.norm(u1, axis=-1), np.linalg.norm(v1, axis=-1)
     ab = a * b
@@ -280,3 +300,57 @@ def subproblem3(xi, p, q, delta, *, tol: float = TOL) -> Subproblem3:
     eps = _scale(u, v, tol)[..., None]
     reached = np.linalg.norm(v[..., None, :] - _rotate(w[..., None, :], theta, u[..., None, :]), axis=-1)
     return Subproblem3(theta, np.abs(reached - delta[..., None]) <= eps)
+
+
+def subproblem4(xi, h, p, d, *, tol: float = TOL) -> Subproblem4:
+    """Subproblem 4, circle and plane: ``theta`` with ``h^T exp(xi theta) p = d`` (IK-Geo, Elias & Wen 2022).
+
+    The circle of ``p`` about the axis meets the plane ``{x : h^T x = d}``. With ``r`` on the axis and
+    ``u = p - r``, ``h^T (r + exp(hat(omega) theta) u) = d`` is ``A cos(theta) + B sin(theta) = C`` with
+    ``A = h^T (u - omega omega^T u)``, ``B = h^T (omega x u)``, ``C = d - h^T r - (h^T omega)(omega^T u)``, so
+
+        theta = atan2(B, A) +- acos(C / hypot(A, B)).
+
+    Two solutions where ``|C| < hypot(A, B)``, one where they are equal; none beyond (the circle misses the
+    plane), and then both slots hold the angle that brings the point nearest the plane (least squares), not
+    valid. Where ``hypot(A, B) = 0`` (the circle is parallel to the plane, or ``p`` on the axis) the height does
+    not depend on ``theta``: every angle solves it if ``C = 0``, and 0 is returned.
+
+    Args:
+        xi: ``(..., 6)`` zero-pitch unit twist.
+        h: ``(..., 3)`` unit normal of the plane.
+        p: ``(..., 3)`` point.
+        d: ``(...)`` the plane's offset, metres.
+        tol: existence tolerance, metres times ``max(1, |p - r|)``.
+
+    Returns:
+        Subproblem4 with ``theta (..., 2)`` (``+ acos`` first) in ``(-pi, pi]`` and ``valid (..., 2)``.
+
+    Example: the point 1 m out on x, turned about z, reaches the plane ``y = 0.5`` at 30 and 150 degrees.
+
+        >>> s = subproblems.subproblem4([0, 0, 0, 0, 0, 1], [0, 1, 0], [1, 0, 0], 0.5)
+        >>> np.degrees(s.theta), s.valid
+        (array([150.,  30.]), array([ True,  True]))
+    """
+    w, r = _axis(xi, "xi")
+    h = as_array(h, (3,), "h")
+    require_unit(h, "h")
+    p = as_array(p, (3,), "p")
+    d = as_scalar_batch(d, "d")
+    tol = _check_tol(tol)
+    return _subproblem4(w, r, h, p - r, d, tol)
+
+
+def _subproblem4(w, r, h, u, d, tol) -> Subproblem4:
+    """Subproblem 4 for the axis ``(omega, r)`` and ``u = p - r``, the twist already checked."""
+    along = _dot(w, u)[..., None] * w
+    A = _dot(h, u - along)
+    B = _dot(h, np.cross(w, u))
+    C = d - _dot(h, r) - _dot(h, along)
+    rho = np.hypot(A, B)
+    phi = np.arccos(np.clip(C / np.where(rho > 0, rho, 1.0), -1.0, 1.0))
+    base = np.arctan2(B, A)
+    theta = np.stack([np.where(rho > 0, base + phi, 0.0), np.where(rho > 0, base - phi, 0.0)], -1)
+    eps = tol * np.maximum(1.0, np.linalg.norm(u, axis=-1))
+    miss = np.abs(A[..., None] * np.cos(theta) + B[..., None] * np.sin(theta) - C[..., None])
+    return Subproblem4(wrap_angle(theta), miss <= eps[..., None])

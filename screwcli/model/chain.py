@@ -16,15 +16,59 @@ Two index spaces appear here:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from .._array import as_array, read_only
 from ..constants import MAX_MAGNITUDE
-from ..errors import ScrewError
+from ..errors import ScrewError, did_you_mean
+from ..kinematics import analytic
+from ..kinematics.analytic import body_error
 from ..kinematics.engine import Engine, Kinematics, resolved_rates
-from ..kinematics.ik import MAX_ITER, RESTARTS
+from ..kinematics.ik import MAX_ITER, RESTARTS, IKResult, check_targets, tolerances
 from ..kinematics.ik import solve as solve_ik
+from ..kinematics.subproblems import wrap_angle
+
+METHODS = ("auto", "analytic", "numeric")
+
+
+class IKSolutions(NamedTuple):
+    """Every closed-form solution of each target (:meth:`Chain.ik_all`).
+
+    Attributes:
+        q: ``(..., K, n)`` joint values, radians and metres (locked joints at their values).
+        valid: ``(..., K)`` the solution reaches the target (on the true chain, within the tolerance) and lies
+            within the joint limits.
+        branch: ``(K,)`` the label of each slot's branch, the same for every target: slot ``k`` of neighbouring
+            targets lies on the same branch.
+        singular: ``(..., K)`` the solution is at a singular configuration (one representative of a continuum).
+        position_error: ``(..., K)`` metres; rotation_error: ``(..., K)`` radians.
+        family: the chain's :class:`~screwcli.kinematics.analytic.Family`.
+    """
+
+    q: np.ndarray
+    valid: np.ndarray
+    branch: tuple[str, ...]
+    singular: np.ndarray
+    position_error: np.ndarray
+    rotation_error: np.ndarray
+    family: analytic.Family
+
+
+class IKAnswer(NamedTuple):
+    """One answer per target with how it was found (:meth:`Chain.ik_detailed`): the fields of
+    :class:`~screwcli.kinematics.ik.IKResult` and ``method (...)`` (``"analytic"`` or ``"numeric"``),
+    ``branch (...)`` (the closed-form branch's label, ``""`` for a numeric answer), ``singular (...)``."""
+
+    q: np.ndarray
+    success: np.ndarray
+    position_error: np.ndarray
+    rotation_error: np.ndarray
+    iterations: np.ndarray
+    method: np.ndarray
+    branch: np.ndarray
+    singular: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -85,6 +129,7 @@ class _Derived:
     upper: np.ndarray
     one_to_one: bool  # physical joints are the variables, in order, unscaled: Jacobian columns need no summing
     engine: Engine
+    closed_forms: dict = field(default_factory=dict)  # (lock, tol) -> Decomposition or NoClosedForm, when asked
 
 
 @dataclass(frozen=True)
@@ -294,12 +339,179 @@ class Chain:
         """
         return resolved_rates(self.jacobian(q, frame), V, threshold=threshold, damping=damping)
 
-    def ik(self, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS, tol=None, max_iter: int = MAX_ITER,
-           position_only: bool = False, limits: bool = True):
-        """Inverse kinematics, damped Newton on the body twist with restarts: :func:`screwcli.kinematics.ik.solve`
-        (its arguments, an :class:`~screwcli.kinematics.ik.IKResult`)."""
-        return solve_ik(self, target, q0, seed=seed, restarts=restarts, tol=tol, max_iter=max_iter,
-                        position_only=position_only, limits=limits)
+    def ik(self, target, q0=None, *, method: str = "auto", lock=None,
+           decomposition_tol: float = analytic.DECOMPOSITION_TOL, seed: int = 0, restarts: int = RESTARTS, tol=None,
+           max_iter: int = MAX_ITER, position_only: bool = False, limits: bool = True) -> IKResult:
+        """Inverse kinematics: one answer per target, ``(..., 4, 4) -> IKResult`` with ``q (..., n)``.
+
+        ``method="numeric"`` is damped Newton on the body twist with restarts (:func:`screwcli.ik.solve`, which
+        takes ``options``); ``"analytic"`` the closed form (:meth:`ik_all`), the valid solution nearest ``q0``
+        (default: the middle of each joint's range); ``"auto"`` the closed form where the chain decomposes and
+        the numeric solver otherwise, and for the targets the closed form does not reach within the limits.
+        ``lock`` (closed form only) holds joints at values: ``{"panda_joint7": 0.3}``.
+        """
+        options = dict(seed=seed, restarts=restarts, tol=tol, max_iter=max_iter, position_only=position_only,
+                       limits=limits)
+        return IKResult(*self.ik_detailed(target, q0, method=method, lock=lock, decomposition_tol=decomposition_tol,
+                                          **options)[:5])
+
+    def ik_detailed(self, target, q0=None, *, method: str = "auto", lock=None,
+                    decomposition_tol: float = analytic.DECOMPOSITION_TOL, **options) -> IKAnswer:
+        """:meth:`ik`, and for each target the method that answered it, its branch and whether it is singular."""
+        if method not in METHODS:
+            raise ScrewError(f"unknown IK method {method!r}: choose one of {', '.join(METHODS)}", param="method")
+        closed = None
+        if method != "numeric" and not options.get("position_only"):
+            try:
+                closed = self.decomposition(lock, tol=decomposition_tol)
+            except analytic.NoClosedForm:
+                if method == "analytic" or lock:
+                    raise
+        elif method == "analytic":
+            raise ScrewError("the closed form solves whole poses: position_only needs method='numeric'")
+        if closed is None:
+            if lock:
+                raise ScrewError("lock holds joints for the closed form; the numeric solver moves every joint")
+            r = solve_ik(self, target, q0, **options)
+            shape = r.success.shape
+            return IKAnswer(*r, np.full(shape, "numeric", dtype=object), np.full(shape, "", dtype=object),
+                            np.zeros(shape, dtype=bool))
+        t = check_targets(target)
+        batch = t.shape[:-2]
+        solve_ik(self, np.zeros((0, 4, 4)), None, **options)  # the numeric options checked, as if used
+        if q0 is not None:
+            start = self.check_q(q0)
+            try:
+                np.broadcast_to(start, batch + (self.n,))
+            except ValueError:
+                raise ScrewError(f"q0 has shape {np.shape(q0)}; expected (n,) or the targets' batch {batch} + (n,)")\
+                    from None
+        sols = self.ik_all(t, lock, unique=True, limits=options.get("limits", True), tol=options.get("tol"),
+                           decomposition_tol=decomposition_tol)
+        n = self.n
+        near = self._centre() if q0 is None else self.check_q(q0)
+        near = np.broadcast_to(near, batch + (n,))
+        d = sols.q - near[..., None, :]
+        rev = np.array(self.variable_kinds) != "prismatic"
+        d[..., rev] = wrap_angle(d[..., rev])
+        dist = np.linalg.norm(d, axis=-1)
+        tol_p, tol_r = tolerances(self, options.get("tol"))
+        bad = np.maximum(sols.position_error / tol_p, sols.rotation_error / tol_r)
+        score = np.where(sols.valid, dist, np.inf)
+        pick = np.where(sols.valid.any(axis=-1), np.argmin(score, axis=-1), np.argmin(bad, axis=-1))
+        take = lambda a: np.take_along_axis(a, pick[..., None], axis=-1)[..., 0]  # noqa: E731
+        q = np.take_along_axis(sols.q, pick[..., None, None], axis=-2)[..., 0, :]
+        success = take(sols.valid)
+        if options.get("limits", True):
+            q = np.clip(q, self.lower, self.upper)
+        flat_q, flat_t = q.reshape(-1, n), t.reshape(-1, 4, 4)
+        _, perr, rerr = body_error(self.fk(flat_q).reshape(-1, 4, 4), flat_t)
+        perr, rerr = perr.reshape(batch), rerr.reshape(batch)
+        success &= (perr <= tol_p) & (rerr <= tol_r)
+        labels = np.array(sols.branch, dtype=object)
+        branch = np.where(success, labels[pick] if labels.size else "", "")
+        singular = take(sols.singular) & success
+        methods = np.full(batch, "analytic", dtype=object)
+        iters = np.zeros(batch, dtype=np.int64)
+        if method == "auto" and not np.all(success) and not lock:
+            todo = ~success
+            numeric = {k: v for k, v in options.items() if k != "position_only"}
+            r = solve_ik(self, t[todo], q[todo], **numeric)
+            better = r.success | (np.maximum(r.position_error / tol_p, r.rotation_error / tol_r)
+                                  < np.maximum(perr[todo] / tol_p, rerr[todo] / tol_r))
+            idx = tuple(np.argwhere(todo)[better].T)
+            q[idx], success[idx], perr[idx], rerr[idx] = (r.q[better], r.success[better], r.position_error[better],
+                                                         r.rotation_error[better])
+            iters[idx], methods[idx], branch[idx], singular[idx] = r.iterations[better], "numeric", "", False
+        return IKAnswer(q, success, perr, rerr, iters, methods, branch, singular)
+
+    def _centre(self) -> np.ndarray:
+        lo, hi = self.lower, self.upper
+        finite = np.isfinite(lo) & np.isfinite(hi)
+        return np.where(finite, 0.5 * (np.where(finite, lo, 0.0) + np.where(finite, hi, 0.0)), 0.0)
+
+    # ------------------------------------------------------------------ closed form
+    def _lock(self, lock) -> dict[int, float]:
+        """``{variable index: value}`` from ``{name: value}``; raises ScrewError for unknown names or bad values."""
+        out: dict[int, float] = {}
+        for name, value in dict(lock or {}).items():
+            if name not in self.joint_names:
+                hint = did_you_mean(name, self.joint_names)
+                raise ScrewError(f"cannot lock {name!r}: not a joint of the chain{hint}", param="lock")
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                raise ScrewError(f"lock {name}: expected a number, got {value!r}", param="lock") from None
+            i = self.joint_names.index(name)
+            if not np.isfinite(v) or not (self.lower[i] <= v <= self.upper[i]):
+                raise ScrewError(f"lock {name}={value}: outside the joint's range [{self.lower[i]:g}, "
+                                 f"{self.upper[i]:g}]", param="lock")
+            out[i] = v
+        return out
+
+    def decomposition(self, lock=None, *, tol: float = analytic.DECOMPOSITION_TOL) -> analytic.Decomposition:
+        """The chain's closed-form family (with ``lock``: of the chain left when those joints are held), as
+        :func:`screwcli.kinematics.analytic.decompose`; raises ``NoClosedForm`` (a ScrewError) saying why not."""
+        held = self._lock(lock)
+        key = (tuple(sorted(held.items())), float(tol))
+        cache = self._derived.closed_forms
+        if key in cache:
+            found = cache[key]
+            if isinstance(found, analytic.NoClosedForm):
+                raise found
+            return found
+        try:
+            if not self._derived.one_to_one:
+                raise analytic.NoClosedForm("no closed form: mimic joints move several axes with one variable")
+            q = np.zeros(self.n)
+            for i, v in held.items():
+                q[i] = v
+            r = self.engine.evaluate(self.expand(q), lines=True)
+            free = [j for j in range(len(self.joints)) if self.variable_index[j] not in held]
+            kinds = [self.joints[j].kind for j in free]
+            found = analytic.decompose(np.asarray(r.axes)[free], np.asarray(r.points)[free], kinds, r.pose, tol=tol)
+        except analytic.NoClosedForm as e:
+            cache[key] = e
+            raise
+        cache[key] = found
+        return found
+
+    def ik_family(self, lock=None, *, tol: float = analytic.DECOMPOSITION_TOL) -> analytic.Family:
+        """The closed-form family of the chain (raises ``NoClosedForm`` with the reason where there is none)."""
+        return self.decomposition(lock, tol=tol).family
+
+    def ik_all(self, target, lock=None, *, unique: bool = False, limits: bool = True, tol=None,
+               decomposition_tol: float = analytic.DECOMPOSITION_TOL) -> IKSolutions:
+        """Every closed-form solution of each target: ``(..., 4, 4) -> IKSolutions`` with ``q (..., K, n)``.
+
+        Args:
+            target: ``(..., 4, 4)`` tool poses in the base frame.
+            lock: ``{joint name: value}`` joints held (a redundant arm leaves six to solve).
+            unique: one representative per branch; otherwise a revolute joint whose range spans more than a turn
+                gives every angle within it that reaches the pose (the UR5's +-2 pi: up to 2^6 per branch).
+            limits: a solution outside the joint limits is not valid (False: every solution, in ``(-pi, pi]``).
+            tol: the residual a solution must reach, as :func:`screwcli.ik.solve`'s (default 1e-9).
+            decomposition_tol: how far from ideal the axes may be (radians; times the chain's size, metres).
+
+        Raises:
+            NoClosedForm (a ScrewError): the chain fits no closed-form family; ScrewError: bad targets or lock.
+        """
+        d = self.decomposition(lock, tol=decomposition_tol)
+        t = check_targets(target)
+        held = self._lock(lock)
+        sol = analytic.solve(d, t, tol=tolerances(self, tol))
+        free = np.array([i for i in range(self.n) if i not in held], dtype=np.intp)
+        q = np.zeros(sol.theta.shape[:-1] + (self.n,))
+        q[..., free] = sol.theta
+        for i, v in held.items():
+            q[..., i] = v
+        kinds = np.array(self.variable_kinds)
+        wrap = (kinds != "prismatic") & ~np.isin(np.arange(self.n), list(held))
+        lo = np.where(wrap, self.lower, -np.inf) if limits else np.full(self.n, -np.inf)
+        hi = np.where(wrap, self.upper, np.inf) if limits else np.full(self.n, np.inf)
+        q, valid, slot = analytic.representatives(q, sol.valid, lo, hi, wrap, unique=unique)
+        return IKSolutions(q, valid, tuple(sol.branch[k] for k in slot), sol.singular[..., slot],
+                           sol.position_error[..., slot], sol.rotation_error[..., slot], d.family)
 
     def _to_variables(self, J: np.ndarray) -> np.ndarray:
         """Sum physical-joint columns into variable columns with their multipliers: ``(..., 6, m) -> (..., 6, n)``."""

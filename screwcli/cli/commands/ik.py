@@ -16,6 +16,8 @@ from ... import load
 from ...constants import CHUNK
 from ...errors import ScrewError
 from ...kinematics import ik as library
+from ...kinematics.analytic import DECOMPOSITION_TOL, NoClosedForm
+from ...model.chain import METHODS, IKAnswer
 from ...model.parse import fields, number
 from .. import configs, render
 from ..driver import open_input
@@ -190,12 +192,24 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
 @click.option("--tol", type=Real(0.0, strict=True), metavar="T",
               help="Success: position error <= T * max(1 m, robot size), rotation error <= T rad.  [default: 1e-9]")
 @click.option("--deg", is_flag=True, help="Degrees for --rpy and --q0 in, and revolute values out (tables).")
-@click.option("--all", "all_", is_flag=True, help="Every distinct solution found over all the starts (one target).")
+@click.option("--all", "all_", is_flag=True,
+              help="Every solution of one target: the closed form's, each with its branch label, else the distinct "
+                   "ones found over all the starts.")
+@click.option("--method", type=click.Choice(METHODS), default="auto", show_default=True,
+              help="analytic: closed form by subproblems (docs/ik.md); numeric: damped Newton; auto: the closed "
+                   "form where the chain has one.")
+@click.option("--lock", "locks", multiple=True, metavar="NAME=VALUE",
+              help="Hold a joint at a value (radians, degrees with --deg) for the closed form; repeatable.")
+@click.option("--unique", is_flag=True, help="With --all: one solution per branch, not one per turn of joints "
+                                              "whose range spans more than a turn.")
+@click.option("--decomposition-tol", type=Real(0.0, strict=True), default=DECOMPOSITION_TOL, show_default=True,
+              metavar="T",
+              help="How far from meeting or parallel the axes may be for the closed form: T rad, T * size m.")
 @chain_options
 @output_options_for("Print JSON: one object per target (per solution with --all) and line.")
 @debug_option
 def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
-       base, tip, as_json, as_csv, precision):
+       method, locks, unique, decomposition_tol, base, tip, as_json, as_csv, precision):
     """Inverse kinematics: joint values that put the tool at a pose.
 
     Newton-Raphson on the body twist error V_b = log(g_st(q)^-1 g_target) (MLS chapter 3), damped
@@ -209,6 +223,7 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
       screw ik panda --position 0.4 0.1 0.5 --quaternion 0 1 0 0
       screw ik ur5 --position 0.3 0.2 0.4 --rpy 180 0 90 --deg
       screw ik elbow --position 0.2 0.5 0.3 --rpy 0.1 0.2 0.3 --all
+      screw ik ur5_limited --position 0.3 0.2 0.4 --rpy 180 0 90 --deg --all
       screw ik panda --position 0.5 0 0.3 --position-only --json
       screw ik panda --input targets.txt --csv > solutions.csv
     """
@@ -227,13 +242,19 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
     chain = load(robot, base=base, tip=tip)
     start = None if q0 is None else _q0(chain, q0, deg)
     options = dict(seed=seed, restarts=restarts, tol=tol, position_only=position_only)
+    lock = _locks(chain, locks, deg)
+    closed = dict(method=method, lock=lock, decomposition_tol=decomposition_tol)
+    if lock and method == "numeric":
+        raise ScrewError("--lock holds joints for the closed form: leave out --method numeric")
+    if unique and not all_:
+        raise ScrewError("--unique keeps one solution per branch of --all: add --all")
     out = render.get(fmt, precision=precision, deg=deg, command="ik", chain=chain, position_only=position_only,
                      tol=library.tolerances(chain, tol))
     unsolved = 0
     if target is not None:
-        result = library.solve(chain, target[None], start, **options)
+        result = chain.ik_detailed(target[None], start, **closed, **options)
         if all_:
-            found = library.distinct(chain, target, start, **options)
+            found = _all(chain, target, start, closed, options, unique)
             if len(found.q):
                 result = found
         out.render(Solved(np.broadcast_to(target, (len(result.q),) + target.shape), result, (), all_))
@@ -241,7 +262,7 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
     else:
         with open_input(input_file) as (stream, label, size), Progress(label, size) as bar:
             for targets, lines in _rows(stream, label, position_only, deg, bar.update):
-                result = library.solve(chain, targets, start, **options)
+                result = chain.ik_detailed(targets, start, **closed, **options)
                 out.render(Solved(targets, result, tuple(lines), False))
                 unsolved += int(np.sum(~result.success))
         if out.count == 0:
@@ -251,3 +272,43 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
         if out.count > 1:
             warn(f"{unsolved} of {out.count} targets not solved")
         click.get_current_context().exit(1)
+
+
+def _locks(chain, locks, deg: bool) -> dict[str, float]:
+    """``{name: value}`` from ``--lock NAME=VALUE`` options (the value in degrees with ``--deg`` for a revolute)."""
+    out: dict[str, float] = {}
+    for text in locks:
+        name, eq, value = text.partition("=")
+        name = name.strip()
+        if not eq or not name or not value.strip():
+            raise ScrewError(f"--lock {text!r}: expected NAME=VALUE, e.g. --lock {chain.joint_names[-1]}=0.3")
+        if name in out:
+            raise ScrewError(f"--lock {name} is given twice")
+        x = number(value.strip(), f"--lock {name}")
+        if name in chain.joint_names and deg and chain.variable_kinds[chain.joint_names.index(name)] != "prismatic":
+            x = float(np.radians(x))
+        out[name] = x
+    return out
+
+
+def _all(chain, target, start, closed, options, unique: bool):
+    """Every solution of one target: the closed form's valid ones, branch by branch, where the chain has one
+    (and the method allows), else the numeric solver's distinct solutions over all its starts."""
+    method, lock = closed["method"], closed["lock"]
+    if method != "numeric" and not options["position_only"]:
+        try:
+            s = chain.ik_all(target, lock, unique=unique, tol=options["tol"],
+                             decomposition_tol=closed["decomposition_tol"])
+        except NoClosedForm:
+            if method == "analytic" or lock:
+                raise
+        else:
+            k = np.flatnonzero(s.valid)
+            n = len(k)
+            return IKAnswer(s.q[k], np.ones(n, dtype=bool), s.position_error[k], s.rotation_error[k],
+                            np.zeros(n, dtype=np.int64), np.full(n, "analytic", dtype=object),
+                            np.array([s.branch[i] for i in k], dtype=object), s.singular[k])
+    found = library.distinct(chain, target, start, **options)
+    n = len(found.q)
+    return IKAnswer(*found, np.full(n, "numeric", dtype=object), np.full(n, "", dtype=object),
+                    np.zeros(n, dtype=bool))

@@ -53,6 +53,10 @@ class IkJson(Common, JsonRenderer):
                  "position_error": float(r.position_error[i]),
                  "rotation_error": None if self.position_only else float(r.rotation_error[i]),
                  "iterations": int(r.iterations[i])}
+            method = str(r.method[i]) if hasattr(r, "method") else "numeric"
+            o["method"] = method
+            if method == "analytic":
+                o["branch"], o["singular"] = str(r.branch[i]), bool(r.singular[i])
             if solved.lines:
                 o["line"] = solved.lines[i]
             if solved.distinct:

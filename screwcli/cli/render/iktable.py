@@ -39,7 +39,12 @@ class IkTable(Common, TableRenderer):
         g.add_row("position error (m)", f"{float(r.position_error[i]):.3g}")
         if not self.position_only:
             g.add_row(f"rotation error ({self.angle_unit})", f"{float(self.angle_value(r.rotation_error[i])):.3g}")
-        g.add_row("iterations", str(int(r.iterations[i])))
+        if getattr(r, "method", None) is not None and r.method[i] == "analytic":
+            g.add_row("method", "closed form" + (", singular" if r.singular[i] else ""))
+            g.add_row("branch", str(r.branch[i]))
+        else:
+            g.add_row("method", "numeric")
+            g.add_row("iterations", str(int(r.iterations[i])))
         p, a = self.tol
         g.add_row("tolerance", f"{p:.3g} m" + ("" if self.position_only else f", {self.angle_value(a):.3g} "
                                                                              f"{self.angle_unit}"))
@@ -98,6 +103,9 @@ class IkTable(Common, TableRenderer):
             self.print(self._title(h), "", self._target_grid(solved.targets[0]), "", t, "", self._residual(r, 0))
             self.count += 1
             return
+        if solved.distinct and len(r.q) and getattr(r, "method", None) is not None and r.method[0] == "analytic":
+            self._branches(solved)
+            return
         if solved.distinct:
             t = self._table("solution", *(f"{n} ({self.unit(k)})" for n, k in zip(h.joints, h.kinds, strict=True)),
                             "position error (m)", *([] if self.position_only else
@@ -122,3 +130,40 @@ class IkTable(Common, TableRenderer):
                 *([] if self.position_only else [f"{self.angle_value(r.rotation_error[i]):.3g}"]),
                 str(int(r.iterations[i]))] for i in range(len(r.q))])
         self.count += len(r.q)
+
+    def _branches(self, solved: Solved) -> None:
+        """The closed form's solutions of one target: a row per solution, its branch and joint values (joints as
+        rows, solutions as columns, where that is what fits the terminal)."""
+        h, r = self.header, solved.result
+        n = len(r.q)
+        worst = max(float(np.max(r.position_error)), 0.0)
+        worst_r = max(float(np.max(r.rotation_error)), 0.0)
+        caption = (f"{n} closed-form solution{'' if n == 1 else 's'} within the limits, worst residual "
+                   f"{worst:.2g} m, {self.angle_value(worst_r):.2g} {self.angle_unit}"
+                   + ("; * singular (one of a continuum)" if np.any(r.singular) else ""))
+        cell = 3 + max(len(self.value(x, k)) for row in r.q for x, k in zip(row, h.kinds, strict=True))
+        wide = 12 + 26 + cell * len(h.joints) > self.console.width
+        if not wide:
+            t = self._table("solution", "branch", *(f"{j} ({self.unit(k)})" for j, k in zip(h.joints, h.kinds,
+                                                                                           strict=True)),
+                            numeric_from=2)
+            for i in range(n):
+                t.add_row(f"{i + 1}{' *' if r.singular[i] else ''}", str(r.branch[i]),
+                          *(self.value(x, k) for x, k in zip(r.q[i], h.kinds, strict=True)))
+            self.print(self._title(h), "", self._target_grid(solved.targets[0]), "", caption, t)
+        else:
+            legend = self._table("solution", "branch")
+            for i in range(n):
+                legend.add_row(f"{i + 1}{' *' if r.singular[i] else ''}", str(r.branch[i]))
+            blocks = []
+            name = max(len(f"{j} ({self.unit(k)})") for j, k in zip(h.joints, h.kinds, strict=True))
+            per = max(1, (self.console.width - name - 2) // cell)
+            for s0 in range(0, n, per):
+                cols = range(s0, min(n, s0 + per))
+                t = self._table("joint", *(str(i + 1) for i in cols), numeric_from=1)
+                for j, (name, kind) in enumerate(zip(h.joints, h.kinds, strict=True)):
+                    t.add_row(f"{name} ({self.unit(kind)})", *(self.value(r.q[i, j], kind) for i in cols))
+                blocks += [t, ""]
+            self.print(self._title(h), "", self._target_grid(solved.targets[0]), "", caption, legend, "",
+                       "Joint values, one column per solution", *blocks)
+        self.count += n

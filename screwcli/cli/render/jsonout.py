@@ -95,6 +95,7 @@ class JsonRenderer(Renderer):
             "robot": c.robot, "source": c.source, "base": c.base, "tip": c.tip, "root": c.root,
             "joints": list(c.joint_names), "variables": variables, "moving_joints": moving, "home": c.home,
             "links": list(c.links), "tree": tree,
+            "ik_family": result.ik_family, "ik_family_reason": result.ik_family_reason,
         }])
 
     def tree(self, result) -> None:

@@ -377,8 +377,9 @@ class TableRenderer(Renderer):
         x = self._joint_table(names, ROWS, c.twists)
         g = self._grid(4)
         self._matrix_rows(g, "g_st(0)", c.home)
+        family = result.ik_family or result.ik_family_reason
         self.print(
-            title, "",
+            title, *([f"IK: {family}"] if family else []), "",
             ("Joints (limits are the URDF's; every joint's screw has pitch 0)" if zero_pitch else
              "Joints (limits are the URDF's; pitch of each joint's screw)") + (
                 "; reversed: climbed from child to parent, its twist negated" if climbs else ""), t, "",

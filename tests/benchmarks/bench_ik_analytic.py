@@ -1,0 +1,133 @@
+"""Benchmark: closed-form IK, every solution of each pose, batched (chain.ik_all), against EAIK's C++ on the same
+poses, and the numeric solver on the same poses.
+
+Run: ``.venv/bin/python tests/benchmarks/bench_ik_analytic.py [--n 10000] [--loop-n 2000] [--numeric-n 1000]``.
+
+For the UR5 (example-robot-data, ranges of one turn: ``ur5_limited``), a spherical-wrist industrial arm (the KUKA
+KR 6 R900's geometry, tests/industrial.py), the MLS elbow (bundled) and the Panda with joint 7 locked (a spherical
+shoulder), ``--n`` poses of random configurations are solved:
+
+- ``chain.ik_all(T, unique=True, limits=False)``: all closed-form solutions of every pose, polished on the true
+  chain, one batched call (``limits=False``: every solution, as EAIK returns them);
+- EAIK (``pip install EAIK``) built from the same joint axes and offsets (``eaik.IK_HP.HPRobot(H, P)``: the six
+  joints alone, the tool at the last joint's frame turned to the base's orientation at home, the form its URDF
+  reader builds): its ``IK_batched`` on the same poses and its one-pose ``IK`` in a Python loop (``--loop-n``);
+- ``chain.ik(T, method="numeric")`` on the first ``--numeric-n`` poses (one answer per pose, not all of them).
+
+Prints per-pose times, the mean number of exact solutions per pose and the worst residual; names the CPU. Never
+fails on time (a program, not a test).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from industrial import kr6_urdf  # noqa: E402
+
+import screwcli  # noqa: E402
+
+
+def cpu() -> str:
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=False).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def poses(chain, n, seed, lock=None):
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
+    hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
+    q = rng.uniform(lo, hi, (n, chain.n))
+    for name, v in (lock or {}).items():
+        q[:, chain.joint_names.index(name)] = v
+    return chain.fk(q)
+
+
+def timed(f, *a, **k):
+    t0 = time.perf_counter()
+    r = f(*a, **k)
+    return r, time.perf_counter() - t0
+
+
+def eaik_robot(chain, lock=None):
+    try:
+        from eaik.IK_HP import HPRobot
+    except ImportError:
+        return None
+    d = chain.decomposition(lock)
+    if lock:
+        return None  # EAIK would need the locked chain's own H and P (its fixed_axes): not compared here
+    H = np.array([j.axis for j in chain.joints])
+    pts = np.array([j.point for j in chain.joints])
+    P = np.vstack([pts[0], np.diff(pts, axis=0), chain.home[:3, 3] - pts[-1]])
+    del d
+    return HPRobot(H, P)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=10000)
+    ap.add_argument("--loop-n", type=int, default=2000)
+    ap.add_argument("--numeric-n", type=int, default=1000)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        kr6 = Path(tmp, "kr6.urdf")
+        kr6.write_text(kr6_urdf())
+        robots = [("UR5 (ur5_limited)", screwcli.load("ur5_limited"), None),
+                  ("KR 6 R900 (spherical wrist)", screwcli.load(str(kr6)), None),
+                  ("MLS elbow", screwcli.load("elbow"), None),
+                  ("Panda, joint 7 locked at 0.3", screwcli.load("panda"), {"panda_joint7": 0.3})]
+        print(f"CPU: {cpu()}; {os.cpu_count()} cores; numpy {np.__version__}; {args.n} poses per robot")
+        print(f"{'robot':30} {'solver':34} {'us/pose':>9} {'sol/pose':>9} {'worst res':>10}")
+        for name, chain, lock in robots:
+            T = poses(chain, args.n, 1, lock)
+            print(f"{name}: {chain.ik_family(lock).summary}")
+            chain.ik_all(T[:10], lock, unique=True, limits=False)  # warm-up
+            s, dt = timed(chain.ik_all, T, lock, unique=True, limits=False)
+            res = max(float(np.max(s.position_error[s.valid], initial=0)),
+                      float(np.max(s.rotation_error[s.valid], initial=0)))
+            print(f"{'':30} {'screw ik_all (closed form, batch)':34} {dt / args.n * 1e6:9.1f} "
+                  f"{s.valid.sum(-1).mean():9.2f} {res:10.2g}")
+            bot = eaik_robot(chain, lock)
+            if bot is not None:
+                E = T.copy()
+                E[:, :3, :3] = T[:, :3, :3] @ chain.home[:3, :3].T
+                batch = list(E)
+                out, dt = timed(bot.IK_batched, batch)
+                count = np.mean([(~np.asarray(o.is_LS, dtype=bool)).sum() for o in out])
+                print(f"{'':30} {'EAIK IK_batched (C++)':34} {dt / args.n * 1e6:9.1f} {count:9.2f}")
+                m = min(args.loop_n, args.n)
+                _, dt = timed(lambda bot=bot, batch=batch, m=m: [bot.IK(e) for e in batch[:m]])
+                print(f"{'':30} {'EAIK IK, one pose at a time':34} {dt / m * 1e6:9.1f}")
+            if not lock:
+                m = min(args.numeric_n, args.n)
+                r, dt = timed(chain.ik, T[:m], method="numeric")
+                print(f"{'':30} {f'screw ik numeric ({m} poses, 1 each)':34} {dt / m * 1e6:9.1f} "
+                      f"{r.success.mean():9.2f}")
+            else:
+                m = min(args.numeric_n, args.n)
+                r, dt = timed(chain.ik, T[:m], method="analytic", lock=lock)
+                print(f"{'':30} {f'screw ik analytic, locked ({m})':34} {dt / m * 1e6:9.1f} {r.success.mean():9.2f}")
+                r, dt = timed(chain.ik, T[:m], method="numeric")
+                print(f"{'':30} {f'screw ik numeric, all 7 ({m})':34} {dt / m * 1e6:9.1f} {r.success.mean():9.2f}")
+
+
+if __name__ == "__main__":
+    main()
