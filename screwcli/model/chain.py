@@ -414,15 +414,22 @@ class Chain:
         methods = np.full(batch, "analytic", dtype=object)
         iters = np.zeros(batch, dtype=np.int64)
         if method == "auto" and not np.all(success) and not lock:
-            todo = ~success
+            # on flat copies (a single target has the batch ()), then back to the batch's shape
+            q, success, perr, rerr = (np.array(a).reshape((-1,) + a.shape[len(batch):])
+                                      for a in (q, success, perr, rerr))
+            iters, methods, branch, singular = (np.array(a).reshape(-1) for a in (iters, methods, branch, singular))
+            todo = np.flatnonzero(~success)
             numeric = {k: v for k, v in options.items() if k != "position_only"}
-            r = solve_ik(self, t[todo], q[todo], **numeric)
+            r = solve_ik(self, t.reshape(-1, 4, 4)[todo], q[todo], **numeric)
             better = r.success | (np.maximum(r.position_error / tol_p, r.rotation_error / tol_r)
                                   < np.maximum(perr[todo] / tol_p, rerr[todo] / tol_r))
-            idx = tuple(np.argwhere(todo)[better].T)
+            idx = todo[better]
             q[idx], success[idx], perr[idx], rerr[idx] = (r.q[better], r.success[better], r.position_error[better],
                                                          r.rotation_error[better])
             iters[idx], methods[idx], branch[idx], singular[idx] = r.iterations[better], "numeric", "", False
+            q = q.reshape(batch + (n,))
+            success, perr, rerr, iters, methods, branch, singular = (
+                a.reshape(batch) for a in (success, perr, rerr, iters, methods, branch, singular))
         return IKAnswer(q, success, perr, rerr, iters, methods, branch, singular)
 
     def _centre(self) -> np.ndarray:
