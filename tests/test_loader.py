@@ -95,9 +95,14 @@ def test_deep_nesting_is_refused(tmp_path):
     refused(tmp_path, robot(links("a") + deep), "not well-formed XML")
 
 
-def test_xacro_is_refused_with_advice(tmp_path):
+def test_a_urdf_holding_a_stray_xacro_element_is_expanded_with_a_warning(tmp_path):
+    # (#18: it was refused as "a xacro file"; Pinocchio reads such files, and xacro expands them to the URDF)
     text = '<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:macro name="m"/><link name="a"/></robot>'
-    refused(tmp_path, text, r"is a xacro file \(<xacro:macro> at line 1\); expand it first")
+    path = tmp_path / "robot.urdf"
+    path.write_text(text)
+    with pytest.warns(UserWarning, match=r"holds xacro \(<xacro:macro> at line 1\); expanded with xacro"):
+        chain = screwcli.load(str(path))
+    assert (chain.base, chain.tip, chain.n) == ("a", "a", 0)
 
 
 def test_too_large(tmp_path, monkeypatch):

@@ -159,9 +159,9 @@ def test_xacro_expression_in_a_kinematic_attribute(tmp_path):
     assert ("error", "xacro_expression", "j2") in found
 
 
-def test_xacro_source_files_are_still_refused(tmp_path):
-    text = '<robot name="r" xmlns:xacro="http://ros.org/wiki/xacro"><xacro:include filename="a.xacro"/></robot>'
-    refused(tmp_path, text, "is a xacro file")
+def test_xacro_source_files_are_expanded_and_their_errors_refused(tmp_path):
+    text = '<robot name="r" xmlns:xacro="http://ros.org/wiki/xacro">\n<xacro:include filename="a.xacro"/></robot>'
+    refused(tmp_path, text, r"robot.urdf:2: No such file or directory: .*a.xacro$")
 
 
 # ---------------------------------------------------------------------------------------------- DTDs

@@ -55,7 +55,7 @@ def error(message: str) -> None:
 
 
 # the library's parameters that are flags here; its messages write them as ``tip=LINK`` or ``(for tip)``
-FLAGS = {"base": "--base", "tip": "--tip", "package": "--package"}
+FLAGS = {"base": "--base", "tip": "--tip", "package": "--package", "xacro_arg": "--xacro-arg"}
 
 
 def flag_words(message: str, param: str | None = None) -> str:

@@ -134,7 +134,45 @@ def announce_robot(ctx, param, value):
     return value
 
 
-robot_argument = click.argument("robot", metavar="ROBOT", shell_complete=complete_robot, callback=announce_robot)
+def _xacro_args(ctx, param, values):
+    from ..model import xacro
+
+    pairs = tuple(xacro.parse_arg(v) for v in values)
+    _set_xacro(ctx, xacro.Settings(pairs, xacro.current().packages))
+    return pairs
+
+
+def _set_xacro(ctx, settings) -> None:
+    """What model/xacro.py expands with while this command runs (put back when its context closes)."""
+    from ..model import xacro
+
+    token = xacro._settings.set(settings)
+    ctx.call_on_close(lambda: xacro._settings.reset(token))
+
+
+def _packages(ctx, param, values):
+    from ..model import xacro
+    from ..model.packages import parse_package_option
+
+    pairs = tuple(parse_package_option(v) for v in values)
+    _set_xacro(ctx, xacro.Settings(xacro.current().args, pairs))
+    return pairs
+
+
+# --xacro-arg and --package: for every ROBOT (and diff's A and B) that is a xacro file; they set what
+# model/xacro.py expands with (a context variable), so no command passes them on by hand.
+xacro_options = _compose(
+    click.option("--xacro-arg", "xacro_args", metavar="NAME:=VALUE", multiple=True, expose_value=False,
+                 callback=_xacro_args, help="A xacro argument, $(arg NAME) (repeatable; xacro's own syntax)."),
+    click.option("--package", "packages", metavar="NAME=DIR", multiple=True, expose_value=False,
+                 callback=_packages, help="Where ROS package NAME is, for xacro's $(find NAME) and package:// "
+                 "(repeatable; else ROS_PACKAGE_PATH, AMENT_PREFIX_PATH, the package.xml above the file)."),
+)
+
+robot_argument = _compose(
+    click.argument("robot", metavar="ROBOT", shell_complete=complete_robot, callback=announce_robot),
+    xacro_options,
+)
 
 def _one_tip(ctx, param, value):
     """``--tip`` given once at most (a repeated ``--tip`` would otherwise keep the last one, silently)."""

@@ -20,6 +20,7 @@ Everything here is linear in the size of the file: children, roots and mimic res
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import os
@@ -875,7 +876,18 @@ def read_tree(src: Source) -> Tree:
     """Strictly parse and check a source: its links, its joints with their origins composed, defects and notes."""
     root = parse_xml(src.data, src.label)
     fallback = src.name or (os.path.splitext(os.path.basename(src.path))[0] if src.path else "robot")
-    return check_tree(root, src.label, fallback)
+    if src.path and src.path.lower().endswith(".xacro"):
+        fallback = os.path.basename(src.path)[: -len(".xacro")].removesuffix(".urdf") or fallback
+    tree = check_tree(root, src.label, fallback)
+    if src.stray_xacro:
+        tree = dataclasses.replace(tree, notes=(stray_xacro_finding(src), *tree.notes))
+    return tree
+
+
+def stray_xacro_finding(src: Source) -> Finding:
+    """The warning for a URDF that holds xacro (an unused ``<xacro:property>``, ...): it was expanded."""
+    return Finding("warning", "xacro_in_urdf", f"{src.label} holds xacro ({src.stray_xacro}); expanded with xacro "
+                   "before reading (a URDF reader that does not expand xacro sees it unexpanded)")
 
 
 def origin_matrix(xyz, rpy) -> np.ndarray:
@@ -894,6 +906,10 @@ def origin_matrix(xyz, rpy) -> np.ndarray:
 def load(robot, base: str | None = None, tip=None, *, leaves: bool = False):
     """Load a chain, or one chain per tip (a :class:`~screwcli.multichain.MultiChain`); see :func:`screwcli.load`."""
     src = read_source(robot)
+    if src.stray_xacro:
+        import warnings
+
+        warnings.warn(stray_xacro_finding(src).message, stacklevel=2)
     trees: list[Tree] = []  # read at most once, whatever the number of tips
 
     def tree() -> Tree:

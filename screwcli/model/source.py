@@ -1,5 +1,8 @@
 """Where a URDF's bytes come from: a path, a robot name from ``screw robots``, or standard input.
 
+A ``.xacro`` file, or any source holding xacro elements, is expanded with xacro here (:mod:`.xacro`): the
+bytes of a :class:`Source` are always a URDF.
+
 The only module that reads a URDF source; everything after it works on the bytes in a :class:`Source`. Every
 read is bounded: at most :data:`MAX_BYTES` plus one byte is read, and more is refused, so ``/dev/zero`` or an
 endless pipe on standard input ends at once. A path must name a regular file: devices, FIFOs and sockets are
@@ -33,6 +36,8 @@ class Source:
     name: str | None  # the robot name it was asked by, if any
     default_tip: str | None
     path: str | None
+    xacro: bool = False  # expanded with xacro (model/xacro.py): data is the expanded URDF, lines are its own
+    stray_xacro: str | None = None  # "<xacro:property> at line 3": xacro in a file not named .xacro
 
 
 def file_kind(mode: int) -> str:
@@ -143,7 +148,7 @@ def read_source(robot) -> Source:
         data = _stdin()
         if not data.strip():
             raise ScrewError("<stdin>: empty input; pipe a URDF in, e.g. xacro robot.xacro | screw fk - ...")
-        return Source(data, "<stdin>", None, None, None)
+        return _expanded(Source(data, "<stdin>", None, None, None))
     try:
         os.stat(robot)
         err = None
@@ -161,4 +166,15 @@ def read_source(robot) -> Source:
     data = _file(path, label)
     if not data.strip():
         raise ScrewError(f"{label}: the file is empty")
-    return Source(data, label, entry.name if entry else None, entry.tip if entry else None, str(path))
+    return _expanded(Source(data, label, entry.name if entry else None, entry.tip if entry else None, str(path)))
+
+
+def _expanded(src: Source) -> Source:
+    """``src`` expanded with xacro when it is a ``.xacro`` file or holds xacro (screwcli/model/xacro.py)."""
+    from . import xacro
+
+    if not xacro.wanted(src.data, src.path):
+        return src
+    stray = None if src.path and src.path.lower().endswith(".xacro") else xacro.stray(src.data)
+    data = xacro.expand(src.data, src.label, src.path)
+    return Source(data, src.label, src.name, src.default_tip, src.path, xacro=True, stray_xacro=stray)

@@ -17,6 +17,7 @@ from ..options import (
     debug_option,
     output_format,
     output_options_for,
+    xacro_options,
 )
 from ..results import Compared
 from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
@@ -25,6 +26,7 @@ from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
 @click.command("diff", cls=ScrewCommand)
 @click.argument("a", metavar="A", shell_complete=complete_robot)
 @click.argument("b", metavar="B", shell_complete=complete_robot)
+@xacro_options
 @click.option("--base", metavar="LINK", shell_complete=complete_link,
               help="Base link of the chain whose tip pose is compared, in both (default: the URDF root).")
 @click.option("--tip", metavar="LINK", shell_complete=complete_link,
