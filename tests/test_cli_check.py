@@ -124,7 +124,7 @@ def test_check_table_and_csv(tmp_path):
     assert "OK, 0 errors, 1 warning" in r.stdout.replace("\n", "")
     assert "non_unit_axis" in r.stdout
     r = run("check", path, "--csv")
-    assert r.stdout.splitlines()[0] == "level,code,joint,link,message"
+    assert r.stdout.splitlines()[0] == "level,code,joint,link,message,file"  # the file: check takes many (#18)
     assert r.stdout.splitlines()[1].startswith("warning,non_unit_axis,j,,")
 
 

@@ -14,7 +14,7 @@ from screwcli.kinematics import subproblems
 
 MODULES = ["lie.so3", "lie.se3", "lie.euler", "lie.quaternion", "lie.screws", "lie.velocity",
            "kinematics.subproblems", "kinematics.engine", "kinematics.analytic", "model.parse", "model.packages",
-           "model.xacro", "_deferred", "errors", "cli.render.mr", "cli.render.csvout", "cli.results"]
+           "model.xacro", "_deferred", "errors", "cli.render.mr", "cli.render.csvout", "cli.render.ci", "cli.results"]
 # Each example may use numpy and the math modules by their names, as a reader would after the README's imports.
 GLOBS = {"np": np, "so3": so3, "se3": se3, "euler": euler, "quaternion": quaternion, "screws": screws,
          "velocity": velocity, "subproblems": subproblems}

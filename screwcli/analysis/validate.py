@@ -40,6 +40,7 @@ class CheckReport(NamedTuple):
     robot: str | None
     findings: tuple[Finding, ...]
     chains_checked: tuple[tuple[str, str], ...]  # (base, tip) of each chain that was built
+    expanded: bool = False  # expanded with xacro: the lines in messages are the expanded document's
 
     @property
     def errors(self) -> tuple[Finding, ...]:
@@ -72,7 +73,7 @@ def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport
     try:
         tree = loader.read_tree(src)
     except URDFError as e:
-        return CheckReport(src.label, src.name, (Finding("error", e.code, str(e), e.joint, e.link),), ())
+        return CheckReport(src.label, src.name, (Finding("error", e.code, str(e), e.joint, e.link),), (), src.xacro)
     for param, link in (("base", base), ("tip", tip)):
         if link is not None and link not in tree.children:
             raise URDFError(f"{src.label}: no link named {link!r} (for {param}){did_you_mean(link, tree.links)}",
@@ -82,7 +83,7 @@ def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport
     chain_errors, tips = _chain_errors(tree, src, base, tip)
     seen = {f.message for f in errors}
     errors += [f for f in chain_errors if f.message not in seen]
-    return CheckReport(src.label, tree.robot, tuple(errors) + tuple(warnings), tuple(tips))
+    return CheckReport(src.label, tree.robot, tuple(errors) + tuple(warnings), tuple(tips), src.xacro)
 
 
 def _tree_warnings(tree) -> list[Finding]:

@@ -53,7 +53,7 @@ def _one_line(text: str) -> str:
 COMMANDS: dict[str, tuple[str, str]] = {
     "robots": ("commands.robots", "List the robot names that ROBOT accepts."),
     "info": ("commands.info", "Show the chain: joints, twists, screws, limits, g_st(0), link tree."),
-    "check": ("commands.check", "Validate a URDF for CI: exit 0 when clean, 1 on errors."),
+    "check": ("commands.check", "Validate URDF or xacro files for CI: exit 0 when clean, 1 on errors."),
     "fk": ("commands.fk", "Forward kinematics: the tool pose g_st(q)."),
     "jacobian": ("commands.jacobian", "The 6 x n manipulator Jacobian at Q."),
     "singular": ("commands.singular", "Is the chain singular at Q? Exit 0 if regular, 1 if singular or near-singular."),

@@ -11,7 +11,6 @@ import click
 from click.shell_completion import CompletionItem
 
 from .. import load
-from ..errors import ScrewError
 from ..model.loader import read_source, read_tree
 from ..model.parse import is_expression
 from ..model.robots import entries, lookup
@@ -180,16 +179,6 @@ def _one_tip(ctx, param, value):
         raise click.BadParameter(f"given {len(value)} times; {ctx.info_name} answers one chain (fk, jacobian and "
                                  "singular answer several tips)", ctx=ctx, param=param)
     return value[0] if value else None
-
-
-def package_dirs(ctx, param, values):
-    """``--package NAME=DIR`` values -> ``[(NAME, DIR), ...]``, each checked (DIR must be a directory)."""
-    from ..model.packages import parse_package_option
-
-    try:
-        return [parse_package_option(v) for v in values]
-    except ScrewError as e:
-        raise click.BadParameter(str(e), ctx=ctx, param=param) from None
 
 
 chain_options = _compose(

@@ -16,7 +16,7 @@ from ...model.source import read_source
 from .. import configs
 from ..driver import Limits, open_input
 from ..messages import warn
-from ..options import ScrewCommand, chain_options, debug_option, package_dirs, q_options, robot_argument
+from ..options import ScrewCommand, chain_options, debug_option, q_options, robot_argument
 from ..pictures import check_output, size_option
 from ..values import Numbers
 
@@ -37,12 +37,10 @@ output_option = click.option("-o", "--output", metavar="FILE", required=True,
               help="Add the velocity manipulability ellipsoid at the tool (of the last configuration).")
 @click.option("--visual", is_flag=True,
               help="Draw the links' visual meshes (decimated) instead of the stick figure.")
-@click.option("--package", "package_dirs", metavar="NAME=DIR", multiple=True, callback=package_dirs,
-              help="With --visual: ROS package NAME is in DIR (for package:// mesh URIs); repeatable.")
 @size_option("800x700")
 @chain_options
 @debug_option
-def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, view, ellipsoid, visual, package_dirs,
+def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, view, ellipsoid, visual,
          size, base, tip):
     """Draw the chain at Q in 3-D: links, joint axes, base and tool frames.
 
@@ -96,9 +94,11 @@ def draw(robot, q, assignments, home, deg, input_file, strict_limits, output, vi
     s = scene(chain, Q, ellipsoid)
     shapes = None
     if visual:
+        from ...model import xacro
         from ...visual import meshes
 
-        shapes, problems = meshes.placed(src, chain, Q[-1], dict(package_dirs))
+        # --package (of every ROBOT, screwcli/cli/options.py: xacro's $(find) and package:// alike)
+        shapes, problems = meshes.placed(src, chain, Q[-1], dict(xacro.current().packages))
         for p in problems[:5]:
             warn(p)
         if len(problems) > 5:

@@ -96,8 +96,8 @@ class CsvRenderer(Renderer):
 
     def check(self, result) -> None:
         self._write(
-            ["level", "code", "joint", "link", "message"],
-            [[f.level, f.code, f.joint, f.link, f.message] for f in result.report.findings],
+            ["level", "code", "joint", "link", "message", "file"],
+            [[f.level, f.code, f.joint, f.link, f.message, result.report.source] for f in result.report.findings],
         )
 
     @staticmethod
