@@ -906,7 +906,7 @@ def origin_matrix(xyz, rpy) -> np.ndarray:
 def load(robot, base: str | None = None, tip=None, *, leaves: bool = False):
     """Load a chain, or one chain per tip (a :class:`~screwcli.multichain.MultiChain`); see :func:`screwcli.load`."""
     src = read_source(robot)
-    if src.stray_xacro:
+    if src.stray_xacro and src.name is None:  # a robot name's file is not the user's to fix: check reports it
         import warnings
 
         warnings.warn(stray_xacro_finding(src).message, stacklevel=2)
