@@ -182,7 +182,8 @@ def test_ik_all_fits_80_columns_with_a_row_per_joint():
 
 
 def test_the_json_help_says_one_object_or_one_per_line():
-    for command in ("info", "check", "scan", "diff", "robots"):
+    assert "one object per file and line" in " ".join(run("check", "--help")[1].split())
+    for command in ("info", "scan", "diff", "robots"):
         out = " ".join(run(command, "--help")[1].split())
         assert "--json Print JSON: one object." in out, command
     for command in ("fk", "jacobian", "singular"):

@@ -305,6 +305,7 @@ def output_options_for(json_help: str):
 
 JSON_PER_LINE = "Print JSON: one object per configuration and line (JSON Lines)."
 JSON_ONE = "Print JSON: one object."
+JSON_PER_FILE = "Print JSON: one object per file and line (JSON Lines)."
 
 _OUTPUT_REST = (
     click.option("--csv", "as_csv", is_flag=True, help="Print CSV with a header row (full precision, SI units)."),

@@ -12,7 +12,7 @@ from ...model.source import read_source
 from .. import results
 from ..driver import renderer
 from ..messages import error, flag_words
-from ..options import ScrewCommand, complete_robot, debug_option, output_options_for, xacro_options
+from ..options import JSON_PER_FILE, ScrewCommand, complete_robot, debug_option, output_options_for, xacro_options
 from ..render import ci
 
 
@@ -28,7 +28,7 @@ from ..render import ci
               help="github: one GitHub Actions annotation per finding (::error file=F,line=L,title=CODE::...).")
 @click.option("--junit", "junit", metavar="FILE", type=click.Path(dir_okay=False, writable=True),
               help="Also write a JUnit XML report: one test case per file and chain checked.")
-@output_options_for("Print JSON: one object per file (one per line).")
+@output_options_for(JSON_PER_FILE)
 @debug_option
 def check(files, base, tip, strict, load_meshes, fmt, junit, as_json, as_csv, precision):
     """Validate URDF or xacro files for CI: exit 0 when clean, 1 on errors.
