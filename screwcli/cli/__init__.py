@@ -216,12 +216,7 @@ def _exit_for(signum: int):
     if signum == signal.SIGINT:
         error("interrupted")
         sys.exit(INTERRUPTED)
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            if stream is not None:
-                stream.flush()
-        except (OSError, ValueError, streams.ReaderGone):
-            pass
+    _flush()
     signal.signal(signum, signal.SIG_DFL)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signum})
     os.kill(os.getpid(), signum)
