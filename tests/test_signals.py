@@ -132,3 +132,38 @@ def test_python_m_screwcli_is_the_console_script():
     r = subprocess.run([sys.executable, "-m", "screwcli", "fk", "planar_2r", "--home", "--json"], env=_env(),
                        capture_output=True, text=True, timeout=TIMEOUT)
     assert r.returncode == 0 and json.loads(r.stdout)["q"] == [0.0, 0.0], r.stderr
+
+
+# A signal that lands where Python cannot pass an exception on: in a finalizer (printed as "Exception ignored" and
+# dropped), or inside code that swallows every exception. Either way the run must still end with exit code 130.
+SWALLOW = """
+import os, signal, sys
+class Finalizer:
+    def __del__(self):
+        {body}
+def body():
+    os.kill(os.getpid(), signal.SIGINT)
+    for _ in range(100000):  # the handler runs here, inside the finalizer or the try
+        pass
+class Trip:
+    def find_spec(self, name, path=None, target=None):
+        if name == "screwcli.model.loader":
+            sys.meta_path.remove(self)
+            {trip}
+        return None
+sys.meta_path.insert(0, Trip())
+sys.argv = ["screw", "info", "planar_2r"]
+from screwcli.cli import main
+main()
+"""
+
+
+@pytest.mark.parametrize("body, trip", [
+    ("body()", "f = Finalizer(); del f"),  # a __del__: Python reports the exception as unraisable
+    ("pass", "\n            try:\n                body()\n            except BaseException:\n                pass"),
+], ids=["in-a-finalizer", "in-except-BaseException"])
+def test_sigint_whose_exception_is_swallowed_still_ends_the_run(body, trip):
+    code = SWALLOW.format(body=body, trip=trip)
+    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=TIMEOUT,
+                       preexec_fn=_default_signals)
+    assert (r.returncode, r.stderr) == (130, "screw: error: interrupted\n")

@@ -191,20 +191,42 @@ class Interrupted(BaseException):
 
 
 _CAUGHT = tuple(getattr(signal, s) for s in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, s))
-_state = {"raised": False}
+_state: dict = {"raised": False, "pending": None}  # pending: the signal raised and not yet ended the run
 
 
 def _on_signal(signum, frame) -> None:
     if _state["raised"] or _interrupts.holding(signum):  # on the way out already, or in a critical section
         return
     _state["raised"] = True
+    _state["pending"] = signum
     raise Interrupted(signum)
+
+
+def _on_unraisable(unraisable) -> None:
+    """An :class:`Interrupted` raised where Python cannot pass it on (a ``__del__``, a weakref callback, a
+    garbage collection that runs as the signal arrives) is printed as "Exception ignored" and dropped, and the
+    run would go on to exit 0. It is raised again instead, a moment later, by a timer whose handler runs once
+    the finalizer's caller resumes (again, should that land in a finalizer too). Anything else goes to
+    Python's own hook."""
+    if not isinstance(unraisable.exc_value, Interrupted):
+        sys.__unraisablehook__(unraisable)
+        return
+    _state["raised"] = False
+    if hasattr(signal, "setitimer"):
+        signal.signal(signal.SIGALRM, _on_alarm)
+        signal.setitimer(signal.ITIMER_REAL, 0.001)
+
+
+def _on_alarm(signum, frame) -> None:
+    if _state["pending"] is not None:
+        _on_signal(_state["pending"], frame)
 
 
 def install_signal_handlers() -> None:
     """SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` (see there); main thread only."""
     if threading.current_thread() is not threading.main_thread():
         return
+    sys.unraisablehook = _on_unraisable
     for s in _CAUGHT:
         if signal.getsignal(s) is not signal.SIG_IGN:  # nohup's SIGHUP stays ignored
             signal.signal(s, _on_signal)
@@ -262,6 +284,8 @@ def main(pending=None):
                 _flush()  # what is still buffered meets a closed pipe here, not in the interpreter's exit
         finally:
             _state["raised"] = True  # a signal during the interpreter's exit changes nothing any more
+            if _state["pending"] is not None:  # raised, and swallowed on the way (an ``except BaseException``)
+                raise Interrupted(_state["pending"])
     except Interrupted as e:
         _exit_for(e.signum)
     except (streams.ReaderGone, SystemExit):
