@@ -33,6 +33,7 @@ demo: $(RUNTIME)
 
 lint: $(TESTING)
 	$(BIN)/ruff check .
+	$(BIN)/mypy screwcli
 
 # The whole suite, which includes tests/test_install.py: a wheel built, installed into a fresh venv, run there.
 test: lint
@@ -53,4 +54,4 @@ bench: $(TESTING)
 	$(BIN)/python tests/benchmarks/bench_loader.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .mypy_cache .hypothesis

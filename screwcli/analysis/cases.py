@@ -157,8 +157,8 @@ class _Pattern:
         for g in _cliques(self.col):
             if len(g) >= 2:
                 found.append(("collinear_revolute", tuple(g)))
-        tbit = dict(zip(self.triples, bits[: len(self.triples)], strict=True))
-        plane_sets = []
+        tbit: dict[tuple[int, ...], np.bool_] = dict(zip(self.triples, bits[: len(self.triples)], strict=True))
+        plane_sets: list[list[int]] = []
         for g in self.classes:
             for a, b in combinations(g, 2):
                 if self.col[a, b] or any(a in s and b in s for s in plane_sets):
@@ -173,9 +173,9 @@ class _Pattern:
         conc = bits[len(self.triples) :].reshape(len(self.pairs), r)
         point_sets = []
         for (i, j), row in zip(self.pairs, conc, strict=True):
-            members = {i, j} | set(np.flatnonzero(row).tolist())
-            if len(members) >= 4:
-                point_sets.append(members)
+            meet = {i, j} | set(np.flatnonzero(row).tolist())
+            if len(meet) >= 4:
+                point_sets.append(meet)
         found += [("intersecting_revolute", s) for s in _maximal(point_sets)]
         found += [("parallel_axes", tuple(g)) for g in self.classes if len(g) >= 4]
         return tuple(found)
@@ -250,8 +250,8 @@ def _full_search(twists: np.ndarray, revolute: np.ndarray, angle_tol: float, len
                 rep = members[0]
                 patterns[k1] = _Pattern(par[rep], col[rep], crs[rep])
             pat = patterns[k1]
-            bits = [pat.extra_bits(wc[g], pc[g], ltc[g]) for g in np.array_split(members, -(-len(members) // sub))]
-            bits = np.concatenate(bits)
+            parts = [pat.extra_bits(wc[g], pc[g], ltc[g]) for g in np.array_split(members, -(-len(members) // sub))]
+            bits = np.concatenate(parts)
             for k2, same in _groups(np.packbits(bits, axis=1)):
                 key = k1 + b"|" + k2
                 if key not in memo:

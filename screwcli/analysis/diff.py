@@ -228,7 +228,7 @@ def _changes(ra, rb, pairing: _Pairing, tol: float) -> list[Difference]:
     if moving:
         ma = None if ra.mimic is None else [pairing.pairs.get(ra.mimic[0], ra.mimic[0]), *ra.mimic[1:]]
         mb = None if rb.mimic is None else list(rb.mimic)
-        if (ma is None) != (mb is None) or (ma is not None and not (
+        if (ma is None) != (mb is None) or (ma is not None and mb is not None and not (
                 ma[0] == mb[0] and _close(ma[1], mb[1], tol) and _close(ma[2], mb[2], tol))):
             add("mimic", None if ra.mimic is None else list(ra.mimic), mb)
     ea, eb = _refusal(pairing.ta, ra.name), _refusal(pairing.tb, rb.name)

@@ -88,7 +88,7 @@ def could_hold(twists: np.ndarray, ridx: np.ndarray, angle_tol: float, length_to
         hit = np.zeros(C, dtype=bool)
         near_deg = np.zeros((r, C), dtype=np.intp)
         par = np.zeros((P, C), dtype=bool)
-        for k in np.flatnonzero(z.any(axis=1)):  # a loop over pairs of joints, on the configurations in question
+        for k in np.flatnonzero(z.any(axis=1)).tolist():  # a loop over pairs of joints, on the configurations at issue
             i, j = I[k], J[k]
             at = slice(None) if z[k].all() else np.flatnonzero(z[k])  # a view when all are in question
 
@@ -121,8 +121,8 @@ def could_hold(twists: np.ndarray, ridx: np.ndarray, angle_tol: float, length_to
         hit |= np.count_nonzero(near_deg >= 3, axis=0) >= 4
         if par.any():
             par_deg = np.zeros((r, C), dtype=np.intp)
-            np.add.at(par_deg, (I, slice(None)), par)
-            np.add.at(par_deg, (J, slice(None)), par)
+            np.add.at(par_deg, I, par)  # rows I (and J), every column
+            np.add.at(par_deg, J, par)
             hit |= (par_deg >= 3).any(axis=0)
             if len(triples):
                 tk, ck = np.nonzero(par[tri_pairs[:, 0]] & par[tri_pairs[:, 1]] & par[tri_pairs[:, 2]])

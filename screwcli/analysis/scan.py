@@ -641,12 +641,11 @@ class _Spec:
         so sample ``i`` starts ``i * k`` steps in, and its key ``i`` steps into the keys' own stream:
         ``PCG64.advance`` jumps there in O(log i), and a task starting anywhere draws what a local scan draws.
         """
-        rng = np.random.Generator(np.random.PCG64(self.seed))
-        keys = np.random.Generator(np.random.PCG64(np.random.SeedSequence(self.seed).spawn(1)[0]))
+        bits, key_bits = np.random.PCG64(self.seed), np.random.PCG64(np.random.SeedSequence(self.seed).spawn(1)[0])
         if start:
-            rng.bit_generator.advance(start * len(self.plan.varied))
-            keys.bit_generator.advance(start)
-        return rng, keys
+            bits.advance(start * len(self.plan.varied))
+            key_bits.advance(start)
+        return np.random.Generator(bits), np.random.Generator(key_bits)
 
 
 def _prepare(chain, samples, seed, tol, measure, threshold, vary, fixed, batch, worst, reservoir, bins,
@@ -816,7 +815,7 @@ def _report(chain, spec: _Spec, samples: int, bins: int, tally: _Tally, t0: floa
     tally.kept.flush()
     counts, cases = tally.cases()
     low = tally.low
-    worst_list = ()
+    worst_list: tuple[Worst, ...] = ()
     if len(low.values):
         reports = singularity.analyze(chain, low.q, spec.tol)
         worst_list = tuple(Worst(int(s), low.q[i].copy(), float(v), reports.item(i))
@@ -888,7 +887,7 @@ def _cutoff(samples: int, reservoir: int) -> float:
     return min(1.0, (reservoir + 10 * math.sqrt(reservoir) + 100) / samples)
 
 
-def _on_cluster(client, jobs, task: int, progress) -> list[_Tally]:
+def _on_cluster(client, jobs, task: int | None, progress) -> list[_Tally]:
     """Run scans (``[(chain, spec, samples)]``) as tasks on a ``dask.distributed`` cluster; their tallies.
 
     - The chain goes to every worker once, as its description (``client.scatter(..., broadcast=True)``).

@@ -88,7 +88,7 @@ class SingularityReport:
     frame: str = "hybrid"
     angle_tol: float = ANGLE_TOL
     length_tol: float = LENGTH_TOL
-    _case_ids: np.ndarray = field(default=None, repr=False)
+    _case_ids: np.ndarray | None = field(default=None, repr=False)
     _case_table: tuple = field(default=(), repr=False)
 
     @property

@@ -280,7 +280,7 @@ class _Reading:
             self.order = _header(fields, self.chain, self.label, lineno)
 
     def split(self, text: str) -> list[str]:
-        if self.sep:
+        if isinstance(self.sep, str):  # (never True: False until decided, then "," or None)
             return [f.strip().strip('"').strip("'").strip() for f in text.split(self.sep)]
         return text.split()
 

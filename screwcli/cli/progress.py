@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # rich is imported only when a bar is drawn
+    from rich.progress import Progress as Bar
+    from rich.progress import TaskID
 
 
 def wanted(stream=None) -> bool:
@@ -28,8 +33,7 @@ class Progress:
         self.total = total
         self.unit = unit
         self.enabled = wanted() if enabled is None else enabled
-        self._bar = None
-        self._task = None
+        self._bar: tuple[Bar, TaskID] | None = None  # and its task, once drawn
         self._updates = 0
 
     def __call__(self, done: int, total: int | None = None) -> None:
@@ -49,19 +53,20 @@ class Progress:
             from rich.progress import Progress as Bar
 
             amount = DownloadColumn() if self.unit == "bytes" else MofNCompleteColumn()
-            self._bar = Bar(
+            bar = Bar(
                 TextColumn("{task.description}", markup=False), BarColumn(), amount, TimeRemainingColumn(),
                 console=Console(stderr=True, markup=False, emoji=False), transient=True,
                 redirect_stdout=False,  # the results go to standard output untouched (a file, a pipe)
             )
-            self._bar.start()
-            self._task = self._bar.add_task(self.label, total=self.total)
-        self._bar.update(self._task, completed=consumed)
+            bar.start()
+            self._bar = (bar, bar.add_task(self.label, total=self.total))
+        bar, task = self._bar
+        bar.update(task, completed=consumed)
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         if self._bar is not None:
-            self._bar.stop()
+            self._bar[0].stop()
         return False

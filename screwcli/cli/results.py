@@ -3,6 +3,7 @@
 Every record holds plain numpy arrays, batch first (``k`` configurations of one chunk); a renderer only
 formats them. The builders below call the library (``chain.fk``, :mod:`screwcli.quaternion`,
 :mod:`screwcli.euler`, :mod:`screwcli.screws`, :mod:`screwcli.singularity`) and compute nothing themselves.
+Each record's ``command`` property names the command, which the renderers dispatch on.
 """
 
 from __future__ import annotations
@@ -66,7 +67,9 @@ class FkResult(NamedTuple):
     rpy: np.ndarray  # (k, 3) roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)
     zyz: np.ndarray  # (k, 3) intrinsic ZYZ: R = Rz(a) Ry(b) Rz(c)
 
-    command = "fk"
+    @property
+    def command(self) -> str:
+        return "fk"
 
 
 class JacobianResult(NamedTuple):
@@ -76,7 +79,9 @@ class JacobianResult(NamedTuple):
     frame: str
     jacobian: np.ndarray  # (k, 6, n)
 
-    command = "jacobian"
+    @property
+    def command(self) -> str:
+        return "jacobian"
 
 
 CLOSE_TO_SINGULAR = 1e-3  # without --threshold, an inverse condition below this is flagged (not a verdict)
@@ -103,7 +108,9 @@ class SingularResult(NamedTuple):
             return "singular"
         return "near-singular" if self.near[i] and self.threshold is not None else "regular"
 
-    command = "singular"
+    @property
+    def command(self) -> str:
+        return "singular"
 
 
 def shell_word(text: str) -> str:
@@ -181,7 +188,9 @@ class ScanResult(NamedTuple):
     how: Invocation
     kinds: tuple[str, ...]  # per variable, for --deg
 
-    command = "scan"
+    @property
+    def command(self) -> str:
+        return "scan"
 
 
 class Compared(NamedTuple):
@@ -189,7 +198,9 @@ class Compared(NamedTuple):
 
     report: Any  # screwcli.diff.DiffReport
 
-    command = "diff"
+    @property
+    def command(self) -> str:
+        return "diff"
 
 
 class Solved(NamedTuple):
@@ -201,7 +212,9 @@ class Solved(NamedTuple):
     lines: tuple[int, ...]
     distinct: bool
 
-    command = "ik"
+    @property
+    def command(self) -> str:
+        return "ik"
 
 
 class Exported(NamedTuple):
@@ -209,7 +222,9 @@ class Exported(NamedTuple):
 
     export: Any
 
-    command = "export"
+    @property
+    def command(self) -> str:
+        return "export"
 
 
 class InfoResult(NamedTuple):
@@ -220,7 +235,9 @@ class InfoResult(NamedTuple):
     ik_family: str | None = None  # the closed-form family's summary, or None with
     ik_family_reason: str | None = None  # why the chain has none
 
-    command = "info"
+    @property
+    def command(self) -> str:
+        return "info"
 
 
 class TreeResult(NamedTuple):
@@ -233,7 +250,9 @@ class TreeResult(NamedTuple):
     tree: tuple  # every joint, as screwcli.chain.TreeJoint
     candidates: tuple[tuple[str, int], ...]  # (tip, joints from base), best first
 
-    command = "tree"
+    @property
+    def command(self) -> str:
+        return "tree"
 
 
 class RobotRow(NamedTuple):
@@ -250,7 +269,9 @@ class RobotRow(NamedTuple):
 class RobotsResult(NamedTuple):
     robots: tuple[RobotRow, ...]
 
-    command = "robots"
+    @property
+    def command(self) -> str:
+        return "robots"
 
 
 class CheckResult(NamedTuple):
@@ -259,7 +280,9 @@ class CheckResult(NamedTuple):
     report: Any
     strict: bool = False
 
-    command = "check"
+    @property
+    def command(self) -> str:
+        return "check"
 
     @property
     def failed(self) -> bool:

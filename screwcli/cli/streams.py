@@ -34,7 +34,7 @@ class ReaderGone(BaseException):
 def reader_gone(fd: int | None = None) -> None:
     """Note a closed pipe on ``fd`` (and on standard output): point them at /dev/null so no later write fails."""
     state["broken"] = True
-    for target in {fd, 1} - {None}:
+    for target in {1} if fd is None else {fd, 1}:
         _to_devnull(target)
 
 

@@ -67,6 +67,12 @@ class Kinematics(NamedTuple):
     links: np.ndarray | None = None
 
 
+def asked(field: np.ndarray | None) -> np.ndarray:
+    """A field of :class:`Kinematics` that was asked for, so never None (for the type checker)."""
+    assert field is not None, "a Kinematics field that was asked for is None"
+    return field
+
+
 def check_frame(frame: str) -> str:
     """Return ``frame`` if it is one of :data:`~screwcli.constants.FRAMES`, else raise ScrewError naming them."""
     if frame not in FRAMES:
@@ -199,7 +205,6 @@ class Engine:
         if links:
             P = np.empty((N, len(self.link_homes), 4, 4))
             P[:] = self.link_homes  # depth-0 links do not move; the others are overwritten below
-        columns = J is not None or Tw is not None
         spatial_into = J if J is not None else Tw  # where the spatial columns are built
 
         def sweep(s: int, e: int) -> None:
@@ -208,13 +213,13 @@ class Engine:
             cos, sin = np.cos(t), np.sin(t)
             F = np.empty((4, 3, C))
             F[:] = self._start[:, :, None]
-            Jc = spatial_into[:, :, s:e] if columns else None
+            Jc = spatial_into[:, :, s:e] if spatial_into is not None else None  # None unless J or Tw is asked for
             # the current axes go straight into the angular rows when no one asked for them separately
-            axes = A[:, :, s:e] if A is not None else (Jc[3:] if columns else None)
-            points = Pt[:, :, s:e] if Pt is not None else (np.empty((3, m, C)) if columns else None)
+            axes = A[:, :, s:e] if A is not None else (Jc[3:] if Jc is not None else None)
+            points = Pt[:, :, s:e] if Pt is not None else (np.empty((3, m, C)) if Jc is not None else None)
             tmp = np.empty((2, 3, C))
             for i in range(m):
-                if axes is not None:  # the joint's frame now: z column = omega_i' (or v_i'), origin = q_i'
+                if axes is not None and points is not None:  # the joint's frame: z omega_i' (v_i'), origin q_i'
                     axes[:, i] = F[2]
                     points[:, i] = F[3]
                 if self.revolute[i]:
@@ -229,7 +234,7 @@ class Engine:
                     for li, rel in self._links_after[i + 1]:
                         P[s:e, li, :3, :] = (rel @ F.reshape(4, 3 * C)).reshape(4, 3, C).transpose(2, 1, 0)
                 F = (self._steps_t[i] @ F.reshape(4, 3 * C)).reshape(4, 3, C)
-            if columns:
+            if Jc is not None and points is not None:  # points is set whenever Jc is
                 if A is not None:
                     Jc[3:] = axes
                 rev = self._rev_index
@@ -243,7 +248,7 @@ class Engine:
                     Jc[3:, self._pri_index] = 0.0
                 if Tw is not None and J is not None:
                     Tw[:, :, s:e] = Jc
-                if J is not None:
+                if J is not None and jacobian is not None:  # (both or neither)
                     _reframe(F, Jc, jacobian)
             g[:3, :, s:e] = F.transpose(1, 0, 2)
 
@@ -272,11 +277,11 @@ class Engine:
     def fk_jacobian(self, theta, frame: str = "spatial") -> tuple[np.ndarray, np.ndarray]:
         """``(g_st(theta), J(theta))`` with J ``(..., 6, m)`` in the given frame."""
         r = self.evaluate(theta, frame)
-        return r.pose, r.jacobian
+        return r.pose, asked(r.jacobian)
 
     def link_poses(self, theta) -> np.ndarray:
         """Poses ``exp(xi_1 th_1) ... exp(xi_k th_k) g_l(0)`` of the engine's links: ``(..., L, 4, 4)``."""
-        return self.evaluate(theta, links=True).links
+        return asked(self.evaluate(theta, links=True).links)
 
 
 def _cross_into(a, b, out):

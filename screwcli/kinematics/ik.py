@@ -77,7 +77,7 @@ class IKResult(NamedTuple):
 def size(chain) -> float:
     """A length for tolerances: ``max(1 m, the farthest joint point or tool origin from the base at home)``."""
     points = [np.asarray(j.point, dtype=float) for j in chain.joints] + [chain.home[:3, 3]]
-    return float(max(1.0, max(np.linalg.norm(p) for p in points)))
+    return max(1.0, max(float(np.linalg.norm(p)) for p in points))
 
 
 def tolerances(chain, tol=None) -> tuple[float, float]:
@@ -448,7 +448,8 @@ class _Starts:
     ``BLOCK`` at a time while in use (so their memory does not grow with the number of restarts)."""
 
     def __init__(self, prob: _Problem, seed: int, last: int):
-        self.prob, self.seed, self.last, self.blocks = prob, seed, last, {}
+        self.prob, self.seed, self.last = prob, seed, last
+        self.blocks: dict[int, np.ndarray] = {}
 
     def __call__(self, k: np.ndarray) -> np.ndarray:
         out = np.empty((len(k), self.prob.chain.n))

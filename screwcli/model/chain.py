@@ -25,7 +25,7 @@ from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError, did_you_mean
 from ..kinematics import analytic
 from ..kinematics.analytic import body_error
-from ..kinematics.engine import Engine, Kinematics, resolved_rates
+from ..kinematics.engine import Engine, Kinematics, asked, resolved_rates
 from ..kinematics.ik import MAX_ITER, RESTARTS, IKResult, check_targets, tolerances
 from ..kinematics.ik import solve as solve_ik
 from ..kinematics.subproblems import wrap_angle
@@ -313,24 +313,25 @@ class Chain:
 
     def jacobian(self, q, frame: str = "spatial") -> np.ndarray:
         """Manipulator Jacobian in ``frame`` (see :meth:`evaluate`), ``(..., 6, n)``, rows ``(vx, ..., wz)``."""
-        return self.evaluate(q, frame).jacobian
+        return asked(self.evaluate(q, frame).jacobian)
 
     def fk_jacobian(self, q, frame: str = "spatial") -> tuple[np.ndarray, np.ndarray]:
         """``(fk(q), jacobian(q, frame))`` computed in one sweep over the joints."""
-        return self.evaluate(q, frame)[:2]
+        r = self.evaluate(q, frame)
+        return r.pose, asked(r.jacobian)
 
     def fk_jacobian_twists(self, q, frame: str = "spatial") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(fk(q), jacobian(q, frame), joint_twists(q))`` from one sweep over the joints."""
         r = self.evaluate(q, frame, twists=True)
-        return r.pose, r.jacobian, r.twists
+        return r.pose, asked(r.jacobian), asked(r.twists)
 
     def joint_twists(self, q) -> np.ndarray:
         """Current twists of the physical joints in the base frame ``xi_i'`` (MLS eq. 3.54), ``(..., m, 6)``."""
-        return self.evaluate(q, twists=True).twists
+        return asked(self.evaluate(q, twists=True).twists)
 
     def link_poses(self, q) -> np.ndarray:
         """Poses of every link on the chain (``links``), base frame, ``(..., L, 4, 4)``."""
-        return self.evaluate(q, links=True).links
+        return asked(self.evaluate(q, links=True).links)
 
     def resolved_rates(self, q, V, frame: str = "spatial", *, threshold: float = 1e-3, damping: float | None = None):
         """Joint velocities that give the twist ``V`` (in ``frame``) at ``q``: ``theta_dot = J^-1 V``, made safe.
@@ -411,8 +412,8 @@ class Chain:
         labels = np.array(sols.branch, dtype=object)
         branch = np.where(success, labels[pick] if labels.size else "", "")
         singular = take(sols.singular) & success
-        methods = np.full(batch, "analytic", dtype=object)
-        iters = np.zeros(batch, dtype=np.int64)
+        methods: np.ndarray = np.full(batch, "analytic", dtype=object)
+        iters: np.ndarray = np.zeros(batch, dtype=np.int64)
         if method == "auto" and not np.all(success) and not lock:
             # on flat copies (a single target has the batch ()), then back to the batch's shape
             q, success, perr, rerr = (np.array(a).reshape((-1,) + a.shape[len(batch):])
@@ -571,7 +572,7 @@ class Chain:
             limits=tuple(Limits(*lim) for lim in d["limits"]),
             joints=tuple(
                 Joint(
-                    name=j[0], kind=j[1], axis=tuple(float(x) for x in j[2]), point=tuple(float(x) for x in j[3]),
+                    name=j[0], kind=j[1], axis=_xyz(j[2]), point=_xyz(j[3]),
                     parent=j[4], child=j[5], variable=int(j[6]), multiplier=float(j[7]), offset=float(j[8]),
                     mimic=None if j[9] is None else str(j[9]), reversed=bool(j[10]),
                 )
@@ -585,3 +586,9 @@ class Chain:
             root=str(d["root"]),
             all_links=tuple(d["all_links"]),
         )
+
+
+def _xyz(v) -> tuple[float, float, float]:
+    """Three floats from a sequence; ValueError unless it holds exactly three."""
+    x, y, z = (float(c) for c in v)
+    return x, y, z

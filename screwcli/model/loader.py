@@ -407,7 +407,7 @@ class _Reader:
         o = first.get("origin")
         xyz = self._numbers(o, "xyz", name, (0.0, 0.0, 0.0))
         rpy = self._numbers(o, "rpy", name, (0.0, 0.0, 0.0))
-        if max(abs(rpy[0]), abs(rpy[1]), abs(rpy[2])) > 2 * math.pi:
+        if o is not None and max(abs(rpy[0]), abs(rpy[1]), abs(rpy[2])) > 2 * math.pi:  # (rpy 0 without o)
             self.note("large_rpy", f"{where} <origin rpy=\"{o.get('rpy')}\"> at line {o.sourceline} has an angle "
                       "beyond 2 pi: degrees where radians are meant?", joint=name)
         a = first.get("axis")
@@ -588,7 +588,7 @@ def joint_block(tree: Tree, rj: RawJoint) -> URDFError | None:
 
 def walk(tree: Tree, base: str) -> dict[str, tuple[int, URDFError | None]]:
     """For every link below ``base``: the number of moving joints from ``base`` and the first block on the way."""
-    out = {base: (0, None)}
+    out: dict[str, tuple[int, URDFError | None]] = {base: (0, None)}
     stack = [base]
     while stack:
         cur = stack.pop()

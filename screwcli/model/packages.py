@@ -284,10 +284,10 @@ def resolve_uri(uri: str, packages: Packages | None = None, base: os.PathLike | 
                 raise ScrewError(f"{uri!r} climbs out of package {name!r} with ..") from None
         return path
     if sep and scheme.lower() == "file":
-        host, slash, path = rest.partition("/")
+        host, slash, tail = rest.partition("/")
         if host not in ("", "localhost"):
             raise ScrewError(f"{uri!r}: a file:// URI on another host ({host}); only local files are read")
-        return Path(unquote(slash + path))
+        return Path(unquote(slash + tail))
     if sep and re.match(r"[A-Za-z][A-Za-z0-9+.\-]*\Z", scheme):
         raise ScrewError(f"{uri!r}: {scheme}:// is not read (only package://, file:// and paths; no network)")
     path = Path(text)

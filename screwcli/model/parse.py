@@ -108,6 +108,7 @@ def expression(text: str, what: str = "value") -> float:
             x /= f
         else:
             x *= f
+    assert x is not None  # EXPRESSION holds at least one factor
     x = -x if m.group(1) == "-" else x
     if not math.isfinite(x):
         raise ScrewError(f"{what}: {text} is not a finite number")

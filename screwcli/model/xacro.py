@@ -118,6 +118,7 @@ def stray(data: bytes) -> str | None:
     if m is None:
         return None
     tag = re.match(rb"<\s*(xacro:[A-Za-z_][\w.\-]*)", data[m.start():])
+    assert tag is not None  # _DIRECTIVE matched there
     line = data.count(b"\n", 0, m.start()) + 1
     return f"<{tag.group(1).decode()}> at line {line}"
 
@@ -265,7 +266,7 @@ def expand(data: bytes, label: str, path: str | None = None, *, args: Mapping[st
 
     import xml.dom.minidom as minidom
 
-    original_clone = minidom._clone_node
+    original_clone = minidom._clone_node  # type: ignore[attr-defined]  # private: typeshed does not list it
 
     def clone(node, deep, owner):
         copy = original_clone(node, deep, owner)

@@ -144,7 +144,7 @@ def _empty_stl(path: Path) -> str | None:
 
 
 def _scale_problem(ref: MeshRef, mesh) -> str | None:
-    scale = (1.0, 1.0, 1.0)
+    scale: tuple[float, ...] = (1.0, 1.0, 1.0)
     if ref.scale is not None:
         try:
             scale = numbers(ref.scale, "scale", count=3)

@@ -125,7 +125,8 @@ def _cases(name, res, strict) -> list[ci.Case]:
     rep = res.report
     failing = [f for f in rep.findings if f.level == "error" or strict]
     shown = _shown(name)
-    cases, used = [], set()
+    cases: list[ci.Case] = []
+    used: set[int] = set()
     for base, tip in rep.chains_checked:
         mine = [f for f in failing if f.message.find(f"-> {tip}") >= 0]
         used.update(id(f) for f in mine)

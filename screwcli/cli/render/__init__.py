@@ -26,7 +26,7 @@ __all__ = ["FORMATS", "Renderer", "get"]
 # The one deferred import of the renderers: only the chosen format's module is imported, so JSON and CSV never
 # import rich (~25 ms of a warm call).
 FORMATS = {"table": ("table", "TableRenderer"), "json": ("jsonout", "JsonRenderer"), "csv": ("csvout", "CsvRenderer")}
-_OWN = {
+_OWN: dict[tuple[str | None, str], tuple[str, str]] = {
     ("diff", "table"): ("difftable", "DiffTable"),
     ("diff", "json"): ("diff_data", "DiffJson"),
     ("diff", "csv"): ("diff_data", "DiffCsv"),

@@ -119,12 +119,12 @@ class IkTable(Common, TableRenderer):
             self.print(self._title(h), "", self._target_grid(solved.targets[0]), "", self._distinct_caption(r), t)
             self.count += len(r.q)
             return
-        t = self._batch_table("line", "solved", *(f"{n} ({self.unit(k)})" for n, k in zip(h.joints, h.kinds,
+        bt = self._batch_table("line", "solved", *(f"{n} ({self.unit(k)})" for n, k in zip(h.joints, h.kinds,
                                                                                              strict=True)),
                               "position error (m)", *([] if self.position_only else
                                                       [f"rotation error ({self.angle_unit})"]), "iterations",
                               right=range(2, len(h.joints) + 5))
-        t.add([[str(self._label(solved, i)), "yes" if r.success[i] else "NO",
+        bt.add([[str(self._label(solved, i)), "yes" if r.success[i] else "NO",
                 *(self.value(x, k) for x, k in zip(r.q[i], h.kinds, strict=True)),
                 f"{float(r.position_error[i]):.3g}",
                 *([] if self.position_only else [f"{self.angle_value(r.rotation_error[i]):.3g}"]),
@@ -156,8 +156,8 @@ class IkTable(Common, TableRenderer):
             for i in range(n):
                 legend.add_row(f"{i + 1}{' *' if r.singular[i] else ''}", str(r.branch[i]))
             blocks = []
-            name = max(len(f"{j} ({self.unit(k)})") for j, k in zip(h.joints, h.kinds, strict=True))
-            per = max(1, (self.console.width - name - 2) // cell)
+            label = max(len(f"{j} ({self.unit(k)})") for j, k in zip(h.joints, h.kinds, strict=True))
+            per = max(1, (self.console.width - label - 2) // cell)
             for s0 in range(0, n, per):
                 cols = range(s0, min(n, s0 + per))
                 t = self._table("joint", *(str(i + 1) for i in cols), numeric_from=1)

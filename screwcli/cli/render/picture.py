@@ -19,9 +19,11 @@ import re
 import tempfile
 import textwrap
 import warnings
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib import rc_context
+from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
@@ -33,6 +35,9 @@ from PIL import Image  # matplotlib's own image library
 from ...errors import ScrewError
 from ..messages import warn
 from ..pictures import check_output
+
+if TYPE_CHECKING:
+    from matplotlib.typing import RcKeyType
 
 DPI = 100
 LINK = "#2c3e50"
@@ -90,7 +95,7 @@ def figure(size: tuple[int, int]) -> Figure:
 
 _SVG_SIZE = re.compile(rb'<svg([^>]*?) width="[0-9.]+pt" height="[0-9.]+pt"')
 # Paths are written vertex for vertex (no simplification), so a picture's coordinates can be read back.
-_EXACT = {"path.simplify": False, "svg.hashsalt": "screw", "svg.fonttype": "path"}
+_EXACT: dict[RcKeyType, Any] = {"path.simplify": False, "svg.hashsalt": "screw", "svg.fonttype": "path"}
 
 
 def render_png(fig: Figure, f) -> None:
@@ -424,7 +429,7 @@ def plot_map(m, kinds, *, size=(800, 600), deg: bool = False) -> Figure:
     mesh = ax.pcolormesh(X, Y, m.values, shading="nearest", cmap="viridis", gid="map", rasterized=True)
     bar = fig.colorbar(mesh, ax=ax, pad=0.02)
     bar.set_label(f"{m.measure} ({measure_unit(m.measure, kinds)})")
-    handles = []
+    handles: list[Artist] = []
     if m.singular.any():
         ax.pcolormesh(X, Y, np.ma.masked_where(~m.singular, np.ones_like(m.values)), shading="nearest",
                       cmap=ListedColormap([SINGULAR]), gid="singular", rasterized=True)

@@ -42,9 +42,9 @@ class StreamTable:
         self.optional = [g if isinstance(g, tuple) else (g,) for g in optional]  # groups, the last dropped first
         self.wrap = wrap
         self.on_drop = on_drop
-        self.keep = None
-        self.widths = None
-        self._codes = {}
+        self.keep: list[int] | None = None  # the columns shown and every column's width, from the first chunk
+        self.widths: list[int] | None = None
+        self._codes: dict[str, tuple[str, str]] = {}
 
     def _style(self, text: str, style: str | None) -> str:
         if not style or not self.console.color_system or self.console.no_color:
@@ -57,7 +57,7 @@ class StreamTable:
         pre, post = self._codes[style]
         return f"{pre}{text}{post}"
 
-    def _layout(self, rows) -> None:
+    def _layout(self, rows) -> tuple[list[int], list[int]]:
         k = len(self.names)
         widths = [len(n) for n in self.names]
         for row in rows:
@@ -65,7 +65,7 @@ class StreamTable:
                 widths[c] = max(widths[c], len(row[c][0] if isinstance(row[c], tuple) else row[c]))
         keep = list(range(k))
         limit = self.console.width
-        dropped = []
+        dropped: list[str] = []
 
         def total(cols):
             return sum(widths[c] for c in cols) + len(self.GAP) * (len(cols) - 1)
@@ -79,38 +79,38 @@ class StreamTable:
         if self.wrap is not None and self.wrap in keep and total(keep) > limit:
             rest = limit - total([c for c in keep if c != self.wrap]) - len(self.GAP)
             widths[self.wrap] = max(len(self.names[self.wrap]), rest, 12)
-        self.keep, self.widths = keep, widths
         if dropped and self.on_drop is not None:
             self.on_drop(dropped)
+        return keep, widths
 
-    def _cell(self, c: int, text: str) -> str:
-        w = self.widths[c]
+    def _cell(self, c: int, text: str, w: int) -> str:
         return text.rjust(w) if c in self.right else text.ljust(w)
 
     def add(self, rows) -> None:
         """Print ``rows``: lists of cells, each a string or ``(string, style)``."""
-        if self.keep is None:
-            self._layout(rows)
-            head = self.GAP.join(self._cell(c, self.names[c]) for c in self.keep).rstrip()
-            width = sum(self.widths[c] for c in self.keep) + len(self.GAP) * (len(self.keep) - 1)
+        keep, widths = self.keep, self.widths
+        if keep is None or widths is None:
+            keep, widths = self.keep, self.widths = self._layout(rows)
+            head = self.GAP.join(self._cell(c, self.names[c], widths[c]) for c in keep).rstrip()
+            width = sum(widths[c] for c in keep) + len(self.GAP) * (len(keep) - 1)
             out = [self._style(head, "bold"), "─" * width]
         else:
             out = []
-        wrap = self.wrap if self.wrap in (self.keep or ()) else None
+        wrap = self.wrap if self.wrap in keep else None
         for row in rows:
             cells = []
             extra = []
-            for c in self.keep:
+            for c in keep:
                 cell = row[c]
                 text, style = cell if isinstance(cell, tuple) else (cell, None)
-                if c == wrap and len(text) > self.widths[c]:
-                    parts = textwrap.wrap(text, self.widths[c], break_on_hyphens=False)  # a word longer is split
+                if c == wrap and len(text) > widths[c]:
+                    parts = textwrap.wrap(text, widths[c], break_on_hyphens=False)  # a word longer is split
                     parts = parts or [""]
                     text, extra = parts[0], parts[1:]
-                cells.append(self._style(self._cell(c, text), style))
+                cells.append(self._style(self._cell(c, text, widths[c]), style))
             out.append(self.GAP.join(cells).rstrip())
             if extra:
-                indent = sum(self.widths[c] for c in self.keep if c != wrap) + len(self.GAP) * (len(self.keep) - 1)
+                indent = sum(widths[c] for c in keep if c != wrap) + len(self.GAP) * (len(keep) - 1)
                 out.extend(" " * indent + e for e in extra)
         f = self.console.file
         f.write("\n".join(out) + "\n")
