@@ -10,14 +10,18 @@ Sizes and conventions, once for the whole module:
 - angles are returned in ``(-pi, pi]``; a solution that does not exist is still returned, as the nearest
   answer (the least-squares one), with ``valid`` False.
 
-The three subproblems, as MLS names them:
+The subproblems, as MLS and IK-Geo name them:
 
 1. *Rotation about a single axis*: find ``theta`` with ``exp(xi theta) p = q`` (:func:`subproblem1`);
 2. *Rotation about two subsequent axes*: find ``(theta1, theta2)`` with
    ``exp(xi1 theta1) exp(xi2 theta2) p = q``, the axes meeting in a point (:func:`subproblem2`);
 3. *Rotation to a given distance*: find ``theta`` with ``|q - exp(xi theta) p| = delta`` (:func:`subproblem3`);
 4. *Circle and plane* (IK-Geo's subproblem 4, Elias & Wen): find ``theta`` with ``h^T exp(xi theta) p = d``,
-   the point turned about the axis onto a plane (:func:`subproblem4`).
+   the point turned about the axis onto a plane (:func:`subproblem4`);
+5. *Three circles* (IK-Geo's 5): find ``theta1 .. theta3`` with ``exp(xi1 theta1) p = exp(xi2 theta2)
+   exp(xi3 theta3) q``, up to 4 solutions, from a quartic (:func:`subproblem5`);
+6. *Four circles* (IK-Geo's 6): find ``theta1, theta2`` with ``h1^T rot(k1, theta1) p1 + h2^T rot(k2, theta2)
+   p2 = d1`` and ``h3^T rot(k3, theta1) p3 + h4^T rot(k4, theta2) p4 = d2``, up to 4 (:func:`subproblem6`).
 
 Where infinitely many angles solve a subproblem (``p`` on the axis), one of them, 0, is returned. ``valid``
 says that the returned angles solve the subproblem to within ``tol`` metres times ``max(1, |p - r|, |q - r|)``
@@ -33,8 +37,8 @@ import numpy as np
 from .._array import as_array, as_scalar_batch, require_unit
 from ..errors import ScrewError
 
-__all__ = ["Subproblem1", "Subproblem2", "Subproblem3", "Subproblem4", "subproblem1", "subproblem2", "subproblem3",
-           "subproblem4", "wrap_angle"]
+__all__ = ["Subproblem1", "Subproblem2", "Subproblem3", "Subproblem4", "Subproblem5", "Subproblem6", "subproblem1",
+           "subproblem2", "subproblem3", "subproblem4", "subproblem5", "subproblem6", "wrap_angle"]
 
 TOL = 1e-9  # metres, times max(1, the distance of the points from the axis point)
 
@@ -354,3 +358,279 @@ def _subproblem4(w, r, h, u, d, tol) -> Subproblem4:
     eps = tol * np.maximum(1.0, np.linalg.norm(u, axis=-1))
     miss = np.abs(A[..., None] * np.cos(theta) + B[..., None] * np.sin(theta) - C[..., None])
     return Subproblem4(wrap_angle(theta), miss <= eps[..., None])
+
+
+class Subproblem5(NamedTuple):
+    """The four solutions of subproblem 5: ``theta1``, ``theta2``, ``theta3`` ``(..., 4)`` and ``valid (..., 4)``.
+
+    Solution ``k`` is ``(theta1[..., k], theta2[..., k], theta3[..., k])``; slots without a solution hold finite
+    angles, not valid; a solution of multiplicity two (circles that touch) fills two slots.
+    """
+
+    theta1: np.ndarray
+    theta2: np.ndarray
+    theta3: np.ndarray
+    valid: np.ndarray
+
+
+class Subproblem6(NamedTuple):
+    """The four solutions of subproblem 6: ``theta1``, ``theta2`` ``(..., 4)`` and ``valid (..., 4)``."""
+
+    theta1: np.ndarray
+    theta2: np.ndarray
+    valid: np.ndarray
+
+
+def _quartic_pair(F, E, b):
+    """``(x, y) (..., 4)``: the angles of ``s`` and ``t`` with ``F s + E t = b``, ``E`` eliminated (a quartic in
+    ``exp(i x)``)."""
+    D = np.linalg.det(E)
+    adj = np.stack([np.stack([E[..., 1, 1], -E[..., 0, 1]], -1), np.stack([-E[..., 1, 0], E[..., 0, 0]], -1)], -2)
+    G = adj @ F
+    g = np.einsum("...ij,...j->...i", adj, b)
+    S = np.swapaxes(G, -1, -2) @ G
+    t = np.einsum("...ji,...j->...i", G, g)
+    c = np.sum(g * g, axis=-1) - D * D
+    # |g - G s|^2 - D^2 = a0 + a1 cos + b1 sin + a2 cos 2x + b2 sin 2x
+    a0 = 0.5 * (S[..., 0, 0] + S[..., 1, 1]) + c
+    a1, b1 = -2.0 * t[..., 0], -2.0 * t[..., 1]
+    a2, b2 = 0.5 * (S[..., 0, 0] - S[..., 1, 1]), S[..., 0, 1]
+    coef = np.stack([(a2 - 1j * b2) / 2, (a1 - 1j * b1) / 2, a0 + 0j, (a1 + 1j * b1) / 2, (a2 + 1j * b2) / 2], -1)
+    scale = np.max(np.abs(coef), axis=-1)
+    scale = np.where(scale > 0, scale, 1.0)
+    coef = coef / scale[..., None]
+    # a vanishing leading coefficient (then the constant one vanishes too: roots at 0 and infinity) is nudged,
+    # which sends those two roots far off the unit circle and leaves the others where they are
+    lead = coef[..., 0]
+    coef[..., 0] = np.where(np.abs(lead) < 1e-13, 1e-13, lead)
+    comp = np.zeros(coef.shape[:-1] + (4, 4), dtype=complex)
+    comp[..., 0, :] = -coef[..., 1:] / coef[..., :1]
+    comp[..., 1, 0] = comp[..., 2, 1] = comp[..., 3, 2] = 1.0
+    x = np.angle(np.linalg.eigvals(comp))
+    s = np.stack([np.cos(x), np.sin(x)], -1)  # (..., 4, 2)
+    rhs = np.einsum("...ij,...kj->...ki", adj, b[..., None, :] - np.einsum("...ij,...kj->...ki", F, s))
+    # det(E) t = rhs: for D < 0 the angle of t is that of -rhs
+    y = np.where(D[..., None] >= 0, np.arctan2(rhs[..., 1], rhs[..., 0]), np.arctan2(-rhs[..., 1], -rhs[..., 0]))
+    return x, np.where(np.isfinite(y), y, 0.0)
+
+
+def _cos_sin(alpha, beta, gamma):
+    """Both ``theta`` with ``alpha cos + beta sin = gamma`` (the nearest where none): ``(..., 2)``."""
+    rho = np.hypot(alpha, beta)
+    phi = np.arccos(np.clip(gamma / np.where(rho > 0, rho, 1.0), -1.0, 1.0))
+    base = np.arctan2(beta, alpha)
+    return np.stack([base + phi, base - phi], -1)
+
+
+def _rank_one_pair(F, E, b):
+    """``(x, y) (..., 4)`` for ``F s + E t = b`` with ``E`` taken as rank one: ``n^T F s = n^T b`` for ``n``
+    orthogonal to ``E``'s column space gives ``x`` (two), then ``m^T E t = m^T (b - F s)`` ``y`` (two each)."""
+    U, _, _ = np.linalg.svd(E)
+    m, n = U[..., :, 0], U[..., :, 1]
+    nF = np.einsum("...i,...ij->...j", n, F)
+    x = _cos_sin(nF[..., 0], nF[..., 1], _dot(n, b))  # (..., 2)
+    s = np.stack([np.cos(x), np.sin(x)], -1)  # (..., 2, 2)
+    mE = np.einsum("...i,...ij->...j", m, E)
+    rest = _dot(m[..., None, :], b[..., None, :] - np.einsum("...ij,...kj->...ki", F, s))  # (..., 2)
+    y = _cos_sin(mE[..., None, 0], mE[..., None, 1], rest)  # (..., 2, 2)
+    return np.repeat(x, 2, axis=-1), y.reshape(y.shape[:-2] + (4,))
+
+
+def _unit_pair(A, b):
+    """Both unit vectors of ``A[..., :2] s + A[..., 2:] t = b`` (``A (..., 2, 4)``, ``b (..., 2)``), four ways.
+
+    Where a block ``E`` of ``A`` is well conditioned (``|det| / |E|^2``, the better of the two) it is eliminated:
+    ``det(E) t = adj(E) (b - F s)``, and ``|t| = 1`` becomes ``|adj(E) (b - F s)|^2 = det(E)^2``, a trigonometric
+    polynomial of degree 2 in the other angle, i.e. a quartic in ``z = exp(i theta)`` whose roots on the unit
+    circle are the solutions (companion-matrix eigenvalues, batched). Where both blocks are (nearly) singular,
+    each ellipse flattened to a segment (the two equations then nearly decouple), ``n^T`` with ``n^T E = 0``
+    leaves one equation in the other angle alone (two solutions, as subproblem 4) and ``E``'s row space one in
+    ``E``'s angle (two each). Either way every solution is then refined by Newton steps on the two equations in
+    both angles. Every root gives a slot: those off the circle (no solution there) give finite angles that the
+    caller's check rejects. Returns ``(theta_s (..., 4), theta_t (..., 4))`` in ``(-pi, pi]``, sorted by ``theta_s``
+    (then ``theta_t``).
+    """
+    A1, A2 = A[..., :2], A[..., 2:]
+
+    def quality(M):
+        return np.abs(np.linalg.det(M)) / np.maximum(np.sum(M * M, axis=(-1, -2)), 1e-300)
+
+    q1, q2 = quality(A1), quality(A2)
+    swap = q1 > q2  # eliminate A1 (solve the quartic in t's angle) where it is better
+    F = np.where(swap[..., None, None], A2, A1)
+    E = np.where(swap[..., None, None], A1, A2)
+    x, y = _quartic_pair(F, E, b)
+    # both blocks nearly singular: the one nearer singular (E2 below) taken as rank one
+    flat = np.maximum(q1, q2) < 1e-2
+    if np.any(flat):
+        swap2 = q1 < q2  # E2 = A1 where A1 is the flatter
+        F2 = np.where(swap2[..., None, None], A2, A1)
+        E2 = np.where(swap2[..., None, None], A1, A2)
+        x2, y2 = _rank_one_pair(F2, E2, b)
+        # express in the same roles as the quartic's: (x, y) are the angles of F's and E's pairs
+        x2, y2 = np.where((swap2 == swap)[..., None], x2, y2), np.where((swap2 == swap)[..., None], y2, x2)
+        x, y = np.where(flat[..., None], x2, x), np.where(flat[..., None], y2, y)
+    th_s = np.where(swap[..., None], y, x)
+    th_t = np.where(swap[..., None], x, y)
+    # Newton on the two equations in both angles: a root of the quartic shared by two solutions (a double root
+    # though each solution is regular) is found only to the square root of the rounding; this restores it
+    Ak, bk = A[..., None, :, :], b[..., None, :]
+
+    def residual(u, v):
+        return np.einsum("...ij,...j->...i", Ak, np.stack([np.cos(u), np.sin(u), np.cos(v), np.sin(v)], -1)) - bk
+
+    res = residual(th_s, th_t)
+    err = np.max(np.abs(res), axis=-1)
+    for _ in range(6):
+        J = np.stack([Ak[..., 0] * -np.sin(th_s)[..., None] + Ak[..., 1] * np.cos(th_s)[..., None],
+                      Ak[..., 2] * -np.sin(th_t)[..., None] + Ak[..., 3] * np.cos(th_t)[..., None]], -1)
+        det = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+        safe = np.where(np.abs(det) > 1e-300, det, np.inf)
+        du = (J[..., 1, 1] * res[..., 0] - J[..., 0, 1] * res[..., 1]) / safe
+        dv = (J[..., 0, 0] * res[..., 1] - J[..., 1, 0] * res[..., 0]) / safe
+        un, vn = th_s - du, th_t - dv
+        rn = residual(un, vn)
+        en = np.max(np.abs(rn), axis=-1)
+        better = en < err
+        th_s, th_t = np.where(better, un, th_s), np.where(better, vn, th_t)
+        res, err = np.where(better[..., None], rn, res), np.where(better, en, err)
+    th_s, th_t = wrap_angle(th_s), wrap_angle(th_t)
+    # by theta_s, and equal ones (two solutions sharing it) by theta_t
+    order = np.argsort(np.round(th_s, 8) + (th_t + np.pi) * 1e-10, axis=-1)
+    return np.take_along_axis(th_s, order, -1), np.take_along_axis(th_t, order, -1)
+
+
+def _circle(k, u):
+    """``(cos, sin)`` columns of ``rot(k, theta) u``'s part that turns: ``(u - k k^T u, k x u) (..., 3, 2)``."""
+    return np.stack([_project(k, u), np.cross(k, u)], -1)
+
+
+def subproblem5(xi1, xi2, xi3, p, q, *, tol: float = TOL) -> Subproblem5:
+    """Subproblem 5, three circles: ``exp(xi1 theta1) p = exp(xi2 theta2) exp(xi3 theta3) q`` (IK-Geo).
+
+    IK-Geo (Elias & Wen, "IK-Geo: Unified robot inverse kinematics using subproblem decomposition") states it
+    with axes through the origin: find ``theta1, theta2, theta3`` with
+    ``p0 + rot(k1, theta1) p1 = rot(k2, theta2) (p2 + rot(k3, theta3) p3)``, up to 4 solutions. That is this
+    problem with axis 2 through the origin, axis 1 through ``p0`` (``p = p0 + p1``) and axis 3 through ``p2``
+    (``q = p2 + p3``); here the axes are twists through any points. The point ``x1`` of the circle of ``p``
+    about axis 1 must be reached by turning the point ``x3`` of the circle of ``q`` about axis 3 about axis 2:
+    the same height along axis 2 and the same distance from a point ``r2`` of it. Both are linear in
+    ``(cos theta1, sin theta1)`` and in ``(cos theta3, sin theta3)``: two ellipses in the plane of (height,
+    squared distance), whose up to four intersections are the roots of a quartic (:func:`subproblem6`'s
+    core); ``theta2`` is then subproblem 1 from ``x3`` to ``x1``.
+
+    The axes 1 and 2 must not be coplanar, nor ``p`` on axis 1 or ``q`` on axis 3 (IK-Geo's conditions; then
+    the solutions form a continuum and what is returned is one point or nothing valid).
+
+    Args:
+        xi1, xi2, xi3: ``(..., 6)`` zero-pitch unit twists.
+        p, q: ``(..., 3)`` points.
+        tol: existence tolerance, metres times ``max(1, |p - r2|, |q - r2|)``.
+
+    Returns:
+        Subproblem5 with four slots ``(..., 4)``, sorted by ``theta1`` in ``(-pi, pi]``; ``valid`` where the
+        two sides meet within ``tol``. Where fewer than four solutions exist the other slots hold finite angles
+        (from the quartic's roots off the unit circle), not valid.
+
+    Example: axis 1 is z through the origin, axis 2 x through ``(0, 1, 0)``, axis 3 y through ``(1, 0, 0)``;
+    four ways take ``(1, 0, 0.5)`` about 3 then 2 to where ``(1, 0, 1)`` goes about 1.
+
+        >>> xi1, xi2, xi3 = [0, 0, 0, 0, 0, 1], [0, 0, -1, 1, 0, 0], [0, 0, 1, 0, 1, 0]
+        >>> s = subproblems.subproblem5(xi1, xi2, xi3, [1, 0, 1], [1, 0, 0.5])
+        >>> np.degrees(s.theta1).round(3), s.valid
+        (array([31.476, 31.476, 58.524, 58.524]), array([ True,  True,  True,  True]))
+        >>> np.degrees(s.theta3).round(3)
+        array([-162.886,  -17.114, -107.114,  -72.886])
+    """
+    w1, r1 = _axis(xi1, "xi1")
+    w2, r2 = _axis(xi2, "xi2")
+    w3, r3 = _axis(xi3, "xi3")
+    p = as_array(p, (3,), "p")
+    q = as_array(q, (3,), "q")
+    tol = _check_tol(tol)
+    return _subproblem5(w1, r1, w2, r2, w3, r3, p, q, tol)
+
+
+def _subproblem5(w1, r1, w2, r2, w3, r3, p, q, tol) -> Subproblem5:
+    w1, r1, w2, r2, w3, r3, p, q = np.broadcast_arrays(w1, r1, w2, r2, w3, r3, p, q)
+    # x1(theta1) - r2 = c1 + U1 s1, x3(theta3) - r2 = c3 + U3 s3: centres and (cos, sin) columns
+    c1 = r1 - r2 + w1 * _dot(w1, p - r1)[..., None]
+    c3 = r3 - r2 + w3 * _dot(w3, q - r3)[..., None]
+    U1, U3 = _circle(w1, p - r1), _circle(w3, q - r3)
+
+    def rows(c, U):  # height along w2 and squared distance from r2, as F s + e
+        F = np.stack([np.einsum("...i,...ij->...j", w2, U), 2.0 * np.einsum("...i,...ij->...j", c, U)], -2)
+        e = np.stack([_dot(w2, c), _dot(c, c) + np.sum(U[..., 0] ** 2, axis=-1)], -1)
+        return F, e
+
+    F1, e1 = rows(c1, U1)
+    F3, e3 = rows(c3, U3)
+    t1, t3 = _unit_pair(np.concatenate([F1, -F3], -1), e3 - e1)
+    x1 = c1[..., None, :] + np.einsum("...ij,...kj->...ki", U1, np.stack([np.cos(t1), np.sin(t1)], -1))
+    x3 = c3[..., None, :] + np.einsum("...ij,...kj->...ki", U3, np.stack([np.cos(t3), np.sin(t3)], -1))
+    t2 = _angle(w2[..., None, :], x3, x1)
+    miss = np.linalg.norm(_rotate(w2[..., None, :], t2, x3) - x1, axis=-1)
+    ok = miss <= _scale(p - r2, q - r2, tol)[..., None]
+    return Subproblem5(t1, wrap_angle(t2), t3, ok)
+
+
+def subproblem6(h, k, p, d, *, tol: float = TOL) -> Subproblem6:
+    """Subproblem 6, four circles: ``theta1, theta2`` with (IK-Geo, Elias & Wen)
+
+        h1^T rot(k1, theta1) p1 + h2^T rot(k2, theta2) p2 = d1
+        h3^T rot(k3, theta1) p3 + h4^T rot(k4, theta2) p4 = d2
+
+    (directions and vectors, the axes through the origin, as IK-Geo states it). Each term is linear in
+    ``(cos theta, sin theta)``, so the two equations are ``A (cos t1, sin t1, cos t2, sin t2) = b`` with ``A``
+    2 x 4; with both pairs on the unit circle this is the intersection of two ellipses, up to four points,
+    the roots of a quartic: one block of ``A`` is eliminated, ``|(cos t2, sin t2)| = 1`` left as a
+    trigonometric polynomial of degree 2 in ``t1`` (a quartic in ``exp(i t1)``, solved by its companion
+    matrix's eigenvalues, batched, then Newton steps). IK-Geo intersects the ellipses in the null space of
+    ``A`` instead; the solutions are the same.
+
+    Args:
+        h: ``(..., 4, 3)`` the directions ``h1 .. h4``.
+        k: ``(..., 4, 3)`` unit rotation axes ``k1 .. k4`` (``k1``, ``k3`` turn by ``theta1``; ``k2``, ``k4``
+            by ``theta2``).
+        p: ``(..., 4, 3)`` the vectors ``p1 .. p4``.
+        d: ``(..., 2)`` the right-hand sides.
+        tol: existence tolerance, times ``max(1, |h_i| |p_i|)``.
+
+    Returns:
+        Subproblem6 with four slots ``(..., 4)``, sorted by ``theta1`` in ``(-pi, pi]``; ``valid`` where both
+        equations hold within ``tol``. Where fewer than four solutions exist (the ellipses meet in fewer
+        points, or none) the other slots hold finite angles, not valid.
+
+    Example: ``x^T rot(z, t1) x + x^T rot(z, t2) x = 1`` and ``y^T rot(z, t1) x + y^T rot(z, t2) x = 0``
+    (``cos t1 + cos t2 = 1``, ``sin t1 + sin t2 = 0``): ``t1 = -t2 = +-60`` degrees.
+
+        >>> X, Y, Z = np.eye(3)
+        >>> s = subproblems.subproblem6([X, X, Y, Y], [Z] * 4, [X] * 4, [1.0, 0.0])
+        >>> sorted({round(float(np.degrees(t))) for t in s.theta1[s.valid]})
+        [-60, 60]
+    """
+    h = as_array(h, (4, 3), "h")
+    k = as_array(k, (4, 3), "k")
+    require_unit(k, "k")
+    p = as_array(p, (4, 3), "p")
+    d = as_array(d, (2,), "d")
+    tol = _check_tol(tol)
+    return _subproblem6(h, k, p, d, tol)
+
+
+def _subproblem6(h, k, p, d, tol) -> Subproblem6:
+    h, k, p = np.broadcast_arrays(h, k, p)
+    U = _circle(k, p)  # (..., 4, 3, 2)
+    coef = np.einsum("...i,...ij->...j", h, U)  # (..., 4, 2): h_i^T of the (cos, sin) columns
+    const = _dot(h, k) * _dot(k, p)  # (..., 4)
+    A = np.stack([np.concatenate([coef[..., 0, :], coef[..., 1, :]], -1),
+                  np.concatenate([coef[..., 2, :], coef[..., 3, :]], -1)], -2)
+    b = d - np.stack([const[..., 0] + const[..., 1], const[..., 2] + const[..., 3]], -1)
+    A, b = np.broadcast_arrays(A, b[..., None])
+    b = b[..., 0]
+    t1, t2 = _unit_pair(A, b)
+    s = np.stack([np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2)], -1)  # (..., 4 slots, 4)
+    miss = np.abs(np.einsum("...ij,...kj->...ki", A, s) - b[..., None, :]).max(axis=-1)
+    size = np.max(np.linalg.norm(h, axis=-1) * np.linalg.norm(p, axis=-1), axis=-1)
+    ok = miss <= tol * np.maximum(1.0, size)[..., None]
+    return Subproblem6(t1, t2, ok)
