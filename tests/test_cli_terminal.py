@@ -10,6 +10,7 @@ import sys
 
 import pytest
 from click.testing import CliRunner
+from helpers import golden
 
 from screwcli.cli import cli
 
@@ -302,8 +303,6 @@ def test_every_command_fits_80_columns_at_both_precisions_with_and_without_deg(a
 
 @pytest.mark.parametrize("columns", [80, 200])
 def test_ik_all_and_export_golden(columns):
-    from test_cli_render import golden
-
     env = {**ENV, "COLUMNS": str(columns)}
     g = ["--matrix", *(f"{x:.12g}" for x in _elbow_target().flat)]
     out = CliRunner().invoke(cli, ["ik", "elbow", *g, "--all", "--restarts", "60",

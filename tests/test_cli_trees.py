@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from conftest import erd
 from helpers import fails, golden, run
-from test_trees import ANYMAL, SOLO, _columns, _model, _pin_q, reference
+from tree_oracle import ANYMAL, SOLO, pin_columns, pin_model, pin_q, reference
 
 import screwcli
 
@@ -50,13 +50,13 @@ def test_info_json_says_which_joints_are_reversed():
 
 @pytest.mark.parametrize("frame", ["spatial", "body", "hybrid"])
 def test_jacobian_between_two_feet_is_pinocchio_s(frame):
-    model, data = _model(ANYMAL)
+    model, data = pin_model(ANYMAL)
     q = [0.3, -0.4, 0.5, 0.2, 0.6, -0.7]
     (obj,) = _objects("jacobian", erd(ANYMAL), "--base", "LF_FOOT", "--tip", "RH_FOOT", "--frame", frame, *q)
     chain = screwcli.load(erd(ANYMAL), base="LF_FOOT", tip="RH_FOOT")
     assert obj["joints"] == ["LF_KFE", "LF_HFE", "LF_HAA", "RH_HAA", "RH_HFE", "RH_KFE"]
-    g, *Js = reference(model, data, _pin_q(model, chain, q), "LF_FOOT", "RH_FOOT")
-    J = _columns(model, chain, Js[("spatial", "body", "hybrid").index(frame)])
+    g, *Js = reference(model, data, pin_q(model, chain, q), "LF_FOOT", "RH_FOOT")
+    J = pin_columns(model, chain, Js[("spatial", "body", "hybrid").index(frame)])
     np.testing.assert_allclose(obj["jacobian"], J, atol=1e-11, rtol=0)
     (pose,) = _objects("fk", erd(ANYMAL), "--base", "LF_FOOT", "--tip", "RH_FOOT", *q)
     np.testing.assert_allclose(pose["pose"], g, atol=1e-12, rtol=0)
@@ -81,14 +81,14 @@ def test_positional_q_is_the_union_base_first():
 
 def test_every_leaf_against_pinocchio():
     """--tips leaves: one object per tip, each tip's pose and Jacobian Pinocchio's; --set reaches every chain."""
-    model, data = _model(SOLO)
+    model, data = pin_model(SOLO)
     objs = _objects("jacobian", erd(SOLO), "--tips", "leaves", "--home", "--set", "FL_KFE=0.5", "--set",
                     "HR_HFE=-0.4", "--frame", "body")
     assert [o["tip"] for o in objs] == ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
     for o in objs:
         chain = screwcli.load(erd(SOLO), tip=o["tip"])
-        _, _, Jb, _ = reference(model, data, _pin_q(model, chain, o["q"]), "base_link", o["tip"])
-        np.testing.assert_allclose(o["jacobian"], _columns(model, chain, Jb), atol=1e-11, rtol=0)
+        _, _, Jb, _ = reference(model, data, pin_q(model, chain, o["q"]), "base_link", o["tip"])
+        np.testing.assert_allclose(o["jacobian"], pin_columns(model, chain, Jb), atol=1e-11, rtol=0)
     assert objs[0]["q"] == [0.0, 0.0, 0.5] and objs[3]["q"] == [0.0, -0.4, 0.0]
 
 

@@ -189,3 +189,18 @@ def _heavy_imports(path: Path) -> set[str]:
 def test_only_the_visual_layer_imports_yourdfpy_or_trimesh():
     importers = {str(p.relative_to(PACKAGE)) for p in SOURCES if _heavy_imports(p)}
     assert importers and all(p.startswith("visual/") for p in importers), importers
+
+
+def test_no_test_module_imports_another():
+    """Shared test code lives in conftest.py and the helper modules beside it (helpers, tree_oracle, ...), never
+    in a test module: a test module is collected for its tests, and importing one runs (and couples) them."""
+    tests = Path(__file__).resolve().parent
+    offenders = {}
+    for path in sorted(tests.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                     [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level else [])
+            bad = [n for n in names if n.split(".")[-1].startswith("test_")]
+            if bad:
+                offenders.setdefault(str(path.relative_to(tests)), []).extend(bad)
+    assert offenders == {}, offenders

@@ -7,17 +7,17 @@ here from Pinocchio's WORLD frame Jacobians of A and B alone (never from screw's
 - body: ``J^b = Ad_{g_AB}^-1 J^s``;
 - hybrid: ``[[I, -hat(p_AB)], [0, I]] J^s`` (the velocity of B's origin, and omega, in A's axes).
 
-Adjoints come from Pinocchio's ``SE3.action``.
+Adjoints come from Pinocchio's ``SE3.action`` (tests/tree_oracle.py, which tests/test_cli_trees.py shares).
 """
 
 from __future__ import annotations
 
-import functools
 import json
 
 import numpy as np
 import pytest
 from conftest import erd
+from tree_oracle import ANYMAL, SOLO, pin_columns, pin_model, pin_q, reference
 
 import screwcli
 from screwcli.model import loader
@@ -28,8 +28,6 @@ pin = pytest.importorskip("pinocchio")
 
 TALOS = "talos_data/robots/talos_full_v2.urdf"
 G1 = "g1_description/urdf/g1_29dof_with_hand_rev_1_0.urdf"
-SOLO = "solo_description/robots/solo12.urdf"
-ANYMAL = "anymal_b_simple_description/robots/anymal.urdf"
 ALLEGRO = "allegro_hand_description/urdf/allegro_right_hand.urdf"
 PANDA = "panda_description/urdf/panda.urdf"
 
@@ -56,67 +54,16 @@ def _ids(pairs):
     return [f"{r.split('/')[0]}:{b}->{t}" for r, b, t in pairs]
 
 
-@functools.cache
-def _model(rel):
-    model = pin.buildModelFromUrdf(erd(rel))
-    return model, model.createData()
-
-
 def _chain(rel, base, tip):
     return screwcli.load(erd(rel), base=base, tip=tip)
 
 
-def _put(model, qp, name, value):
-    jm = model.joints[model.getJointId(name)]
-    if jm.nq == 1:
-        qp[jm.idx_q] = value
-    else:  # continuous joints: (cos, sin)
-        qp[jm.idx_q : jm.idx_q + 2] = (np.cos(value), np.sin(value))
-
-
-def _pin_q(model, chain, q, names=None):
-    """Pinocchio's configuration for our variables (Pinocchio reads mimic joints as free joints)."""
-    qp = pin.neutral(model)
-    for name, value in zip(names or chain.joint_names, q, strict=True):
-        _put(model, qp, name, value)
-    for j in chain.joints:
-        if j.mimic is not None:
-            _put(model, qp, j.name, j.multiplier * q[j.variable] + j.offset)
-    return qp
-
-
-def _columns(model, chain, J):
-    """Pinocchio's velocity columns summed into our variables, each physical joint's with its multiplier."""
-    out = np.zeros((6, chain.n))
-    for j in chain.joints:
-        out[:, j.variable] += j.multiplier * J[:, model.joints[model.getJointId(j.name)].idx_v]
-    return out
-
-
-def _hat(p):
-    return np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
-
-
-def reference(model, data, qp, base, tip):
-    """``(g_AB, J^s, J^b, J^hybrid)`` from Pinocchio's frame placements and WORLD Jacobians (columns: idx_v)."""
-    pin.computeJointJacobians(model, data, qp)
-    pin.updateFramePlacements(model, data)
-    a, b = model.getFrameId(base), model.getFrameId(tip)
-    assert a < model.nframes and b < model.nframes
-    oMa, oMb = data.oMf[a], data.oMf[b]
-    g = oMa.inverse() * oMb
-    Jw = pin.getFrameJacobian(model, data, b, pin.WORLD) - pin.getFrameJacobian(model, data, a, pin.WORLD)
-    Js = oMa.inverse().action @ Jw
-    Jb = g.inverse().action @ Js
-    shift = np.eye(6)
-    shift[:3, 3:] = -_hat(g.translation)
-    return g.homogeneous, Js, Jb, shift @ Js
 
 
 @pytest.mark.parametrize(("rel", "base", "tip"), PAIRS, ids=_ids(PAIRS))
 def test_any_two_links_agree_with_pinocchio(rel, base, tip):
     """fk and the spatial, body and hybrid Jacobians equal Pinocchio's oMf[A]^-1 oMf[B] and its Jacobians."""
-    model, data = _model(rel)
+    model, data = pin_model(rel)
     chain = _chain(rel, base, tip)
     assert chain.base == base and chain.tip == tip and chain.n > 0
     tree = loader.read_tree(read_source(erd(rel)))
@@ -124,11 +71,11 @@ def test_any_two_links_agree_with_pinocchio(rel, base, tip):
     rng = np.random.default_rng(4)
     for _ in range(3):
         q = rng.uniform(-1.2, 1.2, chain.n)
-        qp = _pin_q(model, chain, q)
+        qp = pin_q(model, chain, q)
         g, Js, Jb, Jh = reference(model, data, qp, base, tip)
         np.testing.assert_allclose(chain.fk(q), g, atol=1e-12, rtol=0)
         for frame, J in (("spatial", Js), ("body", Jb), ("hybrid", Jh)):
-            np.testing.assert_allclose(chain.jacobian(q, frame), _columns(model, chain, J), atol=1e-11, rtol=0)
+            np.testing.assert_allclose(chain.jacobian(q, frame), pin_columns(model, chain, J), atol=1e-11, rtol=0)
 
 
 def _vee(M):
@@ -213,7 +160,7 @@ MULTI = [
 @pytest.mark.parametrize(("rel", "base", "tips"), MULTI, ids=[r.split("/")[0] for r, _, _ in MULTI])
 def test_several_tips_agree_with_pinocchio(rel, base, tips):
     """Each tip's block of fk and of the Jacobian over the union's variables is Pinocchio's, zero off its chain."""
-    model, data = _model(rel)
+    model, data = pin_model(rel)
     multi = (screwcli.load(erd(rel), base=base, tip=tips) if tips else
              screwcli.load(erd(rel), base=base, leaves=True))
     assert isinstance(multi, screwcli.MultiChain) and len(multi) == len(tips or multi.tips) > 1
@@ -226,11 +173,12 @@ def test_several_tips_agree_with_pinocchio(rel, base, tips):
         Jf = multi.jacobian(q, frame)
         for s in range(2):
             for k, chain in enumerate(multi):
-                qp = _pin_q(model, chain, q[s, multi.columns[k]])
+                qp = pin_q(model, chain, q[s, multi.columns[k]])
                 ref_g, *refs = reference(model, data, qp, start, chain.tip)
                 np.testing.assert_allclose(g[s, k], ref_g, atol=1e-12, rtol=0)
                 expected = np.zeros((6, multi.n))
-                expected[:, multi.columns[k]] = _columns(model, chain, refs[("spatial", "body", "hybrid").index(frame)])
+                ref_J = refs[("spatial", "body", "hybrid").index(frame)]
+                expected[:, multi.columns[k]] = pin_columns(model, chain, ref_J)
                 np.testing.assert_allclose(Jf[s, k], expected, atol=1e-11, rtol=0)
 
 
