@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import re
 import subprocess
 import sys
@@ -166,4 +167,34 @@ def test_nothing_points_outside_the_repository():
         for m in re.finditer(r"\bcontract", text if path.name != "conventions.md" else ""):
             if "conventions.md" not in text[max(0, m.start() - 300) : m.end() + 300]:
                 bad.append(f"{path.relative_to(REPO)}: 'contract' without saying where (docs/conventions.md)")
+    assert not bad, "\n".join(bad)
+
+
+# The two dotted names that are not paths: the old short name the moved-module error explains, a placeholder.
+_NOT_PATHS = {("screwcli/__init__.py", "screwcli.loader"), ("screwcli/__init__.py", "screwcli.lie.NAME")}
+
+
+def _resolves(name: str) -> bool:
+    """``screwcli.a.b.c`` names something: each part an attribute (a public name, a method) or a module."""
+    obj, parts = screwcli, name.split(".")
+    for i, part in enumerate(parts[1:], 2):
+        try:
+            obj = getattr(obj, part)
+        except AttributeError:
+            try:
+                obj = importlib.import_module(".".join(parts[:i]))
+            except ImportError:
+                return False
+    return True
+
+
+def test_every_dotted_name_in_the_library_and_docs_resolves():
+    """No docstring or page names a module path from before the move into folders (``screwcli.chain.Chain``,
+    ``screwcli.scan.ScanReport``): a name is public (``screwcli.Chain``) or its module's (``screwcli.model.chain``)."""
+    files = [*sorted(PACKAGE.rglob("*.py")), *sorted((REPO / "docs").rglob("*.md")), REPO / "README.md"]
+    bad = []
+    for path in files:
+        for m in re.finditer(r"(?<![\w.])screwcli(?:\.[A-Za-z_]\w*)+", path.read_text(encoding="utf-8")):
+            if (path.relative_to(REPO).as_posix(), m.group(0)) not in _NOT_PATHS and not _resolves(m.group(0)):
+                bad.append(f"{path.relative_to(REPO)}: {m.group(0)}")
     assert not bad, "\n".join(bad)

@@ -5,7 +5,7 @@ axis is the line through ``q_i = omega_i x v_i`` (the point of the axis nearest 
 -omega x q``) along ``omega_i``. Each case is a set of joints whose twists are linearly dependent, so it is a
 *sufficient* condition for a singularity, never a necessary one: a configuration can be singular with no case
 holding (the elbow manipulator stretched out with its wrist turned). The verdict ``singular`` always comes from
-the rank (:mod:`screwcli.singularity`); the cases explain it.
+the rank (:mod:`screwcli.analysis.singularity`); the cases explain it.
 
 Tolerances (documented defaults, overridable):
 
@@ -16,7 +16,7 @@ Tolerances (documented defaults, overridable):
   person would call "not on the axis" does not.
 
 For large batches the search first drops, by a necessary condition on the axes' reciprocal products
-(:mod:`screwcli.prefilter`), the configurations where no case can hold; pairwise relations are computed for the
+(:mod:`screwcli.analysis.prefilter`), the configurations where no case can hold; pairwise relations are computed for the
 whole batch and the combinatorial part once per distinct pattern of them.
 """
 
@@ -184,7 +184,7 @@ class _Pattern:
 def search(twists: np.ndarray, revolute: np.ndarray, angle_tol: float, length_tol: float, prefilter: bool = True):
     """All cases for a flat batch of current twists ``(B, m, 6)`` (``revolute`` ``(m,)`` flags).
 
-    :func:`_full_search` on the configurations that pass :func:`screwcli.prefilter.could_hold` (the same
+    :func:`_full_search` on the configurations that pass :func:`screwcli.analysis.prefilter.could_hold` (the same
     answers, as the filter is a necessary condition; most configurations of most robots fail it, and it costs a
     fraction of the search); ``prefilter=False`` searches every configuration.
 
@@ -376,10 +376,10 @@ def chain_cases(chain, twists, *, angle_tol: float = ANGLE_TOL, length_tol: floa
     """The geometric cases of a chain at a flat batch of configurations, in compact form (for large batches).
 
     Looked for among the physical joints that alone drive their variable (:func:`eligible`), on their current
-    twists, as :func:`screwcli.singularity.analyze` does; no Python object per configuration.
+    twists, as :func:`screwcli.analyze` does; no Python object per configuration.
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
         twists: ``(B, m, 6)`` current twists of the chain's ``m`` physical moving joints, as from
             ``chain.joint_twists(q)`` or ``chain.fk_jacobian_twists(q)[2]``.
         angle_tol, length_tol: tolerances of the geometric cases (module docstring).

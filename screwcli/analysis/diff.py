@@ -238,7 +238,7 @@ def _changes(ra, rb, pairing: _Pairing, tol: float) -> list[Difference]:
 
 
 def compare_trees(ta, tb, tol: float = TOL) -> tuple[tuple[Difference, ...], _Pairing]:
-    """The differences between two loaded trees (:func:`screwcli.loader.read_tree`), and the pairing."""
+    """The differences between two loaded trees (:func:`screwcli.model.loader.read_tree`), and the pairing."""
     pairing = _Pairing(ta, tb, tol)
     out = []
     if ta.root != tb.root:

@@ -120,7 +120,7 @@ def modern_robotics(chain) -> ModernRobotics:
     their rows reordered to ``(omega, v)``.
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
 
     Returns:
         ModernRobotics.

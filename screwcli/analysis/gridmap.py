@@ -1,9 +1,9 @@
 """A manipulability measure over a regular grid of two joints: the map that ``screw scan --plot`` draws.
 
 :func:`grid_map` holds every variable but two at fixed values (default 0), lays an ``N x N`` grid over the two
-within their sampling ranges (:func:`screwcli.scan.plan`: the joint limits, ``[-pi, pi]`` for continuous
+within their sampling ranges (:func:`screwcli.analysis.scan.plan`: the joint limits, ``[-pi, pi]`` for continuous
 joints and revolute joints without limits), and evaluates the chosen measure of the hybrid Jacobian
-(:func:`screwcli.conditioning.conditioning`, as ``screw scan`` does) and its rank at every grid point, in
+(:func:`screwcli.kinematics.conditioning.conditioning`, as ``screw scan`` does) and its rank at every grid point, in
 chunks, so memory is bounded whatever ``N``. Grid points where the measure's rows lose rank are the singular
 set. With an odd ``N`` (the default 201) and a symmetric range, the grid holds the range's centre (0): the
 singular sets of many arms (a straight elbow) lie on such lines.
@@ -67,16 +67,17 @@ def grid_map(chain, vary: Iterable[str], fixed: Mapping[str, float] | None = Non
     """The measure over an ``grid x grid`` grid of the two joints ``vary`` (module docstring).
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
         vary: the two joints' names (a list, or one string separated by commas).
         fixed: ``{name: value}`` for other variables (radians, metres); the rest stay at 0.
         grid: points per joint, 2 to ``MOST``.
-        measure: as :func:`screwcli.scan.scan` (``inverse_condition``, ``sigma_min:linear``, ...).
+        measure: as :func:`screwcli.scan` (``inverse_condition``, ``sigma_min:linear``, ...).
         threshold: near-singular means below it (default ``scan.THRESHOLD``); kept for the picture.
         tol: absolute rank tolerance (default ``1e-9 * max(1, sigma_max)``).
 
     Raises:
-        ScrewError: not exactly two varied joints, a bad grid, and everything :func:`screwcli.scan.plan` refuses.
+        ScrewError: not exactly two varied joints, a bad grid, and everything :func:`screwcli.analysis.scan.plan`
+            refuses.
     """
     m = scan.Measure.parse(measure)
     if isinstance(grid, bool) or not isinstance(grid, (int, np.integer)) or not 2 <= grid <= MOST:

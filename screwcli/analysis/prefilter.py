@@ -1,7 +1,7 @@
 """A necessary condition for any of the four geometric cases, to skip the case search where none can hold.
 
 Most configurations of most robots hold no case; :func:`could_hold` proves that for most of them at a fraction
-of the cost of the search (:func:`screwcli.cases.search`), so the search runs on the rest only. See its
+of the cost of the search (:func:`screwcli.analysis.cases.search`), so the search runs on the rest only. See its
 docstring for the bounds and why they are safe.
 """
 
@@ -44,7 +44,7 @@ def could_hold(twists: np.ndarray, ridx: np.ndarray, angle_tol: float, length_to
 
     Each bound carries a slack of ``64 eps / 1e-8`` times the size for rounding (meeting points of axes
     1e-4 rad apart are known to ``eps / sn^2``): a false alarm only costs a search, a miss would be a wrong
-    answer. ``size`` and ``lt`` are the search's (:func:`screwcli.cases.search`).
+    answer. ``size`` and ``lt`` are the search's (:func:`screwcli.analysis.cases.search`).
     """
     B, r = twists.shape[0], len(ridx)
     out = np.zeros(B, dtype=bool)

@@ -7,18 +7,18 @@ whose size does not depend on ``N``:
   limits, on ``[-pi, pi]``; a prismatic joint needs limits (or a fixed value). The others keep fixed values
   (default 0). The draws are ``np.random.default_rng(seed).uniform(lower, upper, (N, k))`` taken ``batch``
   rows at a time, so sample ``i`` is the same whatever the batch size (``k`` varied variables, in chain order).
-- **Evaluation** (MLS section 3.4, as :func:`screwcli.singularity.analyze`): the pose, the spatial Jacobian and
-  the joints' current twists in one sweep (:meth:`~screwcli.chain.Chain.fk_jacobian_twists`); the hybrid
+- **Evaluation** (MLS section 3.4, as :func:`screwcli.analyze`): the pose, the spatial Jacobian and
+  the joints' current twists in one sweep (:meth:`~screwcli.Chain.fk_jacobian_twists`); the hybrid
   Jacobian (tool-origin velocity and angular velocity, base axes); its rank and manipulability measures
-  (:func:`screwcli.conditioning.conditioning`, without the middle singular values), for all rows and for the
-  rows of the chosen measure; the four geometric cases of MLS sec. 3.4.3 (:func:`screwcli.cases.chain_cases`).
+  (:func:`screwcli.kinematics.conditioning.conditioning`, without the middle singular values), for all rows and for the
+  rows of the chosen measure; the four geometric cases of MLS sec. 3.4.3 (:func:`screwcli.analysis.cases.chain_cases`).
 - **Statistics.** Exact counts (singular, near-singular, each case and each set of joints); exact minimum,
   maximum and mean of every measure (exact sums); percentiles from a uniform random subsample of at most
   ``reservoir`` configurations, those whose keys are smallest (key ``i`` is draw ``i`` of a stream of its own,
   so the subsample is a function of the sample numbers alone; every configuration when ``N <= reservoir``,
   then the percentiles are exact); an exact histogram of
   the chosen measure on ``[0, max]``; the ``worst`` configurations (lowest chosen measure, ties to the
-  earlier sample), each with its full :func:`~screwcli.singularity.analyze` report.
+  earlier sample), each with its full :func:`~screwcli.analyze` report.
 
 Memory is ``O(batch + reservoir + worst)`` whatever ``N``. Units: radians and metres.
 
@@ -70,7 +70,7 @@ class Measure:
     """A manipulability measure of some rows of the hybrid Jacobian: ``yoshikawa:linear`` and the like.
 
     ``rows`` ``"linear"`` (``vx vy vz``, m per unit of q) or ``"angular"`` (``wx wy wz``, rad per unit of q)
-    keep one unit; ``"all"`` mixes metres and radians (see :func:`screwcli.conditioning.manipulability`).
+    keep one unit; ``"all"`` mixes metres and radians (see :func:`screwcli.kinematics.conditioning.manipulability`).
     """
 
     name: str = "inverse_condition"
@@ -138,7 +138,7 @@ def plan(chain, vary: Iterable[str] | None = None, fixed: Mapping[str, float] | 
     """The sampling plan of a scan.
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
         vary: names of the variables to vary (a list, or one string separated by commas); default every
             variable not in ``fixed``.
         fixed: ``{name: value}`` (radians or metres) for variables that do not vary; the rest stay at 0.
@@ -680,7 +680,7 @@ def scan(chain, samples: int = 10_000, *, seed: int = 0, tol: float | None = Non
     run on the cluster's workers (:func:`_on_cluster`); the report is the local one, exactly.
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
         samples: how many configurations, ``> 0``.
         seed: seeds ``np.random.default_rng`` (``>= 0``); the same seed gives the same configurations.
         tol: absolute rank tolerance; default ``RTOL * max(1, sigma_max)`` per configuration.

@@ -99,7 +99,7 @@ def scene(chain, q, ellipsoid_kind: str | None = None) -> Scene:
     """The numbers a drawing of ``chain`` at ``q`` shows (module docstring).
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
         q: ``(n,)`` one configuration, or ``(k, n)`` a sequence of them.
         ellipsoid_kind: ``"linear"``, ``"angular"`` or None: the ellipsoid at the last configuration.
 

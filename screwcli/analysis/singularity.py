@@ -5,8 +5,8 @@ is the same in every frame (``J^b = Ad_g^-1 J^s``, ``Ad`` invertible); singular 
 here from the ``hybrid`` Jacobian by default (tool-origin velocity and angular velocity in base axes), so they do
 not depend on where the base frame is put.
 
-:func:`analyze` puts together the rank and manipulability (:mod:`screwcli.conditioning`, with its tolerance
-``RTOL``) and the four geometric cases of MLS sec. 3.4.3 (:mod:`screwcli.cases`, with ``ANGLE_TOL`` and
+:func:`analyze` puts together the rank and manipulability (:mod:`screwcli.kinematics.conditioning`, with its tolerance
+``RTOL``) and the four geometric cases of MLS sec. 3.4.3 (:mod:`screwcli.analysis.cases`, with ``ANGLE_TOL`` and
 ``LENGTH_TOL``) in one :class:`SingularityReport`. The names of those two modules are importable from here as well.
 
 Shapes: configurations ``(..., n)``, singular values ``(..., k)`` with ``k = min(6, n)``, current joint twists
@@ -67,8 +67,8 @@ class SingularityReport:
         full_rank: ``min(6, n)``; 0 for a chain without variables, which is never singular.
         singular_values: ``(..., k)``, ``k = min(6, n)``, descending, of the ``frame`` Jacobian.
         sigma_min, inverse_condition, yoshikawa: the measures of the ``frame`` Jacobian, all rows, from
-            :func:`~screwcli.conditioning.conditioning` like the rank (the very numbers a scan reports; they agree
-            with ``singular_values``, which are LAPACK's, to the bound stated there).
+            :func:`~screwcli.kinematics.conditioning.conditioning` like the rank (the very numbers a scan reports;
+            they agree with ``singular_values``, which are LAPACK's, to the bound stated there).
         cases: for one configuration a tuple of :class:`Case`; for a batch an object array of the batch shape
             holding one such tuple per configuration.
         tol: the absolute rank tolerance used, per configuration.
@@ -165,7 +165,7 @@ def analyze(chain, q, tol=None, *, frame: str = "hybrid", angle_tol: float = ANG
     no variables has rank 0 = full rank and is not singular.
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
         q: ``(..., n)`` variables (radians, metres).
         tol: absolute rank tolerance; default ``RTOL * max(1, sigma_max)``, ``RTOL = 1e-9``, per configuration.
         frame: the Jacobian for the singular values and manipulability: ``"hybrid"`` (default; invariant to

@@ -1,6 +1,6 @@
 """Validation beyond what the loader refuses: ``screw check``'s findings, and joint-limit checks.
 
-The loader (:mod:`screwcli.loader`) refuses what it cannot model: the whole file (not XML, a DTD, a cycle, ...)
+The loader (:mod:`screwcli.model.loader`) refuses what it cannot model: the whole file (not XML, a DTD, a cycle, ...)
 or only the chains through a defective joint (a bad number, a zero axis, a broken mimic, ...). Here every
 such refusal becomes an *error* of a report, each with its own code and joint or link, alongside *warnings*
 about URDFs that load but are probably not what their author meant: what the loader noted while reading
@@ -221,7 +221,7 @@ def limit_violations(chain, q, tol: float = LIMIT_TOL) -> tuple[np.ndarray, np.n
     """Where configurations leave the joint limits.
 
     Args:
-        chain: a :class:`~screwcli.chain.Chain`.
+        chain: a :class:`~screwcli.Chain`.
         q: ``(..., n)`` variables.
         tol: values may exceed a limit by this much.
 

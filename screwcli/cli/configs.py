@@ -3,8 +3,8 @@
 Text in, arrays of variables in radians and metres out (degrees are converted here, at the boundary); every
 failure is a :class:`~screwcli.ScrewError` naming the value, the joint and, for files, the line.
 
-A value is a strict number (ASCII decimal, :func:`screwcli.parse.number`: no ``1_0``, no other scripts' digits,
-nothing non-finite) or a ``pi`` expression (:func:`screwcli.parse.expression`: ``-pi/2``, ``2*pi/3``, ``3pi/4``),
+A value is a strict number (ASCII decimal, :func:`screwcli.model.parse.number`: no ``1_0``, no other scripts' digits,
+nothing non-finite) or a ``pi`` expression (:func:`screwcli.model.parse.expression`: ``-pi/2``, ``2*pi/3``, ``3pi/4``),
 in radians; with ``--deg`` a revolute value is in degrees and a ``pi`` expression is refused there. ``--input``
 files are UTF-8 (a byte-order mark is skipped), read a line at a time with lines of at most :data:`MAX_LINE`
 bytes, so ``--input /dev/zero`` ends with an error at line 1 instead of filling memory.

@@ -264,7 +264,7 @@ def finite(positive: bool = False, most: float | None = None):
     return check
 
 
-#: The measures of ``--measure`` (screwcli.scan.MEASURES, repeated so that fk need not import the scan module;
+#: The measures of ``--measure`` (screwcli.analysis.scan.MEASURES, repeated so that fk need not import the scan module;
 #: tests/test_cli_verdicts.py checks they agree) and the rows they may take.
 MEASURE_NAMES = ("inverse_condition", "sigma_min", "yoshikawa")
 MEASURE_ROWS = ("linear", "angular")

@@ -25,7 +25,7 @@ class Progress:
     ``unit`` is ``"bytes"`` (characters of an ``--input`` file read) or ``"items"`` (configurations done).
     Used as a context manager; :meth:`update` is the ``progress`` callback of
     :func:`screwcli.cli.configs.read_rows`, and the object itself the ``progress(done, total)`` callback of
-    :func:`screwcli.scan.scan`. Does nothing unless :func:`wanted`.
+    :func:`screwcli.scan`. Does nothing unless :func:`wanted`.
     """
 
     def __init__(self, label: str, total: int | None, enabled: bool | None = None, unit: str = "bytes"):

@@ -2,7 +2,7 @@
 
 Every record holds plain numpy arrays, batch first (``k`` configurations of one chunk); a renderer only
 formats them. The builders below call the library (``chain.fk``, :mod:`screwcli.quaternion`,
-:mod:`screwcli.euler`, :mod:`screwcli.screws`, :mod:`screwcli.singularity`) and compute nothing themselves.
+:mod:`screwcli.euler`, :mod:`screwcli.screws`, :mod:`screwcli.analysis.singularity`) and compute nothing themselves.
 Each record's ``command`` property names the command, which the renderers dispatch on.
 """
 
@@ -88,7 +88,7 @@ CLOSE_TO_SINGULAR = 1e-3  # without --threshold, an inverse condition below this
 
 
 class SingularResult(NamedTuple):
-    """A :class:`screwcli.singularity.SingularityReport` for the chunk, and the near-singular test.
+    """A :class:`screwcli.SingularityReport` for the chunk, and the near-singular test.
 
     ``value`` is ``measure`` per configuration; ``near`` is ``value < limit``, where ``limit`` is the
     ``threshold`` given (then near-singular is a verdict) or :data:`CLOSE_TO_SINGULAR` (a flag only).
@@ -96,7 +96,7 @@ class SingularResult(NamedTuple):
 
     batch: Batch
     report: Any
-    measure: Any  # screwcli.scan.Measure
+    measure: Any  # screwcli.analysis.scan.Measure
     threshold: float | None
     limit: float
     value: np.ndarray  # (k,)
@@ -182,7 +182,7 @@ class Invocation:
 
 
 class ScanResult(NamedTuple):
-    """A :class:`screwcli.scan.ScanReport` and how the robot was named (for the reproducing command lines)."""
+    """A :class:`screwcli.ScanReport` and how the robot was named (for the reproducing command lines)."""
 
     report: Any
     how: Invocation
@@ -196,7 +196,7 @@ class ScanResult(NamedTuple):
 class Compared(NamedTuple):
     """What ``screw diff`` found: a :class:`screwcli.analysis.diff.DiffReport`."""
 
-    report: Any  # screwcli.diff.DiffReport
+    report: Any  # screwcli.DiffReport
 
     @property
     def command(self) -> str:
@@ -204,7 +204,7 @@ class Compared(NamedTuple):
 
 
 class Solved(NamedTuple):
-    """Targets and their :class:`screwcli.ik.IKResult` (``k`` of each), the input lines they came from (empty for
+    """Targets and their :class:`screwcli.IKResult` (``k`` of each), the input lines they came from (empty for
     the command line), and whether the rows are the distinct solutions of one target (``--all``)."""
 
     targets: np.ndarray  # (k, 4, 4) poses or (k, 3) positions
@@ -247,7 +247,7 @@ class TreeResult(NamedTuple):
     source: str
     base: str
     root: str
-    tree: tuple  # every joint, as screwcli.chain.TreeJoint
+    tree: tuple  # every joint, as screwcli.model.chain.TreeJoint
     candidates: tuple[tuple[str, int], ...]  # (tip, joints from base), best first
 
     @property
@@ -275,7 +275,7 @@ class RobotsResult(NamedTuple):
 
 
 class CheckResult(NamedTuple):
-    """A :class:`screwcli.validate.CheckReport`; ``strict`` counts warnings as failures."""
+    """A :class:`screwcli.CheckReport`; ``strict`` counts warnings as failures."""
 
     report: Any
     strict: bool = False

@@ -2,9 +2,9 @@
 
 :func:`conditioning` is the one source of the rank and of every measure (``sigma_min``, ``sigma_max``, the
 inverse condition ``sigma_min / sigma_max`` and Yoshikawa's ``prod sigma``) on all rows, the linear rows or the
-angular rows: :func:`rank` and :func:`manipulability` here, :func:`screwcli.singularity.analyze` and
-:func:`screwcli.scan.scan` all read them from it. It needs only the extreme singular values
-(:mod:`screwcli.extremes`), with LAPACK's SVD wherever the matrix is nearly rank deficient or the fast answer
+angular rows: :func:`rank` and :func:`manipulability` here, :func:`screwcli.analyze` and
+:func:`screwcli.scan` all read them from it. It needs only the extreme singular values
+(:mod:`screwcli.kinematics.extremes`), with LAPACK's SVD wherever the matrix is nearly rank deficient or the fast answer
 cannot be certified. :func:`singular_values` gives the whole spectrum (LAPACK).
 
 Shapes: Jacobians ``(..., 6, n)`` (any ``(..., r, n)`` for the rank and singular values), singular values
@@ -170,7 +170,7 @@ def conditioning(J, tol=None, rows: str = "all") -> Conditioning:
     """Rank and the manipulability measures of a batch of Jacobians, from their extreme singular values only.
 
     The same numbers as :func:`rank` and :func:`manipulability` (plus ``sigma_max``), several times faster
-    for a large batch, because the middle singular values are never computed (:mod:`screwcli.extremes`):
+    for a large batch, because the middle singular values are never computed (:mod:`screwcli.kinematics.extremes`):
 
     1. Each matrix, turned to be tall (``M x k``, ``k = min(r, n)``) and scaled by a power of two (exactly, so
        no square over- or underflows at any scale), is reduced to an upper bidiagonal ``B`` by Householder

@@ -48,7 +48,7 @@ class Kinematics(NamedTuple):
     Attributes:
         pose: ``(..., 4, 4)`` the tool pose ``g_st(theta)`` (always: every sweep computes it).
         jacobian: ``(..., 6, k)`` the manipulator Jacobian in ``frame`` (``k = m`` physical joints from an
-            :class:`Engine`, the ``n`` variables from :meth:`screwcli.chain.Chain.evaluate`).
+            :class:`Engine`, the ``n`` variables from :meth:`screwcli.Chain.evaluate`).
         frame: ``"spatial"``, ``"body"`` or ``"hybrid"`` when a Jacobian was asked for.
         twists: ``(..., m, 6)`` the joints' current twists ``xi_i'`` in the base frame (MLS eq. 3.54).
         axes: ``(..., m, 3)`` the joints' current axis directions ``omega_i'`` (``v_i'`` for a prismatic joint).
@@ -174,7 +174,7 @@ class Engine:
         """One sweep over the joints for a batch of joint values, returning what was asked for.
 
         Args:
-            theta: ``(..., m)`` joint values (not checked: :meth:`screwcli.chain.Chain.evaluate` checks them).
+            theta: ``(..., m)`` joint values (not checked: :meth:`screwcli.Chain.evaluate` checks them).
             jacobian: a frame (``"spatial"``: MLS eq. 3.54; ``"body"``: ``J^b = Ad_{g_st}^-1 J^s``, eq. 3.55;
                 ``"hybrid"``: linear rows the velocity of the tool origin ``v^s + omega^s x p``, angular rows
                 ``omega^s``, both in base axes), or None for no Jacobian.

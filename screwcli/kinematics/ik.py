@@ -683,7 +683,7 @@ def solve(chain, target, q0=None, *, seed: int = 0, restarts: int = RESTARTS, to
     """Joint values that put the tool at ``target``: damped Newton-Raphson on the body twist, with restarts.
 
     Args:
-        chain: a :class:`screwcli.chain.Chain`.
+        chain: a :class:`screwcli.Chain`.
         target: ``(..., 4, 4)`` poses of the tip in the base frame, or with ``position_only`` ``(..., 3)``
             positions (poses are accepted too, and only their position is used).
         q0: ``(n,)`` or ``(..., n)`` first start (clipped into the limits); default: the middle of each joint's

@@ -1,7 +1,7 @@
 """The kinematic chain: unit twists, the home pose g_st(0), the variables and their limits.
 
-A :class:`Chain` is plain data, made once from a URDF by :mod:`screwcli.loader` (or rebuilt from
-:meth:`Chain.to_dict` by a scan's worker), plus its :class:`~screwcli.kinematics.Engine`, built with it, and
+A :class:`Chain` is plain data, made once from a URDF by :mod:`screwcli.model.loader` (or rebuilt from
+:meth:`Chain.to_dict` by a scan's worker), plus its :class:`~screwcli.kinematics.engine.Engine`, built with it, and
 methods over the engine's one call (:meth:`Chain.evaluate`). Every array it exposes is read-only. Conventions
 (docs/conventions.md): twists are ``(v, omega)`` in the base frame at home; ``q`` are the chain's variables in
 radians and metres, base to tip.
@@ -301,7 +301,7 @@ class Chain:
             links: also the poses of every link on the chain (``links``), ``(..., L, 4, 4)``.
 
         Returns:
-            :class:`~screwcli.kinematics.Kinematics`: ``pose`` ``(..., 4, 4)`` always; ``jacobian`` ``(..., 6, n)``
+            :class:`~screwcli.Kinematics`: ``pose`` ``(..., 4, 4)`` always; ``jacobian`` ``(..., 6, n)``
             with one column per variable (a mimic joint's column adds to its master's, scaled by the multiplier).
         """
         r = self.engine.evaluate(self.expand(q), jacobian, twists=twists, lines=lines, links=links)
@@ -336,7 +336,7 @@ class Chain:
     def resolved_rates(self, q, V, frame: str = "spatial", *, threshold: float = 1e-3, damping: float | None = None):
         """Joint velocities that give the twist ``V`` (in ``frame``) at ``q``: ``theta_dot = J^-1 V``, made safe.
 
-        See :func:`screwcli.kinematics.resolved_rates` for when it is exact, least squares or damped.
+        See :func:`screwcli.kinematics.engine.resolved_rates` for when it is exact, least squares or damped.
         """
         return resolved_rates(self.jacobian(q, frame), V, threshold=threshold, damping=damping)
 
@@ -345,8 +345,8 @@ class Chain:
            max_iter: int = MAX_ITER, position_only: bool = False, limits: bool = True) -> IKResult:
         """Inverse kinematics: one answer per target, ``(..., 4, 4) -> IKResult`` with ``q (..., n)``.
 
-        ``method="numeric"`` is damped Newton on the body twist with restarts (:func:`screwcli.ik.solve`, which
-        takes ``options``); ``"analytic"`` the closed form (:meth:`ik_all`), the valid solution nearest ``q0``
+        ``method="numeric"`` is damped Newton on the body twist with restarts (:func:`screwcli.kinematics.ik.solve`,
+        which takes ``options``); ``"analytic"`` the closed form (:meth:`ik_all`), the valid solution nearest ``q0``
         (default: the middle of each joint's range); ``"auto"`` the closed form where the chain decomposes and
         the numeric solver otherwise, and for the targets the closed form does not reach within the limits.
         ``lock`` (closed form only) holds joints at values: ``{"panda_joint7": 0.3}``.
@@ -498,7 +498,7 @@ class Chain:
             unique: one representative per branch; otherwise a revolute joint whose range spans more than a turn
                 gives every angle within it that reaches the pose (the UR5's +-2 pi: up to 2^6 per branch).
             limits: a solution outside the joint limits is not valid (False: every solution, in ``(-pi, pi]``).
-            tol: the residual a solution must reach, as :func:`screwcli.ik.solve`'s (default 1e-9).
+            tol: the residual a solution must reach, as :func:`screwcli.kinematics.ik.solve`'s (default 1e-9).
             decomposition_tol: how far from ideal the axes may be (radians; times the chain's size, metres).
 
         Raises:

@@ -1,4 +1,4 @@
-"""URDF -> :class:`~screwcli.chain.Chain`: a strict, safe parser, then twists and g_st(0).
+"""URDF -> :class:`~screwcli.Chain`: a strict, safe parser, then twists and g_st(0).
 
 Strict where safety or kinematics need it, tolerant everywhere else (the README's "Reading URDFs safely"):
 
@@ -7,7 +7,7 @@ Strict where safety or kinematics need it, tolerant everywhere else (the README'
   and Pinocchio read is read too: any ``version`` in the declaration, white space before it, namespace
   prefixes nobody declared, a default namespace on ``<robot>``.
 - Only the kinematic elements are read: ``<link name>`` and, in ``<joint>``, its type, parent, child, origin,
-  axis, limit and mimic, every number through :mod:`screwcli.parse`. Geometry, materials, sensors, plugins
+  axis, limit and mimic, every number through :mod:`screwcli.model.parse`. Geometry, materials, sensors, plugins
   and any unknown tag are never looked at, so nothing in them can break loading.
 - A defect in one joint refuses only the chains through it (:attr:`Tree.defects`); what the loader tolerates
   but a person should know is a :class:`Finding` in :attr:`Tree.notes`, reported by ``screw check``.
@@ -904,7 +904,7 @@ def origin_matrix(xyz, rpy) -> np.ndarray:
 
 
 def load(robot, base: str | None = None, tip=None, *, leaves: bool = False):
-    """Load a chain, or one chain per tip (a :class:`~screwcli.multichain.MultiChain`); see :func:`screwcli.load`."""
+    """Load a chain, or one chain per tip (a :class:`~screwcli.MultiChain`); see :func:`screwcli.load`."""
     src = read_source(robot)
     if src.stray_xacro and src.name is None:  # a robot name's file is not the user's to fix: check reports it
         import warnings

@@ -1,4 +1,4 @@
-"""``screw diff A B``: compare the kinematics of two URDFs (parse, call :func:`screwcli.diff.diff`, render).
+"""``screw diff A B``: compare the kinematics of two URDFs (parse, call :func:`screwcli.diff`, render).
 
 Exit 0 when the kinematics are the same, 1 when they differ, 2 on bad input.
 """

@@ -1,6 +1,6 @@
 """``screw draw``: a 3-D picture of the chain at Q, or of a sequence of configurations (parse, call, render).
 
-The picture is computed by :func:`screwcli.scene.scene` and drawn by :mod:`screwcli.cli.render.picture`, which
+The picture is computed by :func:`screwcli.analysis.scene.scene` and drawn by :mod:`screwcli.cli.render.picture`, which
 alone imports matplotlib, and only once the arguments are known to be good.
 """
 

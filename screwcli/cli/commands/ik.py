@@ -1,7 +1,7 @@
 """``screw ik``: joint values that put the tool at a pose, by damped Newton on the body twist, with restarts.
 
 Parse the target (``--position`` with ``--quaternion`` or ``--rpy``, ``--matrix``, or ``--input`` rows), call
-:func:`screwcli.ik.solve` (or :func:`screwcli.ik.distinct` for ``--all``), render
+:func:`screwcli.kinematics.ik.solve` (or :func:`screwcli.kinematics.ik.distinct` for ``--all``), render
 (:mod:`screwcli.cli.render.ik_data`). Exit 0 when every target is solved, 1 when one is not, 2 on bad input.
 """
 

@@ -1,6 +1,6 @@
 """``screw scan``: where a robot is singular or badly conditioned, over many configurations within its limits.
 
-Parse (the options shared with every command), call :func:`screwcli.scan.scan`, hand the report to the
+Parse (the options shared with every command), call :func:`screwcli.scan`, hand the report to the
 renderer of the chosen format (:mod:`screwcli.cli.render`).
 """
 
@@ -178,7 +178,8 @@ def _held_within_limits(chain, p, given, deg: bool) -> dict[str, float]:
 
 def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> None:
     """Write ``screw scan --plot``: with exactly two varied joints the map of the measure over a ``grid x grid``
-    grid (:func:`screwcli.gridmap.grid_map`, the other joints at the scan's fixed values), else the histogram."""
+    grid (:func:`screwcli.analysis.gridmap.grid_map`, the other joints at the scan's fixed values), else the
+    histogram."""
     from ..render import picture
 
     kinds = tuple(chain.variable_kinds)

@@ -1,4 +1,4 @@
-"""``screw diff`` output: a :class:`screwcli.diff.DiffReport` as a table, one JSON object, or CSV.
+"""``screw diff`` output: a :class:`screwcli.DiffReport` as a table, one JSON object, or CSV.
 
 JSON keys (the README's): ``a``, ``b`` (the two sources), ``same`` (bool), ``tol``, ``differences`` (a list of
 ``{kind, joint, field, a, b}``), ``pose`` (``{base, tip, joints, samples, seed, max_position_error,

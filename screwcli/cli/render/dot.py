@@ -45,11 +45,11 @@ def _axis(raw) -> str:
 
 
 def to_dot(tree, chain=None) -> str:
-    """DOT text of a URDF tree (:class:`screwcli.loader.Tree`) with ``chain``'s links and joints highlighted.
+    """DOT text of a URDF tree (:class:`screwcli.model.loader.Tree`) with ``chain``'s links and joints highlighted.
 
     Args:
         tree: the checked URDF structure (links, and joints with their type, parent, child and axis).
-        chain: a :class:`~screwcli.chain.Chain` of that URDF, or None to highlight nothing.
+        chain: a :class:`~screwcli.Chain` of that URDF, or None to highlight nothing.
 
     Returns:
         The DOT source, one statement per line: one node per link, one edge per joint.

@@ -4,8 +4,8 @@ The only module that imports matplotlib, and only when a picture is asked for: t
 it. Figures are made with matplotlib's object API and the Agg canvas (no pyplot, no display, no global
 state), so they work on a headless CI machine. ``size`` is in pixels: a PNG is exactly that many, an SVG says
 that size in its ``width``/``height`` (its drawing is in points inside the ``viewBox``). Every function takes
-numbers computed by the library (:mod:`screwcli.scene`, :mod:`screwcli.gridmap`, :mod:`screwcli.scan`) and
-draws them.
+numbers computed by the library (:mod:`screwcli.analysis.scene`, :mod:`screwcli.analysis.gridmap`,
+:mod:`screwcli.analysis.scan`) and draws them.
 """
 
 from __future__ import annotations
@@ -214,7 +214,7 @@ def ellipsoid_surface(e, scale: float, resolution: int = 28):
 @_plain_text
 def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg: bool = False,
          source: str | None = None, meshes=None) -> Figure:
-    """A 3-D drawing of a :class:`screwcli.scene.Scene`: the last configuration in full, earlier ones faint.
+    """A 3-D drawing of a :class:`screwcli.analysis.scene.Scene`: the last configuration in full, earlier ones faint.
 
     Links are segments between successive link origins (``gid="chain"``), revolute axes lines through their
     joint's origin (``gid="axis-<j>"``), prismatic axes arrows, joints labelled with their names at the
@@ -418,7 +418,7 @@ def _axis_label(name: str, kind: str, deg: bool) -> str:
 
 @_plain_text
 def plot_map(m, kinds, *, size=(800, 600), deg: bool = False) -> Figure:
-    """A :class:`screwcli.gridmap.GridMap` as a colour map (``gid="map"``) with a colour bar, the singular set
+    """A :class:`screwcli.analysis.gridmap.GridMap` as a colour map (``gid="map"``) with a colour bar, the singular set
     in a contrasting colour (``gid="singular"``) and the threshold's contour."""
     fig = figure(size)
     ax = fig.add_subplot()
@@ -453,7 +453,7 @@ def plot_map(m, kinds, *, size=(800, 600), deg: bool = False) -> Figure:
 
 @_plain_text
 def plot_histogram(report, kinds, *, size=(800, 600)) -> Figure:
-    """The histogram of a :class:`screwcli.scan.ScanReport`'s chosen measure, the threshold marked."""
+    """The histogram of a :class:`screwcli.ScanReport`'s chosen measure, the threshold marked."""
     fig = figure(size)
     ax = fig.add_subplot()
     h = report.histogram

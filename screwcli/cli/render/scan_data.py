@@ -1,7 +1,7 @@
 """``screw scan`` output, used by the renderers of :mod:`screwcli.cli.render`: the JSON object, the CSV rows
 of the worst configurations (the tables are in :mod:`screwcli.cli.render.scan_table`, which imports rich).
 
-Each takes a :class:`screwcli.scan.ScanReport` and an :class:`Invocation` (how the robot was named on the
+Each takes a :class:`screwcli.ScanReport` and an :class:`Invocation` (how the robot was named on the
 command line, so the worst configurations print as ``screw singular`` commands that reproduce them). JSON and
 CSV numbers carry full double precision and are never nan or inf; ``q`` is in radians and metres.
 """

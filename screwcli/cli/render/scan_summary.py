@@ -14,7 +14,7 @@ PERCENTILES = (1, 5, 50, 95)  # of the chosen measure, in the table (JSON and CS
 
 
 def row(r, source: str) -> dict:
-    """The summary of one :class:`screwcli.scan.ScanReport` of ROBOT ``source``: JSON keys in print order."""
+    """The summary of one :class:`screwcli.ScanReport` of ROBOT ``source``: JSON keys in print order."""
     d = r.distributions[str(r.measure)]
     return {
         "source": source, "robot": r.robot, "base": r.base, "tip": r.tip, "samples": r.samples, "seed": r.seed,
