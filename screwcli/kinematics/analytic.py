@@ -43,8 +43,9 @@ from .._array import as_array
 from ..errors import ScrewError
 from ..lie import se3
 from .engine import Engine
-from .subproblems import TOL as SUB_TOL
-from .subproblems import _angle, _rotate, _subproblem1, _subproblem2, _subproblem3, _subproblem4, wrap_angle
+from .ik import _step as ik_step
+from .ik import body_error as ik_body_error
+from .subproblems import wrap_angle
 
 __all__ = ["DECOMPOSITION_TOL", "Decomposition", "Family", "NoClosedForm", "Solutions", "chain_size", "decompose",
            "ideal", "representatives", "solve"]
@@ -335,117 +336,219 @@ def _labels(names) -> tuple[str, ...]:
 
 
 # ---------------------------------------------------------------------------------------------- the closed forms
-def _apply(g, x):
-    return np.einsum("...ij,...j->...i", g[..., :3, :3], x) + g[..., :3, 3]
+# Batch-last throughout: a vector is ``(3, ...)`` with the targets on the last axis and the branches before it,
+# so every numpy call runs over long contiguous rows; a vector of the chain (an axis, a point) is ``(3,)``, and
+# its dot and cross products with a batch are a small matrix product (np.tensordot).
+def _skew(w) -> np.ndarray:
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def _col(v, x):
+    """The chain's vector ``v (3,)`` shaped to broadcast against the batch vector ``x (3, ...)``."""
+    return np.reshape(v, (3,) + (1,) * (np.ndim(x) - 1))
+
+
+def _dot(a, b):
+    """``a . b`` of two batch vectors ``(3, ...)``."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _norm(x):
+    return np.sqrt(_dot(x, x))
+
+
+def _rotate(w, c, s, x):
+    """``exp(hat(omega) theta) x`` (Rodrigues) for the axis ``omega (3,)``, ``cos``, ``sin`` of ``theta`` (broadcasting
+    against ``x[0]``) and ``x``: a batch vector ``(3, ...)`` or the chain's ``(3,)`` (then ``(3,) + theta's shape``)."""
+    if np.ndim(x) == 1:
+        along = np.dot(w, x) * w
+        return (np.multiply.outer(x - along, c) + np.multiply.outer(np.cross(w, x), s)
+                + along.reshape((3,) + (1,) * np.ndim(c)))
+    wx = np.tensordot(w, x, 1)
+    return x * c + np.tensordot(_skew(w), x, 1) * s + _col(w, x) * (wx * (1.0 - c))
 
 
 def _turn(w, r, theta, x):
-    """``exp(xi theta) x`` for the axis ``(omega, r)``."""
-    return r + _rotate(w, theta, x - r)
+    """``exp(xi theta) x`` for the axis ``(omega, r)``: ``x`` a batch vector or the chain's point."""
+    nd = max(np.ndim(x) - 1, np.ndim(theta))
+    return r.reshape((3,) + (1,) * nd) + _rotate(w, np.cos(theta), np.sin(theta), x - _col(r, x))
 
 
-def _rot(w, theta):
-    """``(..., 3, 3)`` rotations about ``omega`` by ``theta`` (Rodrigues)."""
-    K = np.zeros(np.shape(theta) + (3, 3))
-    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -w[2], w[1], -w[0]
-    K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = w[2], -w[1], w[0]
-    s, c = np.sin(theta)[..., None, None], np.cos(theta)[..., None, None]
-    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+def _plane(w):
+    """``(e1, e2)``: unit vectors with ``e1, e2, omega`` a right-handed frame."""
+    e1 = _perpendicular(w)
+    return np.array([e1, np.cross(w, e1)])
+
+
+def _angle(w, u, v):
+    """The angle about ``omega`` from ``u`` to ``v``, projected on the plane of the axis (the subproblems'
+    ``atan2(omega^T (u' x v'), u'^T v')``, from the coordinates of ``u``, ``v`` in that plane)."""
+    u1, u2 = np.tensordot(_plane(w), u, 1)
+    v1, v2 = np.tensordot(_plane(w), v, 1)
+    return np.arctan2(u1 * v2 - u2 * v1, u1 * v1 + u2 * v2)
+
+
+def _sp4(w, r, h, u, d, axis):
+    """Subproblem 4: both ``theta`` with ``h . exp(xi theta) p = d``, ``u = p - r``, stacked at ``axis``."""
+    hw = float(np.dot(h, w))
+    A = np.tensordot(h - hw * w, u, 1)
+    B = np.tensordot(np.cross(h, w), u, 1)  # h . (omega x u)
+    C = d - np.dot(h, r) - hw * np.tensordot(w, u, 1)
+    return _cosine_pair(A, B, C, axis)
+
+
+def _cosine_pair(A, B, C, axis):
+    """Both ``theta`` with ``A cos theta + B sin theta = C`` (the least-squares one twice where none; 0 where
+    ``A = B = 0``), stacked at ``axis``."""
+    rho = np.hypot(A, B)
+    phi = np.arccos(np.clip(C / np.where(rho > 0, rho, 1.0), -1.0, 1.0))
+    base = np.arctan2(B, A)
+    return np.stack(np.broadcast_arrays(np.where(rho > 0, base + phi, 0.0), np.where(rho > 0, base - phi, 0.0)),
+                    axis)
+
+
+def _sp3(w, u, v, delta, axis):
+    """Subproblem 3: both ``theta`` with ``|v - exp(hat(omega) theta) u| = delta`` (``u``, ``v`` from the axis's
+    point), stacked at ``axis``."""
+    u1, u2 = np.tensordot(_plane(w), u, 1)
+    v1, v2 = np.tensordot(_plane(w), v, 1)
+    theta0 = np.arctan2(u1 * v2 - u2 * v1, u1 * v1 + u2 * v2)
+    height = np.abs(np.tensordot(w, u, 1) - np.tensordot(w, v, 1))
+    d1 = np.sqrt(np.maximum((delta - height) * (delta + height), 0.0))
+    a, b = np.hypot(u1, u2), np.hypot(v1, v2)
+    ab = a * b
+    gap = np.abs(a - b)  # the cosine rule in half-angle form, exact for small angles (as subproblem 3)
+    half = np.sqrt(np.maximum((d1 - gap) * (d1 + gap), 0.0) / np.where(ab > 0, 4.0 * ab, 1.0))
+    phi = np.where(ab > 0, 2.0 * np.arcsin(np.minimum(half, 1.0)), 0.0)
+    return np.stack(np.broadcast_arrays(theta0 + phi, theta0 - phi), axis)
+
+
+def _sp2(w1, w2, u, v, axis):
+    """Subproblem 2 for axes through one point: both ``(theta1, theta2)`` with ``exp(w1 theta1) exp(w2 theta2) u
+    = v``, each stacked at ``axis``."""
+    w12 = float(np.dot(w1, w2))
+    along = np.tensordot(w2, u, 1)
+    A = np.tensordot(w1, u, 1) - along * w12
+    B = np.tensordot(np.cross(w1, w2), u, 1)  # w1 . (w2 x u)
+    C = np.tensordot(w1, v, 1) - along * w12
+    t2 = _cosine_pair(A, B, C, axis)
+    x = np.expand_dims(u, axis + 1) if np.ndim(u) > 1 else u
+    c = _rotate(w2, np.cos(t2), np.sin(t2), x)
+    t1 = _angle(w1, c, np.expand_dims(v, axis + 1))
+    return t1, t2
+
+
+def _targets(T, g0, x):
+    """``(R (3, 3, N), y (3, N))``: the targets' rotations and ``T g0^-1 x`` (where the point ``x`` of the tool at
+    home goes), batch-last."""
+    R = np.ascontiguousarray(np.transpose(T[:, :3, :3], (1, 2, 0)))
+    G = se3.inverse(g0, check=False)
+    a = G[:3, :3] @ x + G[:3, 3]
+    y = R[:, 0] * a[0] + R[:, 1] * a[1] + R[:, 2] * a[2] + T[:, :3, 3].T
+    return R, y
+
+
+def _times(R, x):
+    """``R x`` for rotations ``R (3, 3, N)`` and a batch vector ``x (3, ..., N)`` or the chain's ``(3,)``."""
+    Rx = R.reshape((3, 3) + (1,) * max(0, np.ndim(x) - 2) + R.shape[-1:])
+    return Rx[:, 0] * x[0] + Rx[:, 1] * x[1] + Rx[:, 2] * x[2]
+
+
+def _times_t(R, x):
+    """``R^T x`` for rotations ``R (3, 3, N)`` and a batch vector ``x (3, ..., N)``."""
+    return np.stack([R[0, j] * x[0] + R[1, j] * x[1] + R[2, j] * x[2] for j in range(3)])
 
 
 def _position_3r(kind, w, r, c, y):
-    """``theta_1..3 (N, 4, 3)`` that put the point ``c`` at ``y (N, 3)`` (4 = two choices by two)."""
-    N = len(y)
-    th = np.zeros((N, 2, 2, 3))
+    """``theta_1..3 (3, 4, N)`` that put the point ``c`` at ``y (3, N)`` (4 = two choices by two)."""
+    N = y.shape[-1]
+    th = np.empty((3, 2, 2, N))
     if kind == "wrist-parallel":  # h2 . exp(-xi1 t1) y = h2 . c  (axes 2, 3 keep heights along h2)
-        s4 = _subproblem4(w[0], r[0], w[1], y - r[0], np.dot(w[1], c), SUB_TOL)
-        t1 = -s4.theta  # (N, 2)
-        z = _turn(w[0], r[0], -t1, y[:, None, :])  # (N, 2, 3)  = exp(xi2 t2) exp(xi3 t3) c
-        delta = np.linalg.norm(z - r[1], axis=-1)
-        s3 = _subproblem3(w[2], c - r[2], r[1] - r[2], delta, SUB_TOL)  # (N, 2, 2): |exp(xi3 t3) c - r2| = |z - r2|
-        t3 = s3.theta
-        e3c = _turn(w[2], r[2], t3, c)  # (N, 2, 2, 3)
-        t2 = _angle(w[1], e3c - r[1], z[:, :, None, :] - r[1])
-        th[..., 0] = t1[:, :, None]
-        th[..., 1] = t2
-        th[..., 2] = t3
+        t1 = -_sp4(w[0], r[0], w[1], y - r[0][:, None], np.dot(w[1], c), 0)  # (2, N)
+        z = _turn(w[0], r[0], -t1, y[:, None])  # (3, 2, N) = exp(xi2 t2) exp(xi3 t3) c
+        t3 = _sp3(w[2], c - r[2], r[1] - r[2], _norm(z - r[1][:, None, None]), 1)  # (2, 2, N)
+        e3c = _turn(w[2], r[2], t3, c)  # (3, 2, 2, N)
+        t2 = _angle(w[1], e3c - r[1][:, None, None, None], (z - r[1][:, None, None])[:, :, None])
+        th[0], th[1], th[2] = t1[:, None], t2, t3
     elif kind == "wrist-shoulder":  # axes 1, 2 meet at s: |exp(xi3 t3) c - s| = |y - s|, then subproblem 2
         s = r[0]
-        s3 = _subproblem3(w[2], c - r[2], s - r[2], np.linalg.norm(y - s, axis=-1), SUB_TOL)  # (N, 2)
-        e3c = _turn(w[2], r[2], s3.theta, c)  # (N, 2, 3)
-        s2 = _subproblem2(w[0], w[1], e3c - s, (y - s)[:, None, :], SUB_TOL)  # (N, 2, 2)
-        th[..., 0] = s2.theta1
-        th[..., 1] = s2.theta2
-        th[..., 2] = s3.theta[:, :, None]
+        t3 = _sp3(w[2], c - r[2], s - r[2], _norm(y - s[:, None]), 0)  # (2, N)
+        e3c = _turn(w[2], r[2], t3, c)  # (3, 2, N)
+        t1, t2 = _sp2(w[0], w[1], e3c - s[:, None, None], (y - s[:, None])[:, None], 1)  # (2, 2, N)
+        th[0], th[1], th[2] = t1, t2, t3[:, None]
     else:  # "wrist-elbow": axes 2, 3 meet at s: |y - exp(xi1 t1) s| = |c - s|, then subproblem 2
         s = r[1]
-        s3 = _subproblem3(w[0], s - r[0], y - r[0], np.full(N, np.linalg.norm(c - s)), SUB_TOL)  # (N, 2)
-        z = _turn(w[0], r[0], -s3.theta, y[:, None, :])  # (N, 2, 3)
-        s2 = _subproblem2(w[1], w[2], c - s, z - s, SUB_TOL)  # (N, 2, 2)
-        th[..., 0] = s3.theta[:, :, None]
-        th[..., 1] = s2.theta1
-        th[..., 2] = s2.theta2
-    return th.reshape(N, 4, 3)
+        t1 = _sp3(w[0], s - r[0], y - r[0][:, None], np.full(N, np.linalg.norm(c - s)), 0)  # (2, N)
+        z = _turn(w[0], r[0], -t1, y[:, None])  # (3, 2, N)
+        t2, t3 = _sp2(w[1], w[2], c - s, z - s[:, None, None], 1)  # (2, 2, N)
+        th[0], th[1], th[2] = t1[:, None], t2, t3
+    return th.reshape(3, 4, N)
+
+
+def _undo(w, th, x):
+    """``R_k^T ... R_1^T x`` for the rotations ``R_i`` about ``w[i]`` by ``th[i]``, ``x`` a batch vector."""
+    for wi, ti in zip(w, th, strict=True):
+        x = _rotate(wi, np.cos(ti), -np.sin(ti), x)
+    return x
 
 
 def _spherical_wrist(d: Decomposition, T):
-    """``theta (N, 8, 6)`` on the ideal chain with a spherical wrist at joints 4-6."""
+    """``theta (6, 8, N)`` on the ideal chain with a spherical wrist at joints 4-6."""
     L = d.ideal
     w, r, g0 = L.w, L.r, L.home
     N = len(T)
-    c = r[3]
-    y = _apply(T @ se3.inverse(g0), c)
-    th = np.zeros((N, 4, 2, 6))
-    th[:, :, :, :3] = _position_3r(d.kind, w, r, c, y)[:, :, None, :]
-    R123 = _rot(w[0], th[:, :, 0, 0]) @ _rot(w[1], th[:, :, 0, 1]) @ _rot(w[2], th[:, :, 0, 2])  # (N, 4, 3, 3)
-    M = np.swapaxes(R123, -1, -2) @ (T[:, None, :3, :3] @ g0[:3, :3].T)  # R4 R5 R6
-    s2 = _subproblem2(w[3], w[4], w[5], np.einsum("...ij,j->...i", M, w[5]), SUB_TOL)  # (N, 4, 2)
-    th[..., 3], th[..., 4] = s2.theta1, s2.theta2
+    R, y = _targets(T, g0, r[3])
+    th = np.empty((6, 4, 2, N))
+    p = _position_3r(d.kind, w, r, r[3], y)  # (3, 4, N)
+    th[:3] = p[:, :, None]
+    # the wrist's rotation M = R4 R5 R6 = (R1 R2 R3)^T R_T R0^T; subproblem 2 for M w6, then 1 for M v
+    R0 = g0[:3, :3]
     v = _perpendicular(w[5])
-    R45 = _rot(w[3], s2.theta1) @ _rot(w[4], s2.theta2)
-    target = np.einsum("...ji,...jk,k->...i", R45, M[:, :, None], v)  # R5^T R4^T M v
-    th[..., 5] = _subproblem1(w[5], v, target, SUB_TOL).theta
-    return th.reshape(N, 8, 6)
+    Mw, Mv = (_undo(w[:3], p, _times(R, R0.T @ x)[:, None]) for x in (w[5], v))
+    t4, t5 = _sp2(w[3], w[4], w[5], Mw, 1)  # (4, 2, N)
+    th[3], th[4] = t4, t5
+    target = _undo(w[3:5], (t4, t5), Mv[:, :, None])  # R5^T R4^T M v
+    th[5] = _angle(w[5], v, target)
+    return th.reshape(6, 8, N)
 
 
 def _three_parallel(d: Decomposition, T):
-    """``theta (N, 8, 6)`` on the ideal chain with axes 2, 3, 4 parallel and 5, 6 meeting."""
+    """``theta (6, 8, N)`` on the ideal chain with axes 2, 3, 4 parallel and 5, 6 meeting."""
     L = d.ideal
     w, r, g0 = L.w, L.r, L.home
     N = len(T)
     h = w[1]
     x = r[4]  # where axes 5 and 6 meet
-    y = _apply(T @ se3.inverse(g0), x)  # = exp(xi1 t1) ... exp(xi4 t4) x
-    s4 = _subproblem4(w[0], r[0], h, y - r[0], np.dot(h, x), SUB_TOL)
-    t1 = -s4.theta  # (N, 2): h . exp(-xi1 t1) y = h . x
-    Rd = T[:, :3, :3] @ g0[:3, :3].T  # R1 .. R6
-    A = np.swapaxes(_rot(w[0], t1), -1, -2) @ Rd[:, None]  # R1^T Rd = R(h, t234) R5 R6,  (N, 2, 3, 3)
+    R, y = _targets(T, g0, x)  # y = exp(xi1 t1) ... exp(xi4 t4) x
+    u = y - r[0][:, None]
+    t1 = -_sp4(w[0], r[0], h, u, np.dot(h, x), 0)  # (2, N): h . exp(-xi1 t1) y = h . x
+    c1, s1 = np.cos(t1), np.sin(t1)
+    R0 = g0[:3, :3]
+    # A = R1^T R_T R0^T = R(h, t234) R5 R6;  A^T h = R0 R_T^T R1 h
+    Ath = np.tensordot(R0, _times_t(R, _rotate(w[0], c1, s1, h)), 1)  # (3, 2, N)
     # h . R5 R6 w6 = h . R5 w6 = h . A w6  (subproblem 4 with the axis 5 through the origin)
-    s5 = _subproblem4(w[4], np.zeros(3), h, w[5], np.einsum("i,...ij,j->...", h, A, w[5]), SUB_TOL)
-    t5 = s5.theta  # (N, 2, 2)
+    t5 = _sp4(w[4], np.zeros(3), h, w[5], np.tensordot(w[5], Ath, 1), 1)  # (2, 2, N)
+    c5, s5 = np.cos(t5), np.sin(t5)
     # R6^T R5^T h = A^T h:  R6 (A^T h) = R5^T h
-    Ath = np.einsum("...ji,j->...i", A, h)[:, :, None, :]
-    R5 = _rot(w[4], t5)
-    R5th = np.einsum("...ji,j->...i", R5, h)
-    t6 = _subproblem1(w[5], np.broadcast_to(Ath, R5th.shape), R5th, SUB_TOL).theta
+    t6 = _angle(w[5], Ath[:, :, None], _rotate(w[4], c5, -s5, h))  # (2, 2, N)
     # R(h, t234) = A R6^T R5^T: turn a vector v perpendicular to h
     v = _perpendicular(h)
-    B = A[:, :, None] @ np.swapaxes(_rot(w[5], t6), -1, -2) @ np.swapaxes(R5, -1, -2)
-    t234 = _angle(h, np.broadcast_to(v, B.shape[:-1]), B @ v)
+    Bv = _rotate(w[5], np.cos(t6), -np.sin(t6), _rotate(w[4], c5, -s5, v))  # R6^T R5^T v, (3, 2, 2, N)
+    Bv = _rotate(w[0], c1[:, None], -s1[:, None], _times(R, np.tensordot(R0.T, Bv, 1)))  # A R6^T R5^T v
+    t234 = np.arctan2(np.tensordot(np.cross(h, v), Bv, 1), np.tensordot(v, Bv, 1))  # the angle about h from v
     # exp(xi2 t2) exp(xi3 t3) r4 = exp(-xi1 t1) y - R(h, t234)(x - r4) =: z;  |exp(xi3 t3) r4 - r2| = |z - r2|
-    z1 = _turn(w[0], r[0], -t1, y[:, None, :])  # (N, 2, 3)
-    z = z1[:, :, None, :] - _rotate(h, t234, x - r[3])  # (N, 2, 2, 3): where r4 goes
-    s3 = _subproblem3(w[2], r[3] - r[2], r[1] - r[2], np.linalg.norm(z - r[1], axis=-1), SUB_TOL)  # (N, 2, 2, 2)
-    t3 = s3.theta
-    e3 = _turn(w[2], r[2], t3, r[3])
-    t2 = _angle(h, e3 - r[1], z[:, :, :, None, :] - r[1])
-    t4 = t234[..., None] - t2 - t3
-    th = np.zeros((N, 2, 2, 2, 6))
-    th[..., 0] = t1[:, :, None, None]
-    th[..., 1], th[..., 2], th[..., 3] = t2, t3, t4
-    th[..., 4] = t5[..., None]
-    th[..., 5] = t6[..., None]
-    return th.reshape(N, 8, 6)
+    z1 = r[0][:, None, None] + _rotate(w[0], c1, -s1, u[:, None])  # (3, 2, N)
+    z = z1[:, :, None] - _rotate(h, np.cos(t234), np.sin(t234), x - r[3])  # (3, 2, 2, N): where r4 goes
+    zr = z - r[1][:, None, None, None]
+    t3 = _sp3(w[2], r[3] - r[2], r[1] - r[2], _norm(zr), 2)  # (2, 2, 2, N)
+    e3 = _turn(w[2], r[2], t3, r[3]) - r[1][:, None, None, None, None]
+    t2 = _angle(h, e3, zr[:, :, :, None])
+    th = np.empty((6, 2, 2, 2, N))
+    th[0] = t1[:, None, None]
+    th[1], th[2], th[3] = t2, t3, t234[:, :, None] - t2 - t3
+    th[4] = t5[:, :, None]
+    th[5] = t6[:, :, None]
+    return th.reshape(6, 8, N)
 
 
 def _perpendicular(w) -> np.ndarray:
@@ -453,8 +556,26 @@ def _perpendicular(w) -> np.ndarray:
     return _unit(np.cross(w, a))
 
 
-_SOLVERS = {"wrist-parallel": _spherical_wrist, "wrist-shoulder": _spherical_wrist, "wrist-elbow": _spherical_wrist,
-            "three-parallel": _three_parallel}
+# batch-first solvers, (N, 4, 4) -> (N, K, m), a family's kind to its solver (none here yet), and batch-last ones,
+# (N, 4, 4) -> (m, K, N), preferred where a kind has one
+_SOLVERS: dict = {}
+_SOLVERS_LAST = {"wrist-parallel": _spherical_wrist, "wrist-shoulder": _spherical_wrist,
+                 "wrist-elbow": _spherical_wrist, "three-parallel": _three_parallel}
+
+
+def _ideal_last(d: Decomposition, T) -> np.ndarray:
+    """The closed-form solutions on the ideal chain for targets ``T (N, 4, 4)``, batch-last: ``(m, K, N)``,
+    wrapped to ``(-pi, pi]``, every entry finite."""
+    if d.family.reversed:
+        T = se3.inverse(T, check=False)
+    fast = _SOLVERS_LAST.get(d.kind)
+    if fast is not None:
+        th = fast(d, T)
+    else:  # a solver written batch-first, (N, K, m)
+        th = np.ascontiguousarray(np.transpose(_SOLVERS[d.kind](d, T), (2, 1, 0)))
+    if d.family.reversed:
+        th = th[::-1]
+    return wrap_angle(np.where(np.isfinite(th), th, 0.0))
 
 
 def ideal(d: Decomposition, target) -> np.ndarray:
@@ -464,13 +585,8 @@ def ideal(d: Decomposition, target) -> np.ndarray:
     """
     T = np.asarray(target, dtype=np.float64)
     batch = T.shape[:-2]
-    T = T.reshape(-1, 4, 4)
-    if d.family.reversed:
-        th = _SOLVERS[d.kind](d, se3.inverse(T, check=False))[..., ::-1]
-    else:
-        th = _SOLVERS[d.kind](d, T)
-    th = wrap_angle(np.where(np.isfinite(th), th, 0.0))
-    return th.reshape(batch + th.shape[-2:])
+    th = _ideal_last(d, T.reshape(-1, 4, 4))
+    return np.transpose(th, (2, 1, 0)).reshape(batch + th.shape[1::-1])
 
 
 def solve(d: Decomposition, target, *, tol=None) -> Solutions:
@@ -484,26 +600,100 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
     Returns:
         :class:`Solutions`, ``K`` = ``d.family.solutions``; branch ``k`` is the same sign choice of every
         subproblem for every target, so solution ``k`` of neighbouring targets lies on the same branch.
+
+    Every solution of the ideal chain is checked on the true chain by one batched forward kinematics (and
+    Jacobian, for ``singular``); only those that miss the target by more than the tolerance are polished by
+    Newton steps (:func:`_polish`): on a chain that is ideal to rounding (most URDFs) that is none of the
+    solutions, and on a calibrated one every one.
     """
     T = np.asarray(target, dtype=np.float64)
     batch = T.shape[:-2]
     T = T.reshape(-1, 4, 4)
     tol_p, tol_r = (TOL * d.size, TOL) if tol is None else tol
-    th = ideal(d, T)
-    N, K, m = th.shape
-    flat = th.reshape(N * K, m)
-    TT = np.repeat(T, K, axis=0)
+    th = _ideal_last(d, T)  # (m, K, N)
+    m, K, N = th.shape
+    q = th.reshape(m, K * N).T  # (K N, m), row k N + i: solution k of target i
+    kin = d.true.evaluate(q, "spatial")
+    # the engine fills (4, 4, K N) and (6, m, K N) and returns batch-first views of them: these are those arrays
+    g = np.ascontiguousarray(np.moveaxis(kin.pose, 0, -1)).reshape(4, 4, K, N)
+    J = np.ascontiguousarray(np.moveaxis(kin.jacobian, 0, -1))
+    Tl = np.ascontiguousarray(np.transpose(T, (1, 2, 0)))[:, :, None, :]  # (4, 4, 1, N)
+    perr, rerr = _pose_errors(g, Tl)  # (K, N)
+    perr, rerr = perr.reshape(-1), rerr.reshape(-1)
+    det = _det(J)
     # A slot the ideal chain misses by far more than the chain is off its ideal family has no solution near it
     # (a subproblem without one gave its least-squares angle): it is not polished, and stays invalid.
     off = max(d.family.angle_off, d.family.distance_off / d.size)
     reach = max(1e-3, 1e3 * off)
-    q, perr, rerr, J = _polish(d.true, flat, TT, tol_p, tol_r, (reach * d.size, reach))
+    live = np.flatnonzero(((perr > tol_p) | (rerr > tol_r)) & (perr <= reach * d.size) & (rerr <= reach))
+    theta = np.transpose(th, (2, 1, 0))  # (N, K, m) view
+    if live.size:
+        i, k = live % N, live // N
+        ql, pl, rl, Jl = _polish(d.true, q[live], T[i], tol_p, tol_r, (reach * d.size, reach))
+        theta = np.array(theta)
+        theta[i, k] = wrap_angle(ql)
+        perr[live], rerr[live] = pl, rl
+        det[live] = _det(Jl)
     ok = (perr <= tol_p) & (rerr <= tol_r)
-    det = np.abs(np.linalg.det(J))
     singular = det <= SINGULAR * d.size ** 3
     shape = batch + (K,)
-    return Solutions(wrap_angle(q).reshape(shape + (m,)), ok.reshape(shape), singular.reshape(shape),
-                     perr.reshape(shape), rerr.reshape(shape), d.branch)
+
+    def batch_first(x):  # (K N,) -> (..., K)
+        return np.ascontiguousarray(x.reshape(K, N).T).reshape(shape)
+
+    return Solutions(np.ascontiguousarray(theta).reshape(shape + (m,)), batch_first(ok), batch_first(singular),
+                     batch_first(perr), batch_first(rerr), d.branch)
+
+
+def _pose_errors(g, T):
+    """``(|p_T - p|, the rotation angle of R^T R_T)`` for batch-last poses ``g (4, 4, ...)`` and targets ``T``
+    broadcasting against them: the errors :func:`body_error` measures, without the logarithm."""
+    R, Rt = g[:3, :3], T[:3, :3]
+    E = [[R[0, a] * Rt[0, b] + R[1, a] * Rt[1, b] + R[2, a] * Rt[2, b] for b in range(3)] for a in range(3)]
+    s0, s1, s2 = E[2][1] - E[1][2], E[0][2] - E[2][0], E[1][0] - E[0][1]
+    sin = 0.5 * np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+    cos = 0.5 * (E[0][0] + E[1][1] + E[2][2] - 1.0)
+    d0, d1, d2 = T[0, 3] - g[0, 3], T[1, 3] - g[1, 3], T[2, 3] - g[2, 3]
+    return np.sqrt(d0 * d0 + d1 * d1 + d2 * d2), np.arctan2(sin, cos)
+
+
+def _det(J):
+    """``|det J|`` of batch-last ``J (6, 6, M)`` (the same in the spatial and the body frame: ``det Ad_g = 1``)."""
+    return np.abs(_det6(J) if J.shape[:2] == (6, 6) else np.linalg.det(np.moveaxis(J, -1, 0)))
+
+
+_TRIPLES = [(a, b, c) for a in range(6) for b in range(a + 1, 6) for c in range(b + 1, 6)]
+_PAIRS = sorted({(a, b) for a, b, _ in _TRIPLES})
+_DET_CHUNK = 4096
+
+
+def _det6(J):
+    """``det J`` of batch-last ``J (6, 6, M)``: Laplace's expansion along the three linear rows, the 20 products of
+    a 3 x 3 minor of those rows and its complement in the angular rows (each minor a triple product), a few
+    hundred numpy calls over the batch instead of one LU factorisation per matrix."""
+    M = J.shape[-1]
+    out = np.empty(M)
+    pair = {p: i for i, p in enumerate(_PAIRS)}
+    for s in range(0, M, _DET_CHUNK):
+        e = min(M, s + _DET_CHUNK)
+        minors = []
+        for rows in (J[:3, :, s:e], J[3:, :, s:e]):
+            x, y, z = rows[0], rows[1], rows[2]  # (6, C) each
+            cross = [(y[a] * z[b] - z[a] * y[b], z[a] * x[b] - x[a] * z[b], x[a] * y[b] - y[a] * x[b])
+                     for a, b in _PAIRS]
+            minors.append([cross[pair[(a, b)]][0] * x[c] + cross[pair[(a, b)]][1] * y[c]
+                           + cross[pair[(a, b)]][2] * z[c] for a, b, c in _TRIPLES])
+        top, bottom = minors
+        acc = np.zeros(e - s)
+        for i, S in enumerate(_TRIPLES):
+            rest = tuple(j for j in range(6) if j not in S)
+            term = top[i] * bottom[_TRIPLES.index(rest)]
+            if (sum(S) + 3) % 2:  # the sign of the minor: (-1)^(sum of the 1-based rows and columns)
+                acc -= term
+            else:
+                acc += term
+        out[s:e] = acc
+    return out
 
 
 def body_error(g, T):
@@ -516,36 +706,38 @@ def body_error(g, T):
     return xi * th[:, None], np.linalg.norm(E[:, :3, 3], axis=-1), angle
 
 
+def _kinematics(engine: Engine, q, frame: str):
+    """``(g (4, 4, N), J (6, m, N))`` at ``q (N, m)``, batch-last as the engine fills them."""
+    kin = engine.evaluate(q, frame)
+    return np.ascontiguousarray(np.moveaxis(kin.pose, 0, -1)), np.ascontiguousarray(np.moveaxis(kin.jacobian, 0, -1))
+
+
 def _polish(engine: Engine, q, T, tol_p, tol_r, reach=(np.inf, np.inf)):
-    """Damped Newton steps ``dq = J^T (J J^T + lambda s I)^-1 V_b`` on the true chain from ``q (N, m)``, each
-    target until it is within the tolerance, keeping the best: ``(q, position error, rotation error, J_b at q)``.
+    """Damped Newton steps ``dq = J^T (J J^T + lambda s I)^-1 V_b`` on the true chain from ``q (N, m)`` towards
+    ``T (N, 4, 4)``, each target until it is within the tolerance, keeping the best: ``(q, position error,
+    rotation error, J_b (6, m, N) at q)``.
 
     ``lambda`` starts at ``1e-12`` (Newton's step: from the ideal chain's solution it converges in one or two) and
     grows tenfold after a step that does not lower the error (near a singularity, where Newton's step
     overshoots), shrinking again after one that does; a target stops at ``POLISH_ITER`` steps or when no
     damping up to ``1e2`` helps. Slots farther than ``reach`` (metres, radians) from their target are left as they
-    are."""
-    q = np.array(q)
-    g, J = engine.fk_jacobian(q, "body")
-    e, perr, rerr = body_error(g, T)
-    J = np.array(J)
+    are. The steps are the numeric solver's (:mod:`screwcli.kinematics.ik`), batch-last."""
+    q = np.array(q, dtype=np.float64)
+    Tl = np.ascontiguousarray(np.transpose(T, (1, 2, 0)))
+    g, J = _kinematics(engine, q, "body")
+    e, perr, rerr = ik_body_error(g, Tl)
     lam = np.full(len(q), 1e-12)
     live = np.flatnonzero(((perr > tol_p) | (rerr > tol_r)) & (perr <= reach[0]) & (rerr <= reach[1]))
     for _ in range(POLISH_ITER):
         if live.size == 0:
             break
-        Jl = J[live]
-        A = Jl @ np.swapaxes(Jl, -1, -2)
-        scale = np.trace(A, axis1=-2, axis2=-1) / 6.0
-        x = np.linalg.solve(A + (lam[live] * scale)[:, None, None] * np.eye(6), e[live][..., None])
-        dq = (np.swapaxes(Jl, -1, -2) @ x)[..., 0]
-        dq = np.where(np.isfinite(dq), dq, 0.0)
-        qn = q[live] + dq
-        gn, Jn = engine.fk_jacobian(qn, "body")
-        en, pn, rn = body_error(gn, T[live])
+        qn = q[live] + ik_step(J[..., live], e[:, live], lam[live])
+        gn, Jn = _kinematics(engine, qn, "body")
+        en, pn, rn = ik_body_error(gn, Tl[..., live])
         better = np.maximum(pn / tol_p, rn / tol_r) < np.maximum(perr[live] / tol_p, rerr[live] / tol_r)
         take = live[better]
-        q[take], e[take], J[take], perr[take], rerr[take] = qn[better], en[better], Jn[better], pn[better], rn[better]
+        q[take], perr[take], rerr[take] = qn[better], pn[better], rn[better]
+        e[:, take], J[..., take] = en[:, better], Jn[..., better]
         lam[live] = np.where(better, np.maximum(lam[live] * 0.1, 1e-12), lam[live] * 10.0)
         live = live[((perr[live] > tol_p) | (rerr[live] > tol_r)) & (lam[live] <= 1e2)]
     return q, perr, rerr, J
