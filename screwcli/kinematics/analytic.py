@@ -613,10 +613,8 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
     th = _ideal_last(d, T)  # (m, K, N)
     m, K, N = th.shape
     q = th.reshape(m, K * N).T  # (K N, m), row k N + i: solution k of target i
-    kin = d.true.evaluate(q, "spatial")
-    # the engine fills (4, 4, K N) and (6, m, K N) and returns batch-first views of them: these are those arrays
-    g = np.ascontiguousarray(np.moveaxis(kin.pose, 0, -1)).reshape(4, 4, K, N)
-    J = np.ascontiguousarray(np.moveaxis(kin.jacobian, 0, -1))
+    g, J = _kinematics(d.true, q, "spatial")
+    g = g.reshape(4, 4, K, N)
     Tl = np.ascontiguousarray(np.transpose(T, (1, 2, 0)))[:, :, None, :]  # (4, 4, 1, N)
     perr, rerr = _pose_errors(g, Tl)  # (K, N)
     perr, rerr = perr.reshape(-1), rerr.reshape(-1)
@@ -707,9 +705,10 @@ def body_error(g, T):
 
 
 def _kinematics(engine: Engine, q, frame: str):
-    """``(g (4, 4, N), J (6, m, N))`` at ``q (N, m)``, batch-last as the engine fills them."""
-    kin = engine.evaluate(q, frame)
-    return np.ascontiguousarray(np.moveaxis(kin.pose, 0, -1)), np.ascontiguousarray(np.moveaxis(kin.jacobian, 0, -1))
+    """``(g (4, 4, N), J (6, m, N))`` at ``q (N, m)``, batch-last: the engine fills these and returns batch-first
+    views of them, so no copy is made."""
+    g, J = engine.fk_jacobian(q, frame)
+    return np.ascontiguousarray(np.moveaxis(g, 0, -1)), np.ascontiguousarray(np.moveaxis(J, 0, -1))
 
 
 def _polish(engine: Engine, q, T, tol_p, tol_r, reach=(np.inf, np.inf)):
