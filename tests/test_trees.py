@@ -13,6 +13,7 @@ Adjoints come from Pinocchio's ``SE3.action`` (tests/tree_oracle.py, which tests
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -208,3 +209,25 @@ def test_several_tips_refuse_bad_requests():
     multi = screwcli.load(erd(SOLO), leaves=True)
     with pytest.raises(screwcli.ScrewError, match=r"expected 12 joint values \(FL_HAA, "):
         multi.fk(np.zeros(6))
+
+
+@pytest.mark.parametrize(("value", "why"), [
+    (1e101, "= 1e+101 is beyond ±1e+100 rad, the largest joint value screw takes"),
+    (-1e300, "= -1e+300 is beyond ±1e+100 rad"),
+    (np.inf, "= inf is not a finite number"),
+    (np.nan, "= nan is not a finite number"),
+])
+def test_a_multichain_refuses_the_joint_values_a_chain_refuses(value, why):
+    """MultiChain.check_q takes what Chain.check_q takes: finite values within ±1e100, the one at fault named
+    with its configuration, directly and through every method."""
+    multi = screwcli.load(erd(SOLO), tip=["FL_FOOT", "FR_FOOT"])
+    q = np.zeros((2, multi.n))
+    q[1, 4] = value  # FR_HFE, on the second tip's chain only
+    expected = re.escape(f"configuration [1]: joint 'FR_HFE' {why}")
+    for call in (multi.check_q, multi.fk, multi.jacobian, multi.fk_jacobian):
+        with pytest.raises(screwcli.ScrewError, match=expected):
+            call(q)
+    with pytest.raises(screwcli.ScrewError, match=expected):  # the chain on its own says the same
+        multi["FR_FOOT"].check_q(q[:, multi.columns[1]])
+    q[1, 4] = -1e100  # the bound itself is taken
+    assert multi.check_q(q)[1, 4] == -1e100

@@ -257,26 +257,9 @@ class Chain:
 
     # ------------------------------------------------------------------ configuration handling
     def check_q(self, q) -> np.ndarray:
-        """Return ``q`` as a float array of shape ``(..., n)``, or raise ScrewError naming the expected joints."""
-        try:
-            a = np.asarray(q, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ScrewError(f"q must be numbers, one per joint: {', '.join(self.joint_names)}", param="q") from None
-        if a.ndim == 0 or a.shape[-1] != self.n:
-            got = 0 if a.ndim == 0 else a.shape[-1]
-            names = ", ".join(self.joint_names) if self.joint_names else "(none)"
-            raise ScrewError(f"expected {self.n} joint values ({names}), got {got}", param="q")
-        bad = ~(np.abs(a) <= MAX_MAGNITUDE)  # nan and inf too
-        if bad.any():
-            where = tuple(int(i) for i in np.argwhere(bad)[0])
-            at = f"configuration {list(where[:-1])}: " if len(where) > 1 else ""
-            name, x = self.joint_names[where[-1]], float(a[where])
-            unit = "m" if self.variable_kinds[where[-1]] == "prismatic" else "rad"
-            why = "is not a finite number" if not np.isfinite(x) else (f"is beyond ±{MAX_MAGNITUDE:g} {unit}, the "
-                                                                     "largest joint value screw takes (no robot is "
-                                                                     "that large)")
-            raise ScrewError(f"{at}joint {name!r} = {x:g} {why}", param="q")
-        return a
+        """Return ``q`` as a float array of shape ``(..., n)``, or raise ScrewError naming the expected joints
+        (or the joint, and the configuration, whose value is not finite or beyond ±1e100)."""
+        return check_joint_values(q, self.joint_names, self.variable_kinds)
 
     def expand(self, q) -> np.ndarray:
         """Physical joint values ``theta_j = multiplier_j q[variable_j] + offset_j``: ``(..., n) -> (..., m)``."""
@@ -586,6 +569,35 @@ class Chain:
             root=str(d["root"]),
             all_links=tuple(d["all_links"]),
         )
+
+
+def check_joint_values(q, joint_names: tuple[str, ...], variable_kinds: tuple[str, ...]) -> np.ndarray:
+    """``q`` as a float array ``(..., n)`` for the variables ``joint_names`` (``n`` of them), each finite and
+    within ``±MAX_MAGNITUDE``: what :meth:`Chain.check_q` and :meth:`screwcli.MultiChain.check_q` take.
+
+    Raises:
+        ScrewError: naming the joints expected, or the joint (and configuration) whose value is refused.
+    """
+    n = len(joint_names)
+    try:
+        a = np.asarray(q, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ScrewError(f"q must be numbers, one per joint: {', '.join(joint_names)}", param="q") from None
+    if a.ndim == 0 or a.shape[-1] != n:
+        got = 0 if a.ndim == 0 else a.shape[-1]
+        names = ", ".join(joint_names) if joint_names else "(none)"
+        raise ScrewError(f"expected {n} joint values ({names}), got {got}", param="q")
+    bad = ~(np.abs(a) <= MAX_MAGNITUDE)  # nan and inf too
+    if bad.any():
+        where = tuple(int(i) for i in np.argwhere(bad)[0])
+        at = f"configuration {list(where[:-1])}: " if len(where) > 1 else ""
+        name, x = joint_names[where[-1]], float(a[where])
+        unit = "m" if variable_kinds[where[-1]] == "prismatic" else "rad"
+        why = "is not a finite number" if not np.isfinite(x) else (f"is beyond ±{MAX_MAGNITUDE:g} {unit}, the "
+                                                                 "largest joint value screw takes (no robot is "
+                                                                 "that large)")
+        raise ScrewError(f"{at}joint {name!r} = {x:g} {why}", param="q")
+    return a
 
 
 def _xyz(v) -> tuple[float, float, float]:

@@ -16,7 +16,7 @@ import numpy as np
 
 from .._array import read_only
 from ..errors import ScrewError
-from .chain import Chain, Limits
+from .chain import Chain, Limits, check_joint_values
 
 
 @dataclass(frozen=True)
@@ -128,17 +128,9 @@ class MultiChain:
 
     # ------------------------------------------------------------------ kinematics
     def check_q(self, q) -> np.ndarray:
-        """``q`` as a float array ``(..., n)`` over the union, or ScrewError naming the expected joints."""
-        try:
-            a = np.asarray(q, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ScrewError(f"q must be numbers, one per joint: {', '.join(self.joint_names)}", param="q") from None
-        if a.ndim == 0 or a.shape[-1] != self.n:
-            got = 0 if a.ndim == 0 else a.shape[-1]
-            raise ScrewError(f"expected {self.n} joint values ({', '.join(self.joint_names)}), got {got}", param="q")
-        if not np.all(np.isfinite(a)):
-            raise ScrewError("joint values must be finite (no nan or inf)", param="q")
-        return a
+        """``q`` as a float array ``(..., n)`` over the union, or ScrewError naming the expected joints: what
+        :meth:`Chain.check_q` takes and refuses (the same bound, ±1e100, and messages)."""
+        return check_joint_values(q, self.joint_names, self.variable_kinds)
 
     def split(self, q) -> tuple[np.ndarray, ...]:
         """Each chain's own variables taken from the union's: ``(..., n) -> ((..., n_k), ...)``."""
