@@ -41,3 +41,28 @@ def golden(name: str, text: str) -> None:
         path.write_text(text)
     assert path.exists(), f"no golden file {path}: run with SCREW_UPDATE_GOLDEN=1 and review it"
     assert text == path.read_text(), f"output differs from {path}"
+
+
+# A script that runs ``screw ARGS`` as if Dask were not installed: its import fails, as without screw[dask].
+BLOCK_DASK = """
+import sys
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("dask", "distributed"):
+            raise ImportError(f"No module named {name!r} (blocked by the test)")
+sys.meta_path.insert(0, Block())
+from screwcli.__main__ import main
+sys.argv = ["screw", *sys.argv[1:]]
+main()
+"""
+
+
+def local_cluster(workers: int = 2):
+    """A Dask ``LocalCluster`` of ``workers`` processes of one thread each (the machine has 2 cores), quiet: what a
+    test module's one cluster is (a module-scoped fixture); skips the test where Dask is not installed."""
+    import pytest
+
+    distributed = pytest.importorskip("distributed", reason="the screw[dask] extra (installed with screw[test])")
+    return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                                    silence_logs=40)
+

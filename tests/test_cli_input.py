@@ -105,8 +105,15 @@ def test_batch_limit_warnings_are_capped():
     warn = r.stderr.strip().splitlines()
     assert warn[0] == "screw: warning: <stdin>, line 1: lift = 0.5 m is above its upper limit 0 m"
     assert len(warn) == 6 and warn[-1] == "screw: warning: ... and 3 more values outside their joint limits"
-    fails("fk", "scara", "--input", "-", "--strict-limits", input="0 0 0 0\n0 0 0 0.5\n",
-          match="<stdin>, line 2: lift = 0.5 m is above its upper limit 0 m (--strict-limits)")
+    # --strict-limits: the first value outside its limits is a bad line: the rows above it are written, then the
+    # error (whatever the chunk the rows are read in)
+    strict = run("fk", "scara", "--input", "-", "--strict-limits", "--json", input="0 0 0 0\n0 0 0 0.5\n0 0 0 0\n")
+    assert strict.exit_code == 2 and strict.stdout == run("fk", "scara", "--input", "-", "--json",
+                                                          input="0 0 0 0\n").stdout
+    assert strict.stderr.splitlines() == ["screw: error: <stdin>, line 2: lift = 0.5 m is above its upper limit 0 m "
+                                          "(--strict-limits)"]
+    fails("fk", "scara", "--input", "-", "--strict-limits", input="0 0 0 0.5\n0 0 0 0\n",
+          match="<stdin>, line 1: lift = 0.5 m is above its upper limit 0 m (--strict-limits)")
 
 
 @pytest.mark.parametrize(

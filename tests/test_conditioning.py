@@ -189,3 +189,17 @@ def test_entries_at_the_ends_of_the_float_range():
     ref = np.array([scipy.linalg.svdvals(x) for x in tiny * 1e10])
     assert np.all(np.abs(c.sigma_max - ref[:, 0]) <= LAPACK * EPS * ref[:, 0])
     assert math.isfinite(float(c.inverse_condition.max()))
+
+
+@pytest.mark.parametrize("shape", [(6, 7), (6, 6), (3, 3), (2, 6)])
+def test_a_matrix_has_the_same_measures_in_any_batch(shape):
+    """Bit for bit: a Jacobian alone, among others, or alone at the end of the last chunk (the engine's chunks of
+    CHUNK), as ``--input`` lines on a cluster are computed (a lone matrix once came out otherwise in the last bits)."""
+    from screwcli.constants import CHUNK
+
+    J = RNG.normal(size=(CHUNK + 3,) + shape)
+    whole = conditioning(J)
+    for part in (slice(0, 1), slice(5, 6), slice(2, 9), slice(1, CHUNK + 2), slice(0, CHUNK + 1)):
+        got = conditioning(J[part])
+        for name in ("rank", "sigma_max", "sigma_min", "inverse_condition", "yoshikawa"):
+            assert np.array_equal(getattr(got, name), getattr(whole, name)[part]), (part, name)

@@ -16,6 +16,7 @@ import sys
 
 import pytest
 from conftest import REPO, erd
+from helpers import BLOCK_DASK, local_cluster
 
 import screwcli
 from screwcli.analysis import scan as module
@@ -35,8 +36,7 @@ def text(report) -> str:
 
 @pytest.fixture(scope="module")
 def cluster():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  silence_logs=40) as c:
+    with local_cluster(2) as c:
         yield c
 
 
@@ -183,19 +183,6 @@ def test_screw_scan_summary_rows_are_each_robots_scan(cluster):
     assert table.exit_code == 0
     assert [line.split()[0] for line in table.stdout.splitlines() if line.startswith(("ur5", "panda"))] == \
         ["ur5", "panda"]
-
-
-BLOCK_DASK = """
-import sys
-class Block:
-    def find_spec(self, name, path=None, target=None):
-        if name.split(".")[0] in ("dask", "distributed"):
-            raise ImportError(f"No module named {name!r} (blocked by the test)")
-sys.meta_path.insert(0, Block())
-from screwcli.__main__ import main
-sys.argv = ["screw", *sys.argv[1:]]
-main()
-"""
 
 
 @pytest.mark.parametrize("args", [["scan", "planar_2r", "-n", "100", "--dask", "local:2"],

@@ -22,11 +22,11 @@ INSTALL = "pip install 'screw[dask]' (or pip install 'dask[distributed]')"
 CONNECT_SECONDS = 10
 
 
-def dask_option(f):
+def dask_option(f, help: str | None = None):
     return click.option(
         "--dask", "dask_address", metavar="ADDRESS|local:N",
-        help=f"Run on a Dask cluster: a scheduler's address, or local:N for N worker processes here "
-             f"(default ${ENV}; 'off' runs here). The same answer as without it. Needs screw[dask].")(f)
+        help=(help or "Run on a Dask cluster: a scheduler's address, or local:N for N worker processes here "
+                      f"(default ${ENV}; 'off' runs here). The same answer as without it.") + " Needs screw[dask].")(f)
 
 
 def address(option: str | None) -> str | None:

@@ -13,7 +13,7 @@ bytes, so ``--input /dev/zero`` ends with an error at line 1 instead of filling 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Generator
 from typing import NamedTuple
 
 import numpy as np
@@ -164,7 +164,8 @@ class Rows(NamedTuple):
     start: int  # index of the first configuration of the chunk in the whole input
 
 
-def read_rows(stream, label: str, chain, deg: bool, chunk: int | None = None, progress=None) -> Iterator[Rows]:
+def read_rows(stream, label: str, chain, deg: bool, chunk: int | None = None, progress=None, *, first_line: int = 0,
+              reading: Reading | None = None, part: bool = False) -> Generator[Rows, None, None]:
     """Configurations from a stream, ``chunk`` at a time.
 
     One configuration per line, values separated by commas or whitespace; blank lines and lines starting
@@ -180,18 +181,22 @@ def read_rows(stream, label: str, chain, deg: bool, chunk: int | None = None, pr
         deg: revolute values are in degrees.
         chunk: rows per yielded chunk (default ``CHUNK``).
         progress: optional callable, given the number of bytes (characters, for text) consumed after each chunk.
+        first_line: the number of the line before the stream's first (a part of a file, ``--dask``).
+        reading: what the file's first row decided (:class:`Reading`), for a part that starts after it; the
+            caller's own ``Reading`` is filled in (and can be read after) when the stream holds that row.
+        part: the stream is a part of a file (:mod:`screwcli.cli.spread`): no rows in it is not an error.
     """
     chunk = CHUNK if chunk is None else chunk
     scale = unit_scale(chain, deg)
     width = chain.n
-    state = _Reading(chain, deg, label)
+    state = Reading(chain, deg, label) if reading is None else reading
     buf: list[list[float]] = []
     lines: list[int] = []
     total = 0
     consumed = 0
     failure = None
     readline = stream.readline
-    lineno = 0
+    lineno = first_line
     while True:
         try:
             raw = readline(MAX_LINE + 1)
@@ -210,7 +215,7 @@ def read_rows(stream, label: str, chain, deg: bool, chunk: int | None = None, pr
             if not text or text[0] == "#":
                 continue
             if state.sep is False:
-                state.start(text, lineno)
+                state.start(text, lineno, consumed - len(raw))
                 if state.order is not None:
                     continue
             fields = state.split(text)
@@ -242,7 +247,7 @@ def read_rows(stream, label: str, chain, deg: bool, chunk: int | None = None, pr
         raise failure
     if progress is not None:
         progress(consumed)
-    if total == 0:
+    if total == 0 and not part:
         raise ScrewError(f"{label}: no configurations found; write one per line, e.g. {' '.join(['0'] * chain.n)}")
 
 
@@ -264,16 +269,28 @@ def _decode(raw, lineno: int, label: str) -> str:
     return raw.strip()
 
 
-class _Reading:
-    """What the first row of an --input file decides: the separator and, with a header, the column order."""
+class Reading:
+    """What the first row of an --input file decides: the separator and, with a header, the column order.
+
+    ``offset`` is where that row starts in the stream (bytes, or characters of a text stream), None before it.
+    :meth:`decided` makes one for a part of the file that starts after that row (``--dask``).
+    """
 
     def __init__(self, chain, deg: bool, label: str):
         self.chain, self.label = chain, label
         self.radians, self.deg = _radians(chain, deg), deg
         self.sep: str | None | bool = False  # False: not decided yet
         self.order: list[int] | None = None  # column -> variable, from a header
+        self.offset: int | None = None
 
-    def start(self, text: str, lineno: int) -> None:
+    @classmethod
+    def decided(cls, chain, deg: bool, label: str, sep: str | None, order: list[int] | None) -> Reading:
+        r = cls(chain, deg, label)
+        r.sep, r.order = sep, order
+        return r
+
+    def start(self, text: str, lineno: int, offset: int | None = None) -> None:
+        self.offset = offset
         self.sep = "," if "," in text else None
         fields = self.split(text)
         if not all(is_expression(f.removesuffix(DEGREE)) for f in fields):

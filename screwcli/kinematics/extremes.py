@@ -33,6 +33,9 @@ def bidiagonal(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         matrix with the singular values of each ``A`` (signs are irrelevant).
     """
     M, k, C = A.shape
+    if C == 1:  # a lone matrix as one of two: einsum sums its products in another order (the last bits differ),
+        d, e = bidiagonal(np.concatenate([A, A], axis=2))  # and a matrix's answer must not depend on its batch
+        return d[:, :1], e[:, :1]
     d = np.empty((k, C))
     e = np.empty((max(k - 1, 0), C))
     for j in range(k):

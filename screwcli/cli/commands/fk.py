@@ -7,6 +7,7 @@ import click
 from .. import results
 from ..driver import run
 from ..options import ScrewCommand, debug_option, output_options, q_options, robot_argument, tips_options
+from ..spread import cluster_options
 
 
 @click.command(cls=ScrewCommand)
@@ -14,6 +15,7 @@ from ..options import ScrewCommand, debug_option, output_options, q_options, rob
 @q_options
 @tips_options
 @output_options
+@cluster_options
 @debug_option
 def fk(**kw):
     """Forward kinematics: the tool pose g_st(q).

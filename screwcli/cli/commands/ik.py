@@ -8,6 +8,8 @@ Parse the target (``--position`` with ``--quaternion`` or ``--rpy``, ``--matrix`
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
+from typing import Any
 
 import click
 import numpy as np
@@ -19,12 +21,13 @@ from ...kinematics import ik as library
 from ...kinematics.analytic import DECOMPOSITION_TOL, NoClosedForm
 from ...model.chain import METHODS, IKAnswer
 from ...model.parse import fields, number
-from .. import configs, render
-from ..driver import open_input
+from .. import configs, render, spread
+from ..driver import cluster_for, description, in_cluster, open_input
 from ..messages import warn
 from ..options import chain_options, debug_option, output_format, output_options_for, robot_argument
 from ..progress import Progress
 from ..results import Solved
+from ..spread import cluster_options
 from ..values import MOST_SEED, Count, Real
 
 COUNTS = {7: "x y z qw qx qy qz", 6: "x y z roll pitch yaw", 3: "x y z (with --position-only)", 16: "a 4x4 matrix"}
@@ -84,10 +87,11 @@ def _single_target(position, quaternion, rpy, matrix, position_only, deg):
     return library.pose(position, quaternion_wxyz=quaternion, rpy=angles)
 
 
-def _lines(stream, label: str):
+def _lines(stream, label: str, first_line: int = 0):
     """``(line number, text)`` of each line of a binary (or text) stream, stripped, as UTF-8 (a byte-order mark
-    skipped); a line longer than ``configs.MAX_LINE`` or not UTF-8 is an error naming it."""
-    lineno = 0
+    skipped); a line longer than ``configs.MAX_LINE`` or not UTF-8 is an error naming it. ``first_line``: the
+    number of the line before the stream's first (a range of a file, ``--dask``)."""
+    lineno = first_line
     while True:
         try:
             raw = stream.readline(configs.MAX_LINE + 1)
@@ -113,8 +117,8 @@ def _lines(stream, label: str):
         yield lineno, len(raw), raw.strip().lstrip("\ufeff")
 
 
-def _rows(stream, label: str, position_only: bool, deg: bool, progress):
-    """Targets from an ``--input`` stream, ``CHUNK`` at a time: ``(targets, line numbers)``.
+def _rows(stream, label: str, position_only: bool, deg: bool, progress, first_line: int = 0, chunk: int = CHUNK):
+    """Targets from an ``--input`` stream, ``chunk`` at a time: ``(targets, line numbers)``.
 
     Each line holds 7 numbers (``x y z qw qx qy qz``), 6 (``x y z roll pitch yaw``, URDF's convention), 3 (with
     ``--position-only``) or 16 (a matrix, row-major), separated by commas or white space; blank lines and lines
@@ -127,13 +131,13 @@ def _rows(stream, label: str, position_only: bool, deg: bool, progress):
     consumed = 0
     failure = None
     try:
-        for lineno, size, text in _lines(stream, label):
+        for lineno, size, text in _lines(stream, label, first_line):
             consumed += size
             if not text or text.startswith("#"):
                 continue
             rows.append(_target(text, label, lineno, allowed, position_only, deg))
             lines.append(lineno)
-            if len(rows) >= CHUNK:
+            if len(rows) >= chunk:
                 yield np.array(rows), lines
                 rows, lines = [], []
                 progress(consumed)
@@ -207,9 +211,11 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
               help="How far from meeting or parallel the axes may be for the closed form: T rad, T * size m.")
 @chain_options
 @output_options_for("Print JSON: one object per target (per solution with --all) and line.")
+@cluster_options
 @debug_option
 def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
-       method, locks, unique, decomposition_tol, base, tip, as_json, as_csv, precision):
+       method, locks, unique, decomposition_tol, base, tip, as_json, as_csv, precision, dask_address=None,
+       dask_chunk=None, unordered=False):
     """Inverse kinematics: joint values that put the tool at a pose.
 
     Newton-Raphson on the body twist error V_b = log(g_st(q)^-1 g_target) (MLS chapter 3), damped
@@ -239,6 +245,7 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
         target = None
     else:
         target = _single_target(position, quaternion, rpy, matrix, position_only, deg)
+    where = cluster_for(input_file, dask_address, dask_chunk, unordered)
     chain = load(robot, base=base, tip=tip)
     start = None if q0 is None else _q0(chain, q0, deg)
     options = dict(seed=seed, restarts=restarts, tol=tol, position_only=position_only)
@@ -260,18 +267,78 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
         out.render(Solved(np.broadcast_to(target, (len(result.q),) + target.shape), result, (), all_))
         unsolved = int(np.sum(~result.success))
     else:
-        with open_input(input_file) as (stream, label, size), Progress(label, size) as bar:
-            for targets, lines in _rows(stream, label, position_only, deg, bar.update):
-                result = chain.ik_detailed(targets, start, **closed, **options)
-                out.render(Solved(targets, result, tuple(lines), False))
-                unsolved += int(np.sum(~result.success))
-        if out.count == 0:
-            raise ScrewError(f"{label}: no targets found; write one per line, e.g. 0.4 0.1 0.5 1 0 0 0")
+        solving = Solving(description(chain)[0][0], start, closed, options, fmt, precision, deg, position_only,
+                          out.tol, CHUNK if fmt == "table" else 1)
+        if where is not None:
+            tally = [0, 0]
+
+            def add(part):
+                if part.tally is not None:
+                    tally[0] += part.tally[0]
+                    tally[1] += part.tally[1]
+
+            in_cluster(solving, input_file, out, None, *where, said=lambda events, count: None, on_part=add)
+            unsolved, count = tally
+        else:
+            with open_input(input_file) as (stream, label, size), Progress(label, size) as bar:
+                unsolved = solving.solve(chain, out, stream, label, bar.update)
+            count = out.count
+        out.count = count
     out.close()
     if unsolved:
         if out.count > 1:
             warn(f"{unsolved} of {out.count} targets not solved")
         click.get_current_context().exit(1)
+
+
+@dataclass(frozen=True)
+class Solving(spread.Job):
+    """The targets of an ``--input`` stream solved and rendered, chunk by chunk: here, or in the tasks of a
+    ``--dask`` run (the chain as its description)."""
+
+    chain_description: tuple
+    start: object
+    closed: dict
+    options: dict
+    fmt: str
+    precision: int
+    deg: bool
+    position_only: bool
+    tol: object
+    head_rows: int = 1
+
+    def solve(self, chain, out, stream, label: str, progress=None, *, first_line: int = 0, head: bool = False,
+              part: bool = False) -> int:
+        """Solve and render the targets of ``stream``; the number not solved. ``head``: the first chunk only."""
+        unsolved = 0
+        chunks = _rows(stream, label, self.position_only, self.deg, progress or (lambda _: None), first_line,
+                       self.head_rows if head else CHUNK)
+        for targets, lines in chunks:
+            result = chain.ik_detailed(targets, self.start, **self.closed, **self.options)
+            out.render(Solved(targets, result, tuple(lines), False))
+            unsolved += int(np.sum(~result.success))
+            if head:
+                chunks.close()
+                break
+        if out.count == 0 and not part:
+            raise ScrewError(f"{label}: no targets found; write one per line, e.g. 0.4 0.1 0.5 1 0 0 0")
+        return unsolved
+
+    def answer(self, stream, out, look, part, *, label, first_line, reading, state, head) -> None:
+        from ...analysis.scan import _worker_chain
+
+        chain = _worker_chain(self.chain_description)
+        r: Any = render.get(self.fmt, out, precision=self.precision, deg=self.deg, console=look.console(out),
+                            command="ik", chain=chain, position_only=self.position_only, tol=self.tol)
+        r.say = part.notes.append
+        r.resume(state)
+        unsolved = 0
+        try:
+            unsolved = self.solve(chain, r, stream, label, first_line=first_line, head=head, part=not head)
+        finally:
+            part.tally, part.rows = (unsolved, r.count), r.count
+            part.state, part.heading = r.state(), r.heading()
+            part.reading = (None, None, 0)
 
 
 def _locks(chain, locks, deg: bool) -> dict[str, float]:

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import functools
+
 import click
 
 from ...constants import FRAMES
 from .. import results
 from ..driver import run
 from ..options import ScrewCommand, debug_option, output_options, q_options, robot_argument, tips_options
+from ..spread import cluster_options
 
 
 @click.command(cls=ScrewCommand)
@@ -17,6 +20,7 @@ from ..options import ScrewCommand, debug_option, output_options, q_options, rob
               help="spatial (J^s), body (J^b) or hybrid (tool-origin velocity and omega in base axes).")
 @tips_options
 @output_options
+@cluster_options
 @debug_option
 def jacobian(frame, **kw):
     """The 6 x n manipulator Jacobian at Q.
@@ -32,4 +36,4 @@ def jacobian(frame, **kw):
       screw jacobian ur5 0 -1.57 1.2 0 0 0 --frame body
       screw jacobian panda --home --json | jq .jacobian
     """
-    run(lambda chain, batch: results.jacobian(chain, batch, frame), **kw)
+    run(functools.partial(results.jacobian, frame=frame), **kw)  # a function a cluster's workers can unpickle

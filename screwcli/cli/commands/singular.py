@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import click
 import numpy as np
 
@@ -19,6 +21,7 @@ from ..options import (
     tips_options,
     tol_option,
 )
+from ..spread import cluster_options
 
 
 class _Tally:
@@ -34,6 +37,13 @@ class _Tally:
         self.singular += int(np.count_nonzero(res.report.singular))
         self.near += int(np.count_nonzero(res.near))
 
+    def merge(self, other: _Tally) -> None:
+        """Add the counts of another part of the input (a range of the file on a cluster, ``--dask``)."""
+        self.tips |= other.tips
+        self.total += other.total
+        self.singular += other.singular
+        self.near += other.near
+
 
 @click.command(cls=ScrewCommand)
 @robot_argument
@@ -44,6 +54,7 @@ class _Tally:
                  f"and the verdict stays the rank's.")
 @tips_options
 @output_options
+@cluster_options
 @debug_option
 def singular(tol, measure, threshold, **kw):
     """Is the chain singular at Q? Exit 0 if regular, 1 if singular or near-singular.
@@ -65,13 +76,7 @@ def singular(tol, measure, threshold, **kw):
     """
     chosen = Measure.parse(measure)  # refuse a bad measure before loading anything
     tally = _Tally()
-
-    def build(chain, batch):
-        res = results.singular(chain, batch, tol, chosen, threshold)
-        tally.add(res)
-        return res
-
-    run(build, **kw)
+    run(functools.partial(results.singular, tol=tol, measure=chosen, threshold=threshold), tally=tally, **kw)
     if kw["input_file"] is not None:
         limit = results.CLOSE_TO_SINGULAR if threshold is None else threshold
         what = "configurations" if len(tally.tips) < 2 else f"answers ({len(tally.tips)} tips per configuration)"

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from typing import IO
+
+from ..messages import note
 
 
 class Renderer:
@@ -13,6 +16,7 @@ class Renderer:
         self._out = out
         self.precision = precision
         self.deg = deg
+        self.say: Callable[[str], None] = note  # where a note about the output goes (stderr; a task keeps it)
 
     @property
     def out(self) -> IO[str]:
@@ -29,6 +33,19 @@ class Renderer:
 
     def close(self) -> None:
         """Finish the output (tables of a batch are printed here)."""
+
+    # What a batch's first chunk decides (a table's columns, a CSV header written), for the tasks of a ``--dask``
+    # run to render the rest of the file alike (screwcli/cli/spread.py): picklable, and applied before any row.
+    def state(self):
+        """What the rows rendered so far decided for the rows to come (None: nothing)."""
+        return None
+
+    def resume(self, state) -> None:
+        """Render as if the rows that decided ``state`` (:meth:`state`) had been rendered, without their text."""
+
+    def heading(self) -> str:
+        """The text written above the first row of a batch (a table's header, a CSV header line), or ``""``."""
+        return ""
 
     def robots(self, result) -> None:
         raise NotImplementedError

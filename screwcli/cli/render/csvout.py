@@ -66,10 +66,21 @@ class CsvRenderer(Renderer):
     def __init__(self, out=None, **kw):
         super().__init__(out, **kw)
         self._header_done = False
+        self._heading = ""
+
+    def state(self):
+        return self._header_done or None
+
+    def resume(self, state) -> None:
+        self._header_done = bool(state)
+
+    def heading(self) -> str:
+        return self._heading
 
     def _write(self, header, rows) -> None:
         if not self._header_done:
-            self.out.write(line(header))
+            self._heading = line(header)
+            self.out.write(self._heading)
             self._header_done = True
         for row in rows:
             self.out.write(line([cell(x) for x in row]))

@@ -41,15 +41,17 @@ def _unicode(encoding: str) -> bool:
         return False
 
 
-def _ascii() -> bool:
-    """Whether names must be ``\\u`` escapes: standard output's encoding cannot write all of Unicode (latin-1,
-    ascii). Then the JSON is ASCII and still the same data; in UTF-8 names are written as they are."""
-    return not _unicode(getattr(sys.stdout, "encoding", None) or "utf-8")
+def _ascii(stream=None) -> bool:
+    """Whether names must be ``\\u`` escapes: the encoding of ``stream`` (default: standard output) cannot write
+    all of Unicode (latin-1, ascii). Then the JSON is ASCII and still the same data; in UTF-8 names are written as
+    they are."""
+    return not _unicode(getattr(sys.stdout if stream is None else stream, "encoding", None) or "utf-8")
 
 
-def dumps(obj) -> str:
-    """One line of JSON; non-finite floats become null (the fast path assumes there are none)."""
-    ascii_only = _ascii()
+def dumps(obj, stream=None) -> str:
+    """One line of JSON for ``stream`` (default: standard output); non-finite floats become null (the fast path
+    assumes there are none)."""
+    ascii_only = _ascii(stream)
     try:
         return json.dumps(obj, allow_nan=False, default=_plain, ensure_ascii=ascii_only)
     except ValueError:
@@ -58,7 +60,8 @@ def dumps(obj) -> str:
 
 class JsonRenderer(Renderer):
     def _emit(self, objects) -> None:
-        self.out.write("".join(dumps(o) + "\n" for o in objects))
+        out = self.out
+        out.write("".join(dumps(o, out) + "\n" for o in objects))
 
     @staticmethod
     def _head(h) -> dict:

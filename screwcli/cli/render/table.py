@@ -19,7 +19,6 @@ from rich.text import Text
 from rich.tree import Tree
 
 from ...constants import JACOBIAN_ROWS as ROWS
-from ..messages import note
 from .base import Renderer
 from .scan_table import ScanTable
 
@@ -44,7 +43,12 @@ class StreamTable:
         self.on_drop = on_drop
         self.keep: list[int] | None = None  # the columns shown and every column's width, from the first chunk
         self.widths: list[int] | None = None
+        self.heading = ""  # the header and its rule, once laid out
         self._codes: dict[str, tuple[str, str]] = {}
+
+    def preset(self, keep, widths) -> None:
+        """Take the columns another table of the same batch laid out (``--dask``): no header is printed."""
+        self.keep, self.widths = list(keep), list(widths)
 
     def _style(self, text: str, style: str | None) -> str:
         if not style or not self.console.color_system or self.console.no_color:
@@ -94,6 +98,7 @@ class StreamTable:
             head = self.GAP.join(self._cell(c, self.names[c], widths[c]) for c in keep).rstrip()
             width = sum(widths[c] for c in keep) + len(self.GAP) * (len(keep) - 1)
             out = [self._style(head, "bold"), "─" * width]
+            self.heading = "\n".join(out) + "\n"
         else:
             out = []
         wrap = self.wrap if self.wrap in keep else None
@@ -149,6 +154,17 @@ class TableRenderer(Renderer):
         self._bold_codes: tuple[str, str] | None = None
         self._blocks = 0  # single-configuration blocks printed (several tips: one each, a blank line between)
         self._several = False  # the batch table answers several tips (--csv is refused then)
+        self._preset: tuple[list[int], list[int]] | None = None  # the batch table's columns, laid out elsewhere
+
+    def state(self):
+        t = self._stream
+        return None if t is None or t.keep is None else (t.keep, t.widths)
+
+    def resume(self, state) -> None:
+        self._preset = state
+
+    def heading(self) -> str:
+        return "" if self._stream is None else self._stream.heading
 
     # ------------------------------------------------------------------ number formatting
     def num(self, x) -> str:
@@ -310,6 +326,8 @@ class TableRenderer(Renderer):
                 kw = {k: (shift(v) if k == "wrap" else [shift(x) for x in v]) if k in ("right", "optional", "wrap")
                       and v is not None else v for k, v in kw.items()}
             self._stream = StreamTable(self.console, columns, on_drop=self._dropped, **kw)
+            if self._preset is not None:
+                self._stream.preset(*self._preset)
         return self._stream
 
     @staticmethod
@@ -319,7 +337,7 @@ class TableRenderer(Renderer):
 
     def _dropped(self, names) -> None:
         full = "--json always has them" if self._several else "--csv and --json always have them"
-        note(f"note: {', '.join(names)} left out to fit {self.console.width} columns; a wider terminal "
+        self.say(f"note: {', '.join(names)} left out to fit {self.console.width} columns; a wider terminal "
              f"shows them, {full}")
 
     # ------------------------------------------------------------------ commands
