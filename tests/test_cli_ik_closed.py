@@ -64,4 +64,6 @@ def test_info_says_the_family_or_why_not():
     o = json.loads(screw("info", "elbow", "--json").stdout)
     assert o["ik_family"].startswith("6R, spherical wrist (joints 4-6)") and o["ik_family_reason"] is None
     o = json.loads(screw("info", "stanford", "--json").stdout)
-    assert o["ik_family"] is None and "prismatic" in o["ik_family_reason"]
+    assert o["ik_family"].startswith("RRPRRR, spherical wrist (joints 4-6), axes 1 and 2 meeting, prismatic 3")
+    o = json.loads(screw("info", "xarm7", "--json").stdout)
+    assert o["ik_family"] is None and "redundant" in o["ik_family_reason"]

@@ -307,5 +307,6 @@ def test_ik_refuses_what_it_cannot_do():
         chain.ik_all(T, lock={"shoulder_pan_joint": 0.0})
     with pytest.raises(analytic.NoClosedForm, match="redundant"):
         screwcli.load("panda").ik_all(np.eye(4))
-    with pytest.raises(ScrewError, match="prismatic"):
-        screwcli.load("stanford").ik(np.eye(4), method="analytic")
+    with pytest.raises(analytic.NoClosedForm, match="position joints PRR"):  # a prismatic joint first: not solved
+        analytic.decompose([[1, 0, 0], [0, 0, 1], [0, 1, 0]], [[0, 0, 0], [0, 0, 0.3], [0.2, 0, 0.3]],
+                           ["prismatic", "revolute", "revolute"], np.eye(4))

@@ -19,8 +19,9 @@ kinds and the home pose), and solves the families below in closed form, every so
   twists ``-Ad_(g_st(0)^-1) xi_(n+1-i)``), so a spherical *shoulder* (axes 1, 2, 3 meeting) and axes 3, 4, 5
   parallel with 1, 2 meeting are solved too.
 
-Other chains (fewer or more joints, prismatic joints, a general 6R) are not solved here: :func:`decompose`
-says why (which axes would have to meet or be parallel, and by how much they miss).
+Chains of fewer than six joints, or with prismatic joints, are solved by :mod:`.families_small` (which
+:func:`decompose` calls); other chains (a redundant one, a general 6R) are not solved: :func:`decompose` says
+why (which axes would have to meet or be parallel, and by how much they miss).
 
 Real URDFs are not exactly ideal: axes meet or are parallel only within a tolerance (``decomposition_tol``:
 radians for directions, times the chain's size in metres for distances). The chain is snapped to the nearest
@@ -54,6 +55,9 @@ DECOMPOSITION_TOL = 1e-2  # radians for directions; times the chain's size, metr
 POLISH_ITER = 30  # damped Newton steps on the true chain at most (one or two, away from singularities)
 TOL = 1e-9  # as the numeric solver: metres times max(1, size), radians
 SINGULAR = 1e-8  # |det J_b| / size^3 below this: a singular configuration
+# The decompose of chains of fewer than six joints or with prismatic joints: families_small, which imports this
+# module, puts its own here when the package imports it (so this module need not import it back).
+SMALL_CHAINS: list = []
 
 
 class NoClosedForm(ScrewError):
@@ -72,6 +76,8 @@ class Family(NamedTuple):
         reversed: solved on the chain read from the tool to the base.
         angle_off: the largest angle (radians) by which the axes miss the ideal family.
         distance_off: the largest distance (metres) by which they miss it.
+        matches: the part of the target the closed form solves (``"the pose"`` for six joints; a chain of
+            fewer reaches the rest only where the target is consistent, see :mod:`.families_small`).
     """
 
     name: str
@@ -81,6 +87,7 @@ class Family(NamedTuple):
     reversed: bool
     angle_off: float
     distance_off: float
+    matches: str = "the pose"
 
 
 class Solutions(NamedTuple):
@@ -261,11 +268,11 @@ def decompose(axes, points, kinds, home, *, tol: float = DECOMPOSITION_TOL) -> D
     size = chain_size(r, home)
     true = Engine(w, r, [k != "prismatic" for k in kinds], home)
     letters = "".join("P" if k == "prismatic" else "R" for k in kinds)
-    if "P" in letters:
-        raise NoClosedForm(f"{m} joints ({letters}): chains with prismatic joints have no closed-form family here yet")
+    if ("P" in letters or m < 6) and m <= 6 and SMALL_CHAINS:  # fewer joints, prismatic ones: families_small
+        return SMALL_CHAINS[0](w, r, kinds, home, tol=tol, size=size, true=true)
     if m != 6:
-        more = "a redundant arm: lock joints to leave six" if m > 6 else "fewer than six joints"
-        raise NoClosedForm(f"{m}R, {more}; the closed form here solves six revolute joints")
+        raise NoClosedForm(f"{m}R, a redundant arm: lock joints to leave six; the closed form here solves six "
+                           "revolute joints or fewer")
     forward = _Lines(w.copy(), r.copy(), home)
     reasons: list[str] = []
     for lines, rev in ((forward, False), (forward.reversed(), True)):
@@ -583,6 +590,8 @@ def ideal(d: Decomposition, target) -> np.ndarray:
 
     Where a subproblem has no solution its least-squares angle is used, so every entry is finite.
     """
+    if hasattr(d, "ideal_solutions"):  # a small or prismatic chain's (families_small)
+        return d.ideal_solutions(target)
     T = np.asarray(target, dtype=np.float64)
     batch = T.shape[:-2]
     th = _ideal_last(d, T.reshape(-1, 4, 4))
@@ -606,6 +615,8 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
     Newton steps (:func:`_polish`): on a chain that is ideal to rounding (most URDFs) that is none of the
     solutions, and on a calibrated one every one.
     """
+    if hasattr(d, "solve"):  # a small or prismatic chain's (families_small)
+        return d.solve(target, tol=tol)
     T = np.asarray(target, dtype=np.float64)
     batch = T.shape[:-2]
     T = T.reshape(-1, 4, 4)

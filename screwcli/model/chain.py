@@ -23,7 +23,7 @@ import numpy as np
 from .._array import as_array, read_only
 from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError, did_you_mean
-from ..kinematics import analytic
+from ..kinematics import analytic, families_small
 from ..kinematics.analytic import body_error
 from ..kinematics.engine import Engine, Kinematics, asked, resolved_rates
 from ..kinematics.ik import MAX_ITER, RESTARTS, IKResult, check_targets, tolerances
@@ -31,6 +31,20 @@ from ..kinematics.ik import solve as solve_ik
 from ..kinematics.subproblems import wrap_angle
 
 METHODS = ("auto", "analytic", "numeric")
+
+
+def _reads_position_only(d) -> bool:
+    """The closed form of ``d`` reads the target's position alone (a chain of position joints only)."""
+    return isinstance(d, families_small.SmallDecomposition) and d.plan.position_only
+
+
+def _poses(t, position_only: bool) -> np.ndarray:
+    """Positions ``(..., 3)`` as poses ``(..., 4, 4)`` of the base's orientation (poses as they are)."""
+    if not position_only:
+        return t
+    g = np.broadcast_to(np.eye(4), t.shape[:-1] + (4, 4)).copy()
+    g[..., :3, 3] = t
+    return g
 
 
 class IKSolutions(NamedTuple):
@@ -345,14 +359,17 @@ class Chain:
         if method not in METHODS:
             raise ScrewError(f"unknown IK method {method!r}: choose one of {', '.join(METHODS)}", param="method")
         closed = None
-        if method != "numeric" and not options.get("position_only"):
+        position_only = bool(options.get("position_only"))
+        if method != "numeric":
             try:
                 closed = self.decomposition(lock, tol=decomposition_tol)
+                if position_only and not _reads_position_only(closed):
+                    raise analytic.NoClosedForm(f"the closed form solves {closed.family.matches} from the whole "
+                                                "pose: position_only needs method='numeric'")
             except analytic.NoClosedForm:
                 if method == "analytic" or lock:
                     raise
-        elif method == "analytic":
-            raise ScrewError("the closed form solves whole poses: position_only needs method='numeric'")
+                closed = None
         if closed is None:
             if lock:
                 raise ScrewError("lock holds joints for the closed form; the numeric solver moves every joint")
@@ -360,9 +377,9 @@ class Chain:
             shape = r.success.shape
             return IKAnswer(*r, np.full(shape, "numeric", dtype=object), np.full(shape, "", dtype=object),
                             np.zeros(shape, dtype=bool))
-        t = check_targets(target)
-        batch = t.shape[:-2]
-        solve_ik(self, np.zeros((0, 4, 4)), None, **options)  # the numeric options checked, as if used
+        t = check_targets(target, position_only)
+        batch = t.shape[:-1] if position_only else t.shape[:-2]
+        solve_ik(self, np.zeros((0, 3) if position_only else (0, 4, 4)), None, **options)  # options checked
         if q0 is not None:
             start = self.check_q(q0)
             try:
@@ -371,7 +388,7 @@ class Chain:
                 raise ScrewError(f"q0 has shape {np.shape(q0)}; expected (n,) or the targets' batch {batch} + (n,)")\
                     from None
         sols = self.ik_all(t, lock, unique=True, limits=options.get("limits", True), tol=options.get("tol"),
-                           decomposition_tol=decomposition_tol)
+                           decomposition_tol=decomposition_tol, position_only=position_only)
         n = self.n
         near = self._centre() if q0 is None else self.check_q(q0)
         near = np.broadcast_to(near, batch + (n,))
@@ -380,7 +397,9 @@ class Chain:
         d[..., rev] = wrap_angle(d[..., rev])
         dist = np.linalg.norm(d, axis=-1)
         tol_p, tol_r = tolerances(self, options.get("tol"))
-        bad = np.maximum(sols.position_error / tol_p, sols.rotation_error / tol_r)
+        bad = sols.position_error / tol_p
+        if not position_only:
+            bad = np.maximum(bad, sols.rotation_error / tol_r)
         score = np.where(sols.valid, dist, np.inf)
         pick = np.where(sols.valid.any(axis=-1), np.argmin(score, axis=-1), np.argmin(bad, axis=-1))
         take = lambda a: np.take_along_axis(a, pick[..., None], axis=-1)[..., 0]  # noqa: E731
@@ -388,10 +407,14 @@ class Chain:
         success = take(sols.valid)
         if options.get("limits", True):
             q = np.clip(q, self.lower, self.upper)
-        flat_q, flat_t = q.reshape(-1, n), t.reshape(-1, 4, 4)
+        flat_q, flat_t = q.reshape(-1, n), _poses(t, position_only).reshape(-1, 4, 4)
         _, perr, rerr = body_error(self.fk(flat_q).reshape(-1, 4, 4), flat_t)
         perr, rerr = perr.reshape(batch), rerr.reshape(batch)
-        success &= (perr <= tol_p) & (rerr <= tol_r)
+        if position_only:
+            rerr = np.full(batch, np.nan)
+            success &= perr <= tol_p
+        else:
+            success &= (perr <= tol_p) & (rerr <= tol_r)
         labels = np.array(sols.branch, dtype=object)
         branch = np.where(success, labels[pick] if labels.size else "", "")
         singular = take(sols.singular) & success
@@ -403,10 +426,13 @@ class Chain:
                                       for a in (q, success, perr, rerr))
             iters, methods, branch, singular = (np.array(a).reshape(-1) for a in (iters, methods, branch, singular))
             todo = np.flatnonzero(~success)
-            numeric = {k: v for k, v in options.items() if k != "position_only"}
-            r = solve_ik(self, t.reshape(-1, 4, 4)[todo], q[todo], **numeric)
-            better = r.success | (np.maximum(r.position_error / tol_p, r.rotation_error / tol_r)
-                                  < np.maximum(perr[todo] / tol_p, rerr[todo] / tol_r))
+            flat = t.reshape((-1, 3) if position_only else (-1, 4, 4))
+            r = solve_ik(self, flat[todo], q[todo], **options)
+            if position_only:
+                better = r.success | (r.position_error < perr[todo])
+            else:
+                better = r.success | (np.maximum(r.position_error / tol_p, r.rotation_error / tol_r)
+                                      < np.maximum(perr[todo] / tol_p, rerr[todo] / tol_r))
             idx = todo[better]
             q[idx], success[idx], perr[idx], rerr[idx] = (r.q[better], r.success[better], r.position_error[better],
                                                          r.rotation_error[better])
@@ -472,7 +498,7 @@ class Chain:
         return self.decomposition(lock, tol=tol).family
 
     def ik_all(self, target, lock=None, *, unique: bool = False, limits: bool = True, tol=None,
-               decomposition_tol: float = analytic.DECOMPOSITION_TOL) -> IKSolutions:
+               decomposition_tol: float = analytic.DECOMPOSITION_TOL, position_only: bool = False) -> IKSolutions:
         """Every closed-form solution of each target: ``(..., 4, 4) -> IKSolutions`` with ``q (..., K, n)``.
 
         Args:
@@ -483,14 +509,24 @@ class Chain:
             limits: a solution outside the joint limits is not valid (False: every solution, in ``(-pi, pi]``).
             tol: the residual a solution must reach, as :func:`screwcli.kinematics.ik.solve`'s (default 1e-9).
             decomposition_tol: how far from ideal the axes may be (radians; times the chain's size, metres).
+            position_only: targets are positions ``(..., 3)`` (or poses whose position is used), for a family
+                whose closed form reads the position alone (``family.matches``, e.g. a 3R arm's "the position");
+                rotation_error is then nan.
 
         Raises:
             NoClosedForm (a ScrewError): the chain fits no closed-form family; ScrewError: bad targets or lock.
         """
         d = self.decomposition(lock, tol=decomposition_tol)
-        t = check_targets(target)
+        t = check_targets(target, position_only)
         held = self._lock(lock)
-        sol = analytic.solve(d, t, tol=tolerances(self, tol))
+        if position_only and not _reads_position_only(d):
+            raise analytic.NoClosedForm(f"the closed form solves {d.family.matches} from the whole pose: "
+                                        "position_only needs method='numeric'")
+        if position_only:
+            sol = families_small.solve(d, _poses(t, True), tol=tolerances(self, tol), position_only=True)
+            sol = sol._replace(rotation_error=np.full(sol.rotation_error.shape, np.nan))
+        else:
+            sol = analytic.solve(d, t, tol=tolerances(self, tol))
         free = np.array([i for i in range(self.n) if i not in held], dtype=np.intp)
         q = np.zeros(sol.theta.shape[:-1] + (self.n,))
         q[..., free] = sol.theta

@@ -362,10 +362,10 @@ def _all(chain, target, start, closed, options, unique: bool):
     """Every solution of one target: the closed form's valid ones, branch by branch, where the chain has one
     (and the method allows), else the numeric solver's distinct solutions over all its starts."""
     method, lock = closed["method"], closed["lock"]
-    if method != "numeric" and not options["position_only"]:
+    if method != "numeric":
         try:
             s = chain.ik_all(target, lock, unique=unique, tol=options["tol"],
-                             decomposition_tol=closed["decomposition_tol"])
+                             decomposition_tol=closed["decomposition_tol"], position_only=options["position_only"])
         except NoClosedForm:
             if method == "analytic" or lock:
                 raise

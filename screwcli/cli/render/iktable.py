@@ -137,9 +137,10 @@ class IkTable(Common, TableRenderer):
         h, r = self.header, solved.result
         n = len(r.q)
         worst = max(float(np.max(r.position_error)), 0.0)
-        worst_r = max(float(np.max(r.rotation_error)), 0.0)
+        worst_r = 0.0 if self.position_only else max(float(np.max(r.rotation_error)), 0.0)
         caption = (f"{n} closed-form solution{'' if n == 1 else 's'} within the limits, worst residual "
-                   f"{worst:.2g} m, {self.angle_value(worst_r):.2g} {self.angle_unit}"
+                   f"{worst:.2g} m" + ("" if self.position_only else
+                                       f", {self.angle_value(worst_r):.2g} {self.angle_unit}")
                    + ("; * singular (one of a continuum)" if np.any(r.singular) else ""))
         cell = 3 + max(len(self.value(x, k)) for row in r.q for x, k in zip(row, h.kinds, strict=True))
         wide = 12 + 26 + cell * len(h.joints) > self.console.width

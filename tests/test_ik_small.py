@@ -1,0 +1,229 @@
+"""Closed-form IK of chains of fewer than six joints and of chains with prismatic joints
+(screwcli.kinematics.families_small): for random configurations of real URDFs (a quadruped's 3R leg, a 3R finger,
+a 4R finger, a 5R desktop arm, planar 2R arms) and of synthetic chains of every position and orientation stage, the
+solution set contains the configuration that made the target (modulo 2 pi), and every solution reproduces the
+target by Pinocchio's forward kinematics (the URDFs) or by scipy's matrix exponential (the synthetic chains); a
+target whose part the chain cannot reach is reported as not reached, never as a partial success."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import scipy.linalg
+from helpers import run
+from scipy.spatial.transform import Rotation
+
+import screwcli
+from screwcli import se3
+from screwcli.kinematics import analytic
+from screwcli.kinematics.subproblems import wrap_angle
+from screwcli.model import robots
+
+pin = pytest.importorskip("pinocchio")
+
+
+def pin_fk(path, chain, Q):
+    """Pinocchio's pose of the chain's tip for each row of ``Q`` (our variables, by joint name)."""
+    model = pin.buildModelFromUrdf(path)
+    data = model.createData()
+    fid = model.getFrameId(chain.tip, pin.BODY)  # the link (so100 has a joint of the same name)
+    out = []
+    for q in np.reshape(Q, (-1, chain.n)):
+        qp = pin.neutral(model)
+        for name, value in zip(chain.joint_names, q, strict=True):
+            jm = model.joints[model.getJointId(name)]
+            if jm.nq == 1:
+                qp[jm.idx_q] = value
+            else:  # continuous: (cos, sin)
+                qp[jm.idx_q : jm.idx_q + 2] = np.cos(value), np.sin(value)
+        pin.framesForwardKinematics(model, data, qp)
+        out.append(data.oMf[fid].homogeneous.copy())
+    return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))
+
+
+def random_q(chain, N, seed):
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
+    hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
+    return rng.uniform(lo, hi, (N, chain.n))
+
+
+def close(a, b, prismatic, atol):
+    d = a - b
+    d = np.where(prismatic, d, wrap_angle(d))
+    return np.all(np.abs(d) <= atol, axis=-1)
+
+
+REAL = [  # robot, family name, what it matches, solutions
+    ("a1", "position", "the position", 4),
+    ("finger_edu", "position", "the position", 4),
+    ("allegro_right_hand", "position", "the position and the rotation about axis 4", 4),
+    ("so100", "position", "the position and the tool's z direction", 8),
+    ("double_pendulum", "planar", "the position in the plane of the axes", 2),
+    ("planar_2r", "planar", "the position in the plane of the axes", 2),
+]
+
+
+@pytest.mark.parametrize("name, family, matches, K", REAL)
+def test_real_small_chains_every_solution_reaches_the_target_and_the_truth_is_among_them(name, family, matches, K):
+    chain = screwcli.load(name)
+    path = str(robots.lookup(name).path)
+    f = chain.ik_family()
+    assert (f.name, f.matches, f.solutions) == (family, matches, K)
+    q = random_q(chain, 40, seed=len(name))
+    T = pin_fk(path, chain, q)  # the targets from Pinocchio, not from screw
+    s = chain.ik_all(T, unique=True)
+    assert s.q.shape == (40, K, chain.n) and np.all(np.isfinite(s.q))
+    prismatic = np.array(chain.variable_kinds) == "prismatic"
+    found = np.any(close(s.q, q[:, None, :], prismatic, 1e-6) & s.valid, axis=-1)
+    assert found[~s.singular.any(axis=-1)].all()
+    g = pin_fk(path, chain, s.q[s.valid])
+    Tv = np.broadcast_to(T[:, None], s.q.shape[:2] + (4, 4))[s.valid]
+    np.testing.assert_allclose(g[:, :3, 3], Tv[:, :3, 3], rtol=0, atol=2e-9)
+    np.testing.assert_allclose(g[:, :3, :3], Tv[:, :3, :3], rtol=0, atol=1e-8)
+
+
+# ---------------------------------------------------------------------------------------------- synthetic chains
+def expm_fk(w, r, kinds, home, theta):
+    """``exp(xi_1 th_1) ... exp(xi_m th_m) g_st(0)`` by scipy's expm (the oracle); prismatic ``xi = (v, 0)``."""
+    g = np.broadcast_to(np.eye(4), np.shape(theta)[:-1] + (4, 4)).copy()
+    for i in range(len(w)):
+        if kinds[i] == "prismatic":
+            xi = np.concatenate([w[i], np.zeros(3)])
+        else:
+            xi = np.concatenate([-np.cross(w[i], r[i]), w[i]])
+        X = se3.hat(xi) * np.asarray(theta)[..., i, None, None]
+        g = g @ scipy.linalg.expm(X.reshape(-1, 4, 4)).reshape(X.shape)
+    return g @ home
+
+
+X, Y, Z = np.eye(3)
+R, P = "revolute", "prismatic"
+SYNTHETIC = {  # name: (axes, points, kinds, tool point, what the family matches, solutions)
+    "1R, tool off the axis": ([Z], [[0, 0, 0]], [R], [0.3, 0, 0.1], "the position on the circle of the joint", 1),
+    "1R, tool on the axis": ([Z], [[0, 0, 0]], [R], [0, 0, 0.2], "the rotation about the axis", 1),
+    "1P": ([X], [[0, 0, 0]], [P], [0.1, 0.2, 0.3], "the distance along the axis", 1),
+    "2R, skew axes": ([Z, X], [[0, 0, 0], [0, 0.2, 0.3]], [R, R], [0.1, 0.4, 0.5], "the position", 2),
+    "2R pan-tilt": ([Z, Y], [[0, 0, 0.1], [0, 0, 0.1]], [R, R], [0, 0, 0.1], "the tool's z direction", 2),
+    "3R, axes 1 and 2 meeting": ([Z, Y, X], [[0, 0, 0], [0, 0, 0.3], [0, 0.2, 0.6]], [R] * 3, [0.1, 0.5, 0.7],
+                                 "the position", 4),
+    "3R, axes 2 and 3 meeting": ([Z, X, Y], [[0.25, 0, 0], [0, 0.1, 0.4], [0.3, 0.1, 0.4]], [R] * 3,
+                                 [0.3, 0.5, 0.6], "the position", 4),
+    "3R, axes 1 and 2 parallel": ([Z, Z, X], [[0, 0, 0], [0.4, 0, 0], [0.4, 0.3, 0.2]], [R] * 3, [0.6, 0.5, 0.5],
+                                  "the position", 4),
+    "3R spherical": ([Z, Y, X], [[0, 0, 0.3]] * 3, [R] * 3, [0.1, 0.2, 0.5], "the orientation", 2),
+    "4R, the tool on axis 4": ([Z, Y, Y, X], [[0, 0, 0], [0, 0, 0.3], [0.4, 0, 0.3], [0.4, 0, 0.6]], [R] * 4,
+                               [0.7, 0, 0.6], "the position and the rotation about axis 4", 4),
+    "5R, a two-axis wrist": ([Z, Y, X, Z, X], [[0, 0, 0], [0, 0, 0.3], [0, 0.2, 0.6], [0.1, 0.5, 0.7],
+                                              [0.1, 0.5, 0.7]], [R] * 5, [0.1, 0.7, 0.7],
+                             "the position and the direction from the wrist point to the tool", 8),
+    "PPPRRR gantry": ([X, Y, Z, Z, Y, X], [[0, 0, 0]] * 3 + [[0.5, 0.5, 0.5]] * 3, [P] * 3 + [R] * 3,
+                      [0.5, 0.5, 0.7], "the pose", 2),
+}
+
+
+def synthetic(name, seed):
+    """The chain ``name`` placed in a random frame (meeting and parallel axes stay so), with a random tool
+    orientation: ``(w, r, kinds, home)``."""
+    axes, points, kinds, tool, _, _ = SYNTHETIC[name]
+    rng = np.random.default_rng(seed)
+    Rg = Rotation.random(random_state=rng).as_matrix()
+    pg = rng.uniform(-0.5, 0.5, 3)
+    w = np.array(axes, dtype=float) @ Rg.T
+    r = np.array(points, dtype=float) @ Rg.T + pg
+    home = np.eye(4)
+    home[:3, :3] = Rg @ Rotation.random(random_state=rng).as_matrix()
+    home[:3, 3] = Rg @ np.array(tool, dtype=float) + pg
+    return w, r, kinds, home
+
+
+@pytest.mark.parametrize("name", list(SYNTHETIC))
+def test_synthetic_stages_every_solution_reaches_the_target_and_the_truth_is_among_them(name):
+    matches, K = SYNTHETIC[name][4:]
+    w, r, kinds, home = synthetic(name, seed=len(name))
+    d = analytic.decompose(w, r, kinds, home)
+    assert d.family.matches == matches and d.family.solutions == K, d.family.summary
+    rng = np.random.default_rng(7)
+    prismatic = np.array(kinds) == P
+    q = np.where(prismatic, rng.uniform(-0.3, 0.3, (40, len(w))), rng.uniform(-np.pi, np.pi, (40, len(w))))
+    T = expm_fk(w, r, kinds, home, q)
+    s = analytic.solve(d, T)
+    assert s.theta.shape == (40, K, len(w)) and np.all(np.isfinite(s.theta)) and len(s.branch) == K
+    found = np.any(close(s.theta, q[:, None, :], prismatic, 1e-6) & s.valid, axis=-1)
+    assert found[~s.singular.any(axis=-1)].all()
+    assert found.mean() > 0.9
+    g = expm_fk(w, r, kinds, home, s.theta[s.valid])
+    Tv = np.broadcast_to(T[:, None], s.theta.shape[:2] + (4, 4))[s.valid]
+    np.testing.assert_allclose(g, Tv, rtol=0, atol=1e-8)
+
+
+def test_a_small_chain_off_by_1e_4_is_polished_onto_the_true_chain():
+    w, r, kinds, home = synthetic("5R, a two-axis wrist", seed=3)
+    rng = np.random.default_rng(4)
+    w = w + 1e-4 * rng.normal(size=w.shape)
+    w /= np.linalg.norm(w, axis=-1, keepdims=True)
+    r = r + 1e-4 * rng.normal(size=r.shape)
+    d = analytic.decompose(w, r, kinds, home)
+    assert 1e-5 < max(d.family.angle_off, d.family.distance_off) < 1e-3
+    q = rng.uniform(-np.pi, np.pi, (40, 5))
+    T = expm_fk(w, r, kinds, home, q)
+    s = analytic.solve(d, T)
+    found = np.any(close(s.theta, q[:, None, :], np.zeros(5, bool), 1e-6) & s.valid, axis=-1)
+    assert found.mean() > 0.9
+    g = expm_fk(w, r, kinds, home, s.theta[s.valid])
+    np.testing.assert_allclose(g, np.broadcast_to(T[:, None], s.theta.shape[:2] + (4, 4))[s.valid], atol=2e-9)
+
+
+# ---------------------------------------------------------------------------------------------- what is matched
+def test_a_target_the_chain_cannot_fully_reach_is_not_a_success():
+    leg = screwcli.load("a1")  # 3R: the foot's position, its orientation follows
+    q = random_q(leg, 20, seed=5)
+    T = leg.fk(q)
+    turned = T.copy()
+    turned[:, :3, :3] = T[:, :3, :3] @ Rotation.from_rotvec([0.3, 0, 0]).as_matrix()
+    s = leg.ik_all(turned, unique=True, limits=False)
+    assert not s.valid.any()  # the orientation it cannot have: never a success
+    # ... while the part it matches, the position, is met by the closed form's answers
+    assert np.all(s.position_error.min(axis=-1) < 1e-9) and np.all(s.rotation_error > 0.1)
+    r = leg.ik(turned, method="analytic")
+    assert not r.success.any()
+    # with position_only the position is the whole target
+    p = leg.ik(turned[:, :3, 3], method="analytic", position_only=True)
+    assert p.success.all() and np.all(np.isnan(p.rotation_error))
+    np.testing.assert_allclose(pin_fk(str(robots.lookup("a1").path), leg, p.q)[:, :3, 3], T[:, :3, 3], atol=1e-9)
+    arm = screwcli.load("so100")  # position and a direction: a roll it cannot make is not a success
+    q = random_q(arm, 20, seed=6)
+    T = arm.fk(q)
+    rolled = T.copy()
+    rolled[:, :3, :3] = T[:, :3, :3] @ Rotation.from_rotvec([0, 0, 0.2]).as_matrix()
+    assert not arm.ik_all(rolled, unique=True, limits=False).valid.any()
+    with pytest.raises(analytic.NoClosedForm, match="position_only needs method='numeric'"):
+        arm.ik_all(T[:, :3, 3], position_only=True)
+
+
+def test_auto_answers_a_position_only_leg_in_closed_form_and_the_cli_says_so():
+    leg = screwcli.load("a1")
+    q = random_q(leg, 5, seed=8)
+    p = leg.fk(q)[:, :3, 3]
+    d = leg.ik_detailed(p, position_only=True)
+    assert d.success.all() and set(d.method) == {"analytic"}
+    r = run("ik", "a1", "--position", *map(str, p[0]), "--position-only", "--json")
+    assert r.exit_code == 0, r.stderr
+    o = json.loads(r.stdout)
+    assert o["method"] == "analytic" and o["success"] and o["rotation_error"] is None
+    r = run("ik", "a1", "--position", *map(str, p[0]), "--position-only", "--all")
+    assert r.exit_code == 0 and "closed-form solution" in r.stdout and "nan" not in r.stdout
+    r = run("info", "so100")
+    assert "closed-form IK of the position and the tool's z direction" in " ".join(r.stdout.split())
+
+
+def test_a_small_chain_without_a_family_says_why():
+    # four skew axes, no two neighbours meeting or parallel: neither a position stage nor a wrist
+    w = [Z, X, Y, Z]
+    r = [[0, 0, 0], [0, 0.2, 0.3], [0.4, 0, 0.7], [0.1, 0.5, 1.0]]
+    with pytest.raises(analytic.NoClosedForm) as e:
+        analytic.decompose(w, r, [R] * 4, np.eye(4))
+    assert "4R: no closed form" in str(e.value) and "axes 2 and 3 parallel" in str(e.value), str(e.value)
+    assert "axes 3 and 4 pass 0.3 m apart" in str(e.value), str(e.value)
