@@ -12,6 +12,7 @@ import json
 import numpy as np
 import pytest
 import scipy.linalg
+import textbook
 from helpers import run
 from scipy.spatial.transform import Rotation
 
@@ -119,6 +120,10 @@ SYNTHETIC = {  # name: (axes, points, kinds, tool point, what the family matches
     "5R, a two-axis wrist": ([Z, Y, X, Z, X], [[0, 0, 0], [0, 0, 0.3], [0, 0.2, 0.6], [0.1, 0.5, 0.7],
                                               [0.1, 0.5, 0.7]], [R] * 5, [0.1, 0.7, 0.7],
                              "the position and the direction from the wrist point to the tool", 8),
+    "RRPR SCARA": ([Z, Z, -Z, Z], [[0, 0, 0], [0.4, 0, 0], [0, 0, 0], [0.7, 0, 0]], [R, R, P, R], [0.7, 0.1, 0.2],
+                   "the position and the rotation about the axes", 2),
+    "RRP, axes 1 and 2 meeting": ([Z, -X, Y], [[0, 0, 0], [0, 0, 0.4], [0, 0, 0]], [R, R, P], [0.1, 0.5, 0.4],
+                                  "the position", 4),
     "PPPRRR gantry": ([X, Y, Z, Z, Y, X], [[0, 0, 0]] * 3 + [[0.5, 0.5, 0.5]] * 3, [P] * 3 + [R] * 3,
                       [0.5, 0.5, 0.7], "the pose", 2),
 }
@@ -227,3 +232,45 @@ def test_a_small_chain_without_a_family_says_why():
         analytic.decompose(w, r, [R] * 4, np.eye(4))
     assert "4R: no closed form" in str(e.value) and "axes 2 and 3 parallel" in str(e.value), str(e.value)
     assert "axes 3 and 4 pass 0.3 m apart" in str(e.value), str(e.value)
+
+
+# ---------------------------------------------------------------------------------------------- prismatic joints
+@pytest.mark.parametrize("name, fk, K", [("scara", textbook.scara_fk, 2), ("stanford", textbook.stanford_fk, 8)])
+def test_the_textbook_scara_and_stanford_arm_against_mls_closed_forms(name, fk, K):
+    chain = screwcli.load(name)
+    assert chain.ik_family().solutions == K
+    q = random_q(chain, 60, seed=9)
+    T = fk(q)  # MLS's closed form of the forward map, written out in tests/textbook.py
+    s = chain.ik_all(T)  # every representative: a prismatic joint gets no turns
+    prismatic = np.array(chain.variable_kinds) == "prismatic"
+    found = np.any(close(s.q, q[:, None, :], prismatic, 1e-6) & s.valid, axis=-1)
+    assert found.all()
+    np.testing.assert_allclose(fk(s.q[s.valid]), np.broadcast_to(T[:, None], s.q.shape[:2] + (4, 4))[s.valid],
+                               rtol=0, atol=1e-9)
+    lengths = s.q[..., prismatic][s.valid][:, 0]  # one prismatic joint each
+    lo, hi = chain.lower[prismatic], chain.upper[prismatic]
+    assert np.all((lengths >= lo - 1e-12) & (lengths <= hi + 1e-12))
+    if name == "scara":  # MLS Example 3.1: theta_4 = z - l0, theta_1 + theta_2 + theta_3 = the yaw
+        np.testing.assert_allclose(lengths, np.broadcast_to(T[:, None, 2, 3], s.valid.shape)[s.valid] - textbook.L0,
+                                   atol=1e-12)
+        yaw = np.arctan2(T[:, 1, 0], T[:, 0, 0])
+        total = s.q[..., :3].sum(-1)
+        assert np.all(np.abs(wrap_angle(total - yaw[:, None]))[s.valid] < 1e-9)
+    else:  # the wrist centre is l1 + theta_3 from the shoulder, (0, 0, l0)
+        reach = np.linalg.norm(T[:, :3, 3] - [0, 0, textbook.L0], axis=-1) - textbook.L1
+        np.testing.assert_allclose(lengths, np.broadcast_to(reach[:, None], s.valid.shape)[s.valid], atol=1e-9)
+
+
+def test_a_prismatic_joint_beyond_its_limits_and_a_tilted_scara_target_are_not_reached():
+    arm = screwcli.load("stanford")
+    g = np.eye(4)
+    g[:3, 3] = [0, textbook.L1 + 0.7, textbook.L0]  # the boom would have to be 0.7 m out; its limit is 0.5
+    assert not arm.ik_all(g).valid.any()
+    assert arm.ik_all(g, limits=False).valid.any()
+    r = arm.ik(g, method="analytic")
+    assert not r.success and np.isfinite(r.q).all()
+    scara = screwcli.load("scara")
+    T = textbook.scara_fk(random_q(scara, 10, seed=3))
+    T[:, :3, :3] = T[:, :3, :3] @ Rotation.from_rotvec([0.1, 0, 0]).as_matrix()  # a tilt no SCARA makes
+    s = scara.ik_all(T, limits=False)
+    assert not s.valid.any() and np.all(s.position_error.min(axis=-1) < 1e-9)

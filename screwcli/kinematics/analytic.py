@@ -271,8 +271,9 @@ def decompose(axes, points, kinds, home, *, tol: float = DECOMPOSITION_TOL) -> D
     if ("P" in letters or m < 6) and m <= 6 and SMALL_CHAINS:  # fewer joints, prismatic ones: families_small
         return SMALL_CHAINS[0](w, r, kinds, home, tol=tol, size=size, true=true)
     if m != 6:
-        raise NoClosedForm(f"{m}R, a redundant arm: lock joints to leave six; the closed form here solves six "
-                           "revolute joints or fewer")
+        what = f"{m} joints ({letters})" if "P" in letters else f"{m}R"
+        raise NoClosedForm(f"{what}, a redundant arm: lock joints to leave six; the closed form here solves six "
+                           "joints or fewer")
     forward = _Lines(w.copy(), r.copy(), home)
     reasons: list[str] = []
     for lines, rev in ((forward, False), (forward.reversed(), True)):

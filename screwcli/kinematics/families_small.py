@@ -32,7 +32,7 @@ success. ``position_only`` (a family whose closed form reads nothing of the targ
 stages alone) checks the position only.
 
 As in :mod:`analytic`, the chain is snapped to its ideal family within the tolerance and every solution is
-polished on the true chain (Gauss-Newton on the rows matched, the hybrid Jacobian's pseudo-inverse).
+polished on the true chain (damped Gauss-Newton on the hybrid Jacobian's rows of the target).
 """
 
 from __future__ import annotations
@@ -443,8 +443,10 @@ def _task_error(g, T):
 
 
 def _polish(engine, q, T, tol_p, tol_r, rows, reach, revolute):
-    """Gauss-Newton ``dq = J_rows^+ e_rows`` on the true chain, each slot while it improves (at most
-    ``analytic.POLISH_ITER`` steps), slots farther than ``reach`` left as they are: ``(q, perr, rerr, J)``."""
+    """Damped Gauss-Newton ``dq = (J^T J + lambda s I)^-1 J^T e`` on the rows matched of the hybrid Jacobian, on
+    the true chain (``lambda`` from ``1e-12``, tenfold up after a step that does not help, down after one that
+    does, as :func:`analytic._polish`; at most ``analytic.POLISH_ITER`` steps); slots farther than ``reach`` are
+    left as they are: ``(q, perr, rerr, J)``."""
     q = np.array(q)
     g, J = engine.fk_jacobian(q, "hybrid")
     J = np.array(J)
@@ -456,11 +458,16 @@ def _polish(engine, q, T, tol_p, tol_r, rows, reach, revolute):
 
     s = score(perr, rerr)
     live = np.flatnonzero((s > 1.0) & (perr <= reach[0]) & (pos_only | (rerr <= reach[1])))
+    lam = np.full(len(q), 1e-12)
+    m = q.shape[-1]
     for _ in range(A.POLISH_ITER):
         if live.size == 0:
             break
         Jr = J[live][:, rows]
-        dq = (np.linalg.pinv(Jr, rcond=1e-10) @ e[live][:, rows, None])[..., 0]
+        Jt = np.swapaxes(Jr, -1, -2)
+        H = Jt @ Jr
+        scale = np.trace(H, axis1=-2, axis2=-1) / m
+        dq = np.linalg.solve(H + (lam[live] * scale)[:, None, None] * np.eye(m), Jt @ e[live][:, rows, None])[..., 0]
         qn = q[live] + np.where(np.isfinite(dq), dq, 0.0)
         gn, Jn = engine.fk_jacobian(qn, "hybrid")
         en, pn, rn = _task_error(gn, T[live])
@@ -469,7 +476,8 @@ def _polish(engine, q, T, tol_p, tol_r, rows, reach, revolute):
         take = live[better]
         q[take], e[take], J[take], perr[take], rerr[take], s[take] = (qn[better], en[better], Jn[better], pn[better],
                                                                      rn[better], sn[better])
-        live = take[s[take] > 1.0]
+        lam[live] = np.where(better, np.maximum(lam[live] * 0.1, 1e-12), lam[live] * 10.0)
+        live = live[(s[live] > 1.0) & (lam[live] <= 1e2)]
     q[:, revolute] = wrap_angle(q[:, revolute])
     return q, perr, rerr, J
 

@@ -427,7 +427,9 @@ class Chain:
             iters, methods, branch, singular = (np.array(a).reshape(-1) for a in (iters, methods, branch, singular))
             todo = np.flatnonzero(~success)
             flat = t.reshape((-1, 3) if position_only else (-1, 4, 4))
-            r = solve_ik(self, flat[todo], q[todo], **options)
+            # from the caller's start, as method="numeric" would: auto is never worse than numeric (by its score)
+            start = None if q0 is None else np.broadcast_to(near, batch + (n,)).reshape(-1, n)[todo]
+            r = solve_ik(self, flat[todo], start, **options)
             if position_only:
                 better = r.success | (r.position_error < perr[todo])
             else:
@@ -533,9 +535,10 @@ class Chain:
         for i, v in held.items():
             q[..., i] = v
         kinds = np.array(self.variable_kinds)
-        wrap = (kinds != "prismatic") & ~np.isin(np.arange(self.n), list(held))
-        lo = np.where(wrap, self.lower, -np.inf) if limits else np.full(self.n, -np.inf)
-        hi = np.where(wrap, self.upper, np.inf) if limits else np.full(self.n, np.inf)
+        moving = ~np.isin(np.arange(self.n), list(held))
+        wrap = (kinds != "prismatic") & moving  # a prismatic joint takes its limits as they are (no turns)
+        lo = np.where(moving, self.lower, -np.inf) if limits else np.full(self.n, -np.inf)
+        hi = np.where(moving, self.upper, np.inf) if limits else np.full(self.n, np.inf)
         q, valid, slot = analytic.representatives(q, sol.valid, lo, hi, wrap, unique=unique)
         return IKSolutions(q, valid, tuple(sol.branch[k] for k in slot), sol.singular[..., slot],
                            sol.position_error[..., slot], sol.rotation_error[..., slot], d.family)
