@@ -274,3 +274,64 @@ def test_a_prismatic_joint_beyond_its_limits_and_a_tilted_scara_target_are_not_r
     T[:, :3, :3] = T[:, :3, :3] @ Rotation.from_rotvec([0.1, 0, 0]).as_matrix()  # a tilt no SCARA makes
     s = scara.ik_all(T, limits=False)
     assert not s.valid.any() and np.all(s.position_error.min(axis=-1) < 1e-9)
+
+
+# ---------------------------------------------------------------------------------------------- mimic joints
+def mimic_leg(master: str, multiplier: float = 2.0, offset: float = 0.3) -> str:
+    """A 3R leg whose knee mimics ``master`` (``side``, a joint off the chain, or ``hip``, on it)."""
+    lim = '<limit lower="-1.2" upper="1.2" effort="1" velocity="1"/>'
+    return f"""<robot name="mimicleg">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="foot"/><link name="side"/>
+  <joint name="yaw" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="hip" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 1 0"/>{lim}</joint>
+  <joint name="knee" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0.4 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/>
+    <mimic joint="{master}" multiplier="{multiplier}" offset="{offset}"/></joint>
+  <joint name="ankle" type="fixed"><parent link="l3"/><child link="foot"/><origin xyz="0.35 0 0.05"/></joint>
+  <joint name="side" type="revolute"><parent link="base"/><child link="side"/><origin xyz="0 0.2 0"/>
+    <axis xyz="1 0 0"/>{lim}</joint>
+</robot>"""
+
+
+def yourdfpy_fk(path, chain, Q):
+    """yourdfpy's pose of the tip (it applies the mimic joints itself) for each row of ``Q`` (our variables)."""
+    yourdfpy = pytest.importorskip("yourdfpy")
+    robot = yourdfpy.URDF.load(str(path), load_meshes=False, build_scene_graph=True)
+    out = []
+    for q in np.reshape(Q, (-1, chain.n)):
+        robot.update_cfg(dict(zip(chain.joint_names, q, strict=True)))
+        out.append(robot.get_transform(chain.tip, chain.base))
+    return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))
+
+
+def test_a_mimic_joint_is_solved_in_its_master(tmp_path):
+    path = tmp_path / "leg.urdf"
+    path.write_text(mimic_leg("side", multiplier=2.0, offset=0.3))
+    leg = screwcli.load(str(path), tip="foot")
+    assert set(leg.joint_names) == {"yaw", "hip", "side"}  # the knee moves by side's variable
+    assert leg.ik_family().matches == "the position"
+    q = random_q(leg, 30, seed=11)
+    T = yourdfpy_fk(path, leg, q)
+    s = leg.ik_all(T, unique=True)
+    found = np.any(close(s.q, q[:, None, :], np.zeros(3, bool), 1e-6) & s.valid, axis=-1)
+    assert found.all()
+    inside = (s.q >= leg.lower - 1e-12) & (s.q <= leg.upper + 1e-12)
+    assert inside[s.valid].all()  # side's range, not the knee's own (2 side + 0.3 spans -2.1 .. 2.7)
+    g = yourdfpy_fk(path, leg, s.q[s.valid])
+    np.testing.assert_allclose(g, np.broadcast_to(T[:, None], s.q.shape[:2] + (4, 4))[s.valid], atol=1e-9)
+    r = leg.ik(T, method="analytic")
+    assert r.success.all()
+
+
+def test_mimic_joints_that_move_together_on_the_chain_say_so(tmp_path):
+    path = tmp_path / "leg.urdf"
+    path.write_text(mimic_leg("hip", multiplier=-1.0, offset=0.0))
+    leg = screwcli.load(str(path), tip="foot")
+    with pytest.raises(analytic.NoClosedForm, match="'hip' and 'knee' move together"):
+        leg.ik_family()
+    leg.ik_family({"hip": 0.4})  # held, the rest is a chain of one joint
+    q = np.array([0.7, 0.4])
+    s = leg.ik_all(leg.fk(q), {"hip": 0.4})
+    assert np.any(close(s.q, q, np.zeros(2, bool), 1e-9) & s.valid)

@@ -68,7 +68,7 @@ class Plan:
 class SmallDecomposition(A.Decomposition):
     """An :class:`analytic.Decomposition` with the :class:`Plan` of a small or prismatic chain."""
 
-    plan: Plan = None
+    plan: Plan = field(default_factory=lambda: Plan(0, ""))
 
     def ideal_solutions(self, target) -> np.ndarray:
         """:func:`ideal` of this decomposition (what ``analytic.ideal`` calls)."""

@@ -38,6 +38,11 @@ def _reads_position_only(d) -> bool:
     return isinstance(d, families_small.SmallDecomposition) and d.plan.position_only
 
 
+def _and(names) -> str:
+    names = [repr(x) for x in names]
+    return ", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else names[0]
+
+
 def _poses(t, position_only: bool) -> np.ndarray:
     """Positions ``(..., 3)`` as poses ``(..., 4, 4)`` of the base's orientation (poses as they are)."""
     if not position_only:
@@ -428,8 +433,8 @@ class Chain:
             todo = np.flatnonzero(~success)
             flat = t.reshape((-1, 3) if position_only else (-1, 4, 4))
             # from the caller's start, as method="numeric" would: auto is never worse than numeric (by its score)
-            start = None if q0 is None else np.broadcast_to(near, batch + (n,)).reshape(-1, n)[todo]
-            r = solve_ik(self, flat[todo], start, **options)
+            first = None if q0 is None else np.broadcast_to(near, batch + (n,)).reshape(-1, n)[todo]
+            r = solve_ik(self, flat[todo], first, **options)
             if position_only:
                 better = r.success | (r.position_error < perr[todo])
             else:
@@ -480,13 +485,22 @@ class Chain:
                 raise found
             return found
         try:
-            if not self._derived.one_to_one:
-                raise analytic.NoClosedForm("no closed form: mimic joints move several axes with one variable")
             q = np.zeros(self.n)
             for i, v in held.items():
                 q[i] = v
-            r = self.engine.evaluate(self.expand(q), lines=True)
+            r = self.engine.evaluate(self.expand(q), lines=True)  # mimic joints at their offsets: folded axes
             free = [j for j in range(len(self.joints)) if self.variable_index[j] not in held]
+            still = [self.joints[j].name for j in free if self.multipliers[j] == 0.0]
+            if still:
+                raise analytic.NoClosedForm(f"no closed form: {_and(still)} mimic with multiplier 0 (they do not "
+                                            "move)")
+            driven = np.bincount(self.variable_index[free], minlength=self.n)
+            if np.any(driven > 1):  # one variable turning two axes of the chain is not a chain of joints
+                v = int(np.argmax(driven > 1))
+                names = [self.joints[j].name for j in free if self.variable_index[j] == v]
+                raise analytic.NoClosedForm(f"no closed form: {_and(names)} move together (mimic joints of "
+                                            f"{self.joint_names[v]!r}): lock {self.joint_names[v]!r} to solve "
+                                            "the rest")
             kinds = [self.joints[j].kind for j in free]
             found = analytic.decompose(np.asarray(r.axes)[free], np.asarray(r.points)[free], kinds, r.pose, tol=tol)
         except analytic.NoClosedForm as e:
@@ -524,22 +538,26 @@ class Chain:
         if position_only and not _reads_position_only(d):
             raise analytic.NoClosedForm(f"the closed form solves {d.family.matches} from the whole pose: "
                                         "position_only needs method='numeric'")
-        if position_only:
+        if position_only and isinstance(d, families_small.SmallDecomposition):
             sol = families_small.solve(d, _poses(t, True), tol=tolerances(self, tol), position_only=True)
             sol = sol._replace(rotation_error=np.full(sol.rotation_error.shape, np.nan))
         else:
             sol = analytic.solve(d, t, tol=tolerances(self, tol))
-        free = np.array([i for i in range(self.n) if i not in held], dtype=np.intp)
-        q = np.zeros(sol.theta.shape[:-1] + (self.n,))
-        q[..., free] = sol.theta
+        # the decomposition's joints are the physical joints left free, each moved by one variable: theta_j =
+        # multiplier_j (q_v - q_v at the decomposition) from where it was made (mimic offsets folded in there)
+        free = np.array([j for j in range(len(self.joints)) if self.variable_index[j] not in held], dtype=np.intp)
+        var, mult = self.variable_index[free], self.multipliers[free]
+        # turns and limits where the joints turn: a mimic's range is its master's, scaled
+        lo = np.where(mult > 0, mult * self.lower[var], mult * self.upper[var])
+        hi = np.where(mult > 0, mult * self.upper[var], mult * self.lower[var])
+        if not limits:
+            lo, hi = np.full(len(free), -np.inf), np.full(len(free), np.inf)
+        wrap = self.revolute[free]  # a prismatic joint takes its limits as they are (no turns)
+        theta, valid, slot = analytic.representatives(sol.theta, sol.valid, lo, hi, wrap, unique=unique)
+        q = np.zeros(theta.shape[:-1] + (self.n,))
+        q[..., var] = theta / mult
         for i, v in held.items():
             q[..., i] = v
-        kinds = np.array(self.variable_kinds)
-        moving = ~np.isin(np.arange(self.n), list(held))
-        wrap = (kinds != "prismatic") & moving  # a prismatic joint takes its limits as they are (no turns)
-        lo = np.where(moving, self.lower, -np.inf) if limits else np.full(self.n, -np.inf)
-        hi = np.where(moving, self.upper, np.inf) if limits else np.full(self.n, np.inf)
-        q, valid, slot = analytic.representatives(q, sol.valid, lo, hi, wrap, unique=unique)
         return IKSolutions(q, valid, tuple(sol.branch[k] for k in slot), sol.singular[..., slot],
                            sol.position_error[..., slot], sol.rotation_error[..., slot], d.family)
 
