@@ -12,7 +12,7 @@ whose axes all pass through ``c``, so they do not move it), which turns the tool
 - position stages: one revolute joint (subproblem 1), one prismatic (a distance along its axis), two revolute
   joints (axes not parallel: subproblem 4 for the height along axis 1, then 1; parallel: 3, then 1), three
   revolute joints with axes 2 and 3 parallel, 1 and 2 meeting or 2 and 3 meeting (as
-  :func:`analytic._position_3r`) or axes 1 and 2 parallel (subproblem 4 for ``theta_3``, then 3 and 1), two
+  :func:`_position_3r`) or axes 1 and 2 parallel (subproblem 4 for ``theta_3``, then 3 and 1), two
   revolute joints meeting and a prismatic one (the Stanford arm: the distance from the meeting point fixes the
   length, a quadratic, then subproblem 2), three prismatic joints (a linear solve);
 - orientation stages: one joint (subproblem 1 on a vector normal to its axis: the rotation about it), two joints
@@ -44,7 +44,7 @@ import numpy as np
 from ..lie import se3
 from . import analytic as A
 from .subproblems import TOL as SUB_TOL
-from .subproblems import _angle, _subproblem2, _subproblem3, _subproblem4, wrap_angle
+from .subproblems import _angle, _rotate, _subproblem1, _subproblem2, _subproblem3, _subproblem4, wrap_angle
 
 __all__ = ["Plan", "SmallDecomposition", "decompose", "ideal", "solve"]
 
@@ -301,12 +301,74 @@ def _parallel(a, b) -> float:
 
 
 # ---------------------------------------------------------------------------------------------- the closed forms
+
+# ---------------------------------------------------------------------------------------------- batch-first helpers
+# (this module's own: analytic's solvers work batch-last)
+def _apply(g, x):
+    return np.einsum("...ij,...j->...i", g[..., :3, :3], x) + g[..., :3, 3]
+
+
+def _turn(w, r, theta, x):
+    """``exp(xi theta) x`` for the axis ``(omega, r)``."""
+    return r + _rotate(w, theta, x - r)
+
+
+def _rot(w, theta):
+    """``(..., 3, 3)`` rotations about ``omega`` by ``theta`` (Rodrigues)."""
+    K = np.zeros(np.shape(theta) + (3, 3))
+    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -w[2], w[1], -w[0]
+    K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = w[2], -w[1], w[0]
+    s, c = np.sin(theta)[..., None, None], np.cos(theta)[..., None, None]
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+def _position_3r(kind, w, r, c, y):
+    """``theta_1..3 (N, 4, 3)`` that put the point ``c`` at ``y (N, 3)`` (4 = two choices by two): axes 2 and 3
+    parallel (subproblem 4 for ``theta_1``, 3, then 1), 1 and 2 meeting (3, then 2) or 2 and 3 meeting (3, then 2)."""
+    N = len(y)
+    th = np.zeros((N, 2, 2, 3))
+    if kind == "wrist-parallel":  # h2 . exp(-xi1 t1) y = h2 . c  (axes 2, 3 keep heights along h2)
+        s4 = _subproblem4(w[0], r[0], w[1], y - r[0], np.dot(w[1], c), SUB_TOL)
+        t1 = -s4.theta  # (N, 2)
+        z = _turn(w[0], r[0], -t1, y[:, None, :])  # (N, 2, 3)  = exp(xi2 t2) exp(xi3 t3) c
+        delta = np.linalg.norm(z - r[1], axis=-1)
+        s3 = _subproblem3(w[2], c - r[2], r[1] - r[2], delta, SUB_TOL)  # (N, 2, 2): |exp(xi3 t3) c - r2| = |z - r2|
+        t3 = s3.theta
+        e3c = _turn(w[2], r[2], t3, c)  # (N, 2, 2, 3)
+        t2 = _angle(w[1], e3c - r[1], z[:, :, None, :] - r[1])
+        th[..., 0] = t1[:, :, None]
+        th[..., 1] = t2
+        th[..., 2] = t3
+    elif kind == "wrist-shoulder":  # axes 1, 2 meet at s: |exp(xi3 t3) c - s| = |y - s|, then subproblem 2
+        s = r[0]
+        s3 = _subproblem3(w[2], c - r[2], s - r[2], np.linalg.norm(y - s, axis=-1), SUB_TOL)  # (N, 2)
+        e3c = _turn(w[2], r[2], s3.theta, c)  # (N, 2, 3)
+        s2 = _subproblem2(w[0], w[1], e3c - s, (y - s)[:, None, :], SUB_TOL)  # (N, 2, 2)
+        th[..., 0] = s2.theta1
+        th[..., 1] = s2.theta2
+        th[..., 2] = s3.theta[:, :, None]
+    else:  # "wrist-elbow": axes 2, 3 meet at s: |y - exp(xi1 t1) s| = |c - s|, then subproblem 2
+        s = r[1]
+        s3 = _subproblem3(w[0], s - r[0], y - r[0], np.full(N, np.linalg.norm(c - s)), SUB_TOL)  # (N, 2)
+        z = _turn(w[0], r[0], -s3.theta, y[:, None, :])  # (N, 2, 3)
+        s2 = _subproblem2(w[1], w[2], c - s, z - s, SUB_TOL)  # (N, 2, 2)
+        th[..., 0] = s3.theta[:, :, None]
+        th[..., 1] = s2.theta1
+        th[..., 2] = s2.theta2
+    return th.reshape(N, 4, 3)
+
+
+def _perpendicular(w) -> np.ndarray:
+    a = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    return A._unit(np.cross(w, a))
+
+
 def _planar2(w1, r1, w2, r2, x, y):
     """``(theta_1, theta_2) (..., 2)`` with ``exp(xi1 t1) exp(xi2 t2) x = y`` for parallel axes (``y`` brought to
     the height of ``x`` along them first): subproblem 3 for ``theta_2``, then 1."""
     z = y - w1 * np.sum((y - x) * w1, axis=-1)[..., None]
     s3 = _subproblem3(w2, x - r2, r1 - r2, np.linalg.norm(z - r1, axis=-1), SUB_TOL)
-    e = A._turn(w2, r2, s3.theta, np.asarray(x)[..., None, :])
+    e = _turn(w2, r2, s3.theta, np.asarray(x)[..., None, :])
     t1 = _angle(w1, e - r1, z[..., None, :] - r1)
     return t1, s3.theta
 
@@ -320,17 +382,17 @@ def _position(plan: Plan, w, r, y):
         return ((y - c) @ w[0])[:, None, None]
     if kind == "2R-skew":
         s4 = _subproblem4(w[1], r[1], w[0], c - r[1], y @ w[0], SUB_TOL)
-        x = A._turn(w[1], r[1], s4.theta, c)
+        x = _turn(w[1], r[1], s4.theta, c)
         t1 = _angle(w[0], x - r[0], y[:, None] - r[0])
         return np.stack([t1, s4.theta], -1)
     if kind == "2R-parallel":
         t1, t2 = _planar2(w[0], r[0], w[1], r[1], c, y)
         return np.stack([t1, t2], -1)
     if kind in ("wrist-parallel", "wrist-shoulder", "wrist-elbow"):
-        return A._position_3r(kind, w, r, c, y)
+        return _position_3r(kind, w, r, c, y)
     if kind == "base-parallel":  # heights along axis 1 (= 2) fix theta_3: subproblem 4, then the planar 2R
         s4 = _subproblem4(w[2], r[2], w[0], c - r[2], y @ w[0], SUB_TOL)
-        x = A._turn(w[2], r[2], s4.theta, c)  # (N, 2, 3)
+        x = _turn(w[2], r[2], s4.theta, c)  # (N, 2, 3)
         t1, t2 = _planar2(w[0], r[0], w[1], r[1], x, y[:, None, :])  # (N, 2, 2)
         th = np.stack(np.broadcast_arrays(t1, t2, s4.theta[:, :, None]), -1)
         return th.reshape(N, 4, 3)
@@ -358,16 +420,16 @@ def _orientation(plan: Plan, w, M):
         return np.zeros(M.shape[:2] + (1, 0))
     if j == 1:
         a = w[m - 1]
-        v = A._perpendicular(a)
+        v = _perpendicular(a)
         return _angle(a, v, M @ v)[..., None, None]
     if j == 2:
         s2 = _subproblem2(w[k], w[k + 1], plan.v, M @ plan.v, SUB_TOL)
         return np.stack([s2.theta1, s2.theta2], -1)
     s2 = _subproblem2(w[k], w[k + 1], w[k + 2], M @ w[k + 2], SUB_TOL)  # (N, P, 2)
-    v = A._perpendicular(w[k + 2])
-    R = A._rot(w[k], s2.theta1) @ A._rot(w[k + 1], s2.theta2)
+    v = _perpendicular(w[k + 2])
+    R = _rot(w[k], s2.theta1) @ _rot(w[k + 1], s2.theta2)
     target = np.einsum("...ji,...jk,k->...i", R, M[:, :, None], v)
-    t3 = A._subproblem1(w[k + 2], v, target, SUB_TOL).theta
+    t3 = _subproblem1(w[k + 2], v, target, SUB_TOL).theta
     return np.stack([s2.theta1, s2.theta2, t3], -1)
 
 
@@ -386,10 +448,10 @@ def _solve_planar(d: SmallDecomposition, T):
     h = w[rev[0]]
     sign = np.array([np.sign(np.dot(w[i], h)) for i in rev])
     if len(rev) == 3:
-        v = A._perpendicular(h)
+        v = _perpendicular(h)
         Rd = T[:, :3, :3] @ g0[:3, :3].T
         psi = _angle(h, v, Rd @ v)  # (N,)
-        z = pT - A._rotate(h, psi, p0 - r[rev[2]])
+        z = pT - _rotate(h, psi, p0 - r[rev[2]])
         t1, t2 = _planar2(w[rev[0]], r[rev[0]], w[rev[1]], r[rev[1]], r[rev[2]], z)
         th[..., rev[0]], th[..., rev[1]] = t1, t2
         th[..., rev[2]] = sign[2] * (psi[:, None] - sign[0] * t1 - sign[1] * t2)
@@ -405,14 +467,14 @@ def _solve_split(d: SmallDecomposition, T):
     N, m, k = len(T), len(w), plan.k
     prism = plan.prismatic
     if k:
-        y = A._apply(T @ se3.inverse(g0), plan.c)
+        y = _apply(T @ se3.inverse(g0), plan.c)
         tp = _position(plan, w, r, y)  # (N, P, k)
     else:
         tp = np.zeros((N, 1, 0))
     R = np.broadcast_to(np.eye(3), tp.shape[:2] + (3, 3))
     for i in range(k):
         if not prism[i]:
-            R = R @ A._rot(w[i], tp[..., i])
+            R = R @ _rot(w[i], tp[..., i])
     M = np.swapaxes(R, -1, -2) @ (T[:, None, :3, :3] @ g0[:3, :3].T)
     to = _orientation(plan, w, M)  # (N, P, Q, j)
     P, Q = tp.shape[1], to.shape[2]
