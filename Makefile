@@ -39,10 +39,11 @@ lint: $(TESTING)
 test: lint
 	$(BIN)/python -m pytest -q
 
-# What a contributor runs while working: the suite without the slow sweeps and the wheel build (markers in
-# pyproject.toml), and the docstring examples of the library as pytest collects them (conftest.py's namespace).
+# What a contributor runs while working: the suite without the slow tests and the wheel build (markers in
+# pyproject.toml; docs/design.md says what they leave out), the property tests on 10 examples each instead of
+# 60, and the docstring examples of the library as pytest collects them (conftest.py's namespace).
 test-fast: $(TESTING)
-	$(BIN)/python -m pytest -q -m "not slow and not wheel"
+	SCREW_HYPOTHESIS_EXAMPLES=10 $(BIN)/python -m pytest -q -m "not slow and not wheel"
 	$(BIN)/python -m pytest -q --doctest-modules screwcli
 
 bench: $(TESTING)

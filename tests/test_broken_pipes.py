@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # every case is real processes and pipes (make test-fast leaves it out)
+
 HERE = Path(__file__).resolve().parent
 BIN = Path(sys.executable).parent
 SCREW = BIN / "screw"

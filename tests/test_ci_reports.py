@@ -17,7 +17,8 @@ import yaml
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 SCREW = BIN / "screw"
-pytestmark = pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")
+pytestmark = [pytest.mark.slow,  # the console script in real processes, a hundred files
+              pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")]
 
 GOOD = """<?xml version="1.0"?>
 <robot name="arm{i}">

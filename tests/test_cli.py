@@ -284,6 +284,7 @@ def test_info_marks_mimic_joints():
     assert "panda_finger_joint2" not in out["joints"]
 
 
+@pytest.mark.slow  # every robot
 def test_robots_json():
     out = js("robots")
     by_name = {r["name"]: r for r in out["robots"]}

@@ -19,7 +19,8 @@ REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
 SCREW = BIN / "screw"
 
-pytestmark = pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")
+pytestmark = [pytest.mark.slow,  # real processes and shells
+              pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")]
 
 
 @pytest.fixture

@@ -90,6 +90,7 @@ print("LOADED", [m for m in ("screwcli.cli.commands.scan", "screwcli.analysis.sc
     assert r.stdout.strip().splitlines()[-1] == "LOADED []"
 
 
+@pytest.mark.slow  # a real process
 def test_the_console_script_runs():
     screw = Path(sys.executable).parent / "screw"
     if not screw.exists():

@@ -9,8 +9,11 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 import screwcli
+
+pytestmark = pytest.mark.slow  # every case is a real process (make test-fast leaves it out)
 
 
 def screw(*args, columns=80):

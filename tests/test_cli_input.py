@@ -160,6 +160,7 @@ def test_batch_table_is_one_row_per_configuration():
     assert [x.split()[0] for x in body[2:]] == ["1", "3"]  # input line numbers
 
 
+@pytest.mark.slow  # a real process
 def test_no_progress_bar_when_piped():
     r = run("fk", "planar_2r", "--input", "-", "--json", input="0 0\n" * 20000)
     assert r.exit_code == 0 and r.stderr == ""

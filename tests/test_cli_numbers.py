@@ -219,6 +219,7 @@ def test_draw_at_the_bound_draws_without_warnings(tmp_path):
     assert r.exit_code == 0 and out.stat().st_size > 0 and not r.stderr.strip(), r.output
 
 
+@pytest.mark.slow  # a real process
 def test_no_numpy_warning_reaches_the_user_in_a_real_process(slides, tmp_path):
     """The cases of the issue, as a user meets them: a subprocess, its standard error."""
     screw = [sys.executable, "-m", "screwcli"]

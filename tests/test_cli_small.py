@@ -79,6 +79,7 @@ def _at_a_terminal(args, env, stdin_too=False):
     return p.returncode, seen.decode()
 
 
+@pytest.mark.slow  # real processes at a terminal
 def test_errors_are_red_at_a_terminal_and_plain_with_no_color_or_piped():
     env = {k: v for k, v in ENV.items() if k != "NO_COLOR"}
     code, seen = _at_a_terminal(["fk", "no-such-robot"], env)

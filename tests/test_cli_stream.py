@@ -53,6 +53,7 @@ def test_singular_input_table_folds_the_cases_column(columns, tmp_path):
     assert " ".join(r.stdout.split()).count("wrist_3_joint)") == 1
 
 
+@pytest.mark.slow  # a real process
 @pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")
 def test_the_first_row_arrives_while_the_rest_is_computed(tmp_path):
     rows = _rows(tmp_path / "q.txt", 80_000)
@@ -94,6 +95,7 @@ def _on_a_terminal(args, columns: int, env=None, timeout=60) -> str:
     return out.decode(errors="replace").replace("\r\n", "\n")
 
 
+@pytest.mark.slow  # real processes at a terminal
 @pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")
 def test_a_terminal_gets_colour_and_its_width_no_color_gets_neither_escape(tmp_path):
     f = tmp_path / "q.txt"
@@ -109,6 +111,7 @@ def test_a_terminal_gets_colour_and_its_width_no_color_gets_neither_escape(tmp_p
     assert "yaw (rad)" in ANSI.sub("", wide)
 
 
+@pytest.mark.slow  # every robot
 @pytest.mark.parametrize("columns", [80, 200])
 def test_robots_fits_the_terminal_and_says_what_works(columns):
     r = run("robots", env={"COLUMNS": str(columns)})
@@ -122,6 +125,7 @@ def test_robots_fits_the_terminal_and_says_what_works(columns):
                      r"possible tips", text), text
 
 
+@pytest.mark.slow  # every robot
 def test_robots_json_descriptions_are_computed():
     import json
 

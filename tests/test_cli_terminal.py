@@ -164,6 +164,7 @@ def _width(text: str) -> int:
     return max(len(line) for line in text.splitlines())
 
 
+@pytest.mark.slow  # numeric IK with 60 restarts
 def test_ik_all_fits_80_columns_with_a_row_per_joint():
     target = ["--position", "0.2", "0.5", "0.3", "--rpy", "0.1", "0.2", "0.3", "--all", "--restarts", "40", "--method",
               "numeric"]  # the numeric solver's distinct solutions (the closed form's: tests/test_cli_ik_closed.py)
@@ -289,6 +290,7 @@ SWEEP = [
 TAKES_DEG = {"info", "fk", "jacobian", "singular", "scan", "ik"}
 
 
+@pytest.mark.slow  # every command in every form
 @pytest.mark.parametrize("args", SWEEP, ids=[" ".join(a[:2]) for a in SWEEP])
 def test_every_command_fits_80_columns_at_both_precisions_with_and_without_deg(args):
     flags = [[], ["--precision", "8"]]
@@ -359,6 +361,7 @@ def _label_boxes(fig):
     return ax, renderer, {t.get_text(): Text.get_window_extent(t, renderer) for t in texts}
 
 
+@pytest.mark.slow  # pictures drawn
 @pytest.mark.parametrize("robot, q, ellipsoid", [
     ("panda", None, None), ("panda", "wrist", "linear"), ("g1", None, None), ("g1", None, "angular")])
 def test_joint_labels_overlap_neither_each_other_nor_the_ellipsoid(robot, q, ellipsoid):

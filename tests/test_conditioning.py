@@ -133,6 +133,7 @@ def check(J: np.ndarray, bound: float = LAPACK, exact: int = 0):
     return ref
 
 
+@pytest.mark.slow  # thousands of spectra
 @pytest.mark.parametrize("shape", SHAPES, ids=str)
 @pytest.mark.parametrize("kind", ["whole", "top", "bottom", "graded"])
 def test_clustered_and_graded_spectra_against_svdvals(kind, shape):
@@ -151,6 +152,7 @@ def test_nearly_isotropic_jacobians_the_issue_named():
         check(J, CLUSTERED, exact=25)
 
 
+@pytest.mark.slow  # thousands of Jacobians
 @pytest.mark.parametrize("scale", SCALES, ids=lambda x: f"{x:g}")
 def test_extreme_scales_give_no_warning_and_the_same_accuracy(scale):
     # random, clustered and nearly singular matrices, multiplied by 1e-150 .. 1e200

@@ -82,6 +82,7 @@ def test_a_chain_without_variables_has_nothing_to_scan(fixed, tmp_path, args):
               "no joints", "nothing to scan")
 
 
+@pytest.mark.slow  # pictures drawn
 @pytest.mark.parametrize("extra", [[], ["--ellipsoid", "linear"], ["--ellipsoid", "angular"]], ids=str)
 @pytest.mark.parametrize("suffix", ["png", "svg"])
 def test_draw_a_chain_without_variables(fixed, tmp_path, extra, suffix):
@@ -104,6 +105,7 @@ DEGENERATE = {
 }
 
 
+@pytest.mark.slow  # pictures drawn
 @pytest.mark.parametrize("extra", [[], ["--ellipsoid", "linear"], ["--ellipsoid", "angular"]], ids=str)
 @pytest.mark.parametrize("name", DEGENERATE)
 def test_draw_degenerate_geometry(tmp_path, name, extra):

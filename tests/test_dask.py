@@ -27,7 +27,8 @@ from screwcli.cli.results import Invocation
 
 distributed = pytest.importorskip("distributed", reason="the screw[dask] extra (installed with screw[test])")
 # A scheduler's HTTP routes take port 8787 on loopback, or another one when a cluster already has it (and says so).
-pytestmark = pytest.mark.filterwarnings("ignore:Port 8787 is already in use:UserWarning")
+pytestmark = [pytest.mark.slow,  # local clusters, a worker killed
+              pytest.mark.filterwarnings("ignore:Port 8787 is already in use:UserWarning")]
 
 
 def text(report) -> str:

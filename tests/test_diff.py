@@ -355,6 +355,7 @@ def test_cli_not_a_urdf_is_exit_2(tmp_path):
     assert r.exit_code == 2 and "screw: error:" in r.stderr
 
 
+@pytest.mark.slow  # a real shell
 def test_exit_codes_through_a_real_shell_tell_1_from_2(tmp_path):
     """The README's idiom: `screw diff a b; [ $? -eq 1 ] && echo changed` fires on 1, never on 2."""
     b = edited(tmp_path, UR5_TEXT, ('<joint name="elbow_joint" type="revolute">',

@@ -42,6 +42,7 @@ def test_every_math_function_has_an_example(name):
     assert not without, f"screwcli.{name}: no example in {without}"
 
 
+@pytest.mark.slow  # a pytest in a real process; make test-fast runs the doctests itself
 def test_pytest_doctest_modules_passes_as_is():
     """``pytest --doctest-modules screwcli``, as a contributor types it (the globals from conftest.py at the root)."""
     import subprocess

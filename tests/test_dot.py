@@ -79,6 +79,7 @@ def _check(text: str, tree, chain):
     return g
 
 
+@pytest.mark.slow  # pydot parses each graph
 @pytest.mark.parametrize("robot,tip", [("panda", None), ("ur5", None), ("planar_2r", None),
                                        (erd("talos_data/robots/talos_full_v2.urdf"), "gripper_left_fingertip_1_link")])
 def test_dot_parses_with_one_edge_per_joint_and_the_chain_highlighted(robot, tip):

@@ -33,6 +33,8 @@ from hostile import only_constants, urdf, xml_names
 
 from screwcli.cli import cli
 
+pytestmark = pytest.mark.slow  # a fuzzer: many commands per test (make test-fast leaves it out)
+
 SEED = int(os.environ.get("SCREW_FUZZ_SEED", "20261217"))
 N = int(os.environ.get("SCREW_FUZZ_N", "160"))
 SECONDS = 30  # a case that runs longer than this is a finding (an unbounded count), not a slow machine

@@ -27,6 +27,8 @@ from lxml import etree
 import screwcli
 from screwcli.analysis import validate
 
+pytestmark = pytest.mark.slow  # a fuzzer: many mutants per test (make test-fast leaves it out)
+
 SOURCES = [
     str(BUNDLED / "scara.urdf"),
     str(BUNDLED / "stanford.urdf"),

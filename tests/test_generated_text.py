@@ -77,6 +77,7 @@ def test_every_hostile_name_in_generated_python_is_a_constant(tmp_path):
     assert got["joints"] == json.loads(json.dumps(NAMES)) and got["robot"] == "\udcff\x00"
 
 
+@pytest.mark.slow  # a real process
 @pytest.mark.parametrize("robot", ["arm -*- coding: utf-7 -*-", "arm -*- coding: unicode_escape -*-", None])
 def test_export_python_of_a_hostile_urdf_runs_nothing(tmp_path, robot):
     """The issue's attack: a coding declaration in the robot's name, a payload in the joints' and links'."""

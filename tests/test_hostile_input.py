@@ -21,6 +21,8 @@ import pytest
 from screwcli import ScrewError
 from screwcli.model.parse import expression, is_expression
 
+pytestmark = pytest.mark.slow  # every case is a real process (make test-fast leaves it out)
+
 SCREW = str(Path(sys.executable).parent / "screw")
 TIMEOUT = 60  # seconds: far above what any of these takes, far below a hang
 MEMORY = 3 << 30  # bytes of address space: a read that does not stop fails here

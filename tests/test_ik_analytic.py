@@ -187,6 +187,7 @@ def perturbed(chain, angle, seed):
     return w, r
 
 
+@pytest.mark.slow  # thousands of targets
 @pytest.mark.parametrize("name", ["ur5", "kr6"])
 def test_a_chain_off_by_1e_4_keeps_all_its_branches(name, kr6_path):
     chain = load(name, kr6_path)

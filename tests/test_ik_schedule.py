@@ -61,6 +61,7 @@ def reference(panda):
     return T, one_by_one(panda, T, restarts=6)
 
 
+@pytest.mark.slow  # many starts one by one
 @pytest.mark.parametrize("chunk, width", [(8192, 32), (5, 3), (2, 1)])
 def test_the_pool_gives_the_answers_of_trying_starts_one_by_one(panda, reference, monkeypatch, chunk, width):
     T, (want_q, want_s, want_i) = reference

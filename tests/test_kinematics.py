@@ -67,6 +67,7 @@ def test_refused_on_purpose(path):
             loader.build_chain(tree, None, leaf, str(path))
 
 
+@pytest.mark.slow  # every leaf of every robot
 @pytest.mark.parametrize("path", LOADABLE, ids=_ids(LOADABLE))
 def test_every_leaf_matches_yourdfpy(path):
     """home and fk at random q equal yourdfpy's transform graph to 1e-12, for every leaf of the tree."""
@@ -84,6 +85,7 @@ def test_every_leaf_matches_yourdfpy(path):
                 np.testing.assert_allclose(chain.home, expected, atol=1e-12, rtol=0)
 
 
+@pytest.mark.slow  # every robot
 @pytest.mark.parametrize("path", LOADABLE, ids=_ids(LOADABLE))
 def test_variables_are_yourdfpys_actuated_joints_on_the_chain(path):
     tree, model, chains = _robot(str(path))
@@ -102,6 +104,7 @@ def test_variables_are_yourdfpys_actuated_joints_on_the_chain(path):
         assert sum(1 for j in on_chain if j.mimic is None) == sum(1 for j in on_chain if j.name in actuated)
 
 
+@pytest.mark.slow  # every robot
 @pytest.mark.parametrize("path", LOADABLE, ids=_ids(LOADABLE))
 def test_jacobians_against_finite_differences(path):
     """J^s columns are (dg/dq_i g^-1)^vee; J^s = Ad_g J^b; hybrid linear rows are d p / d q."""
@@ -179,6 +182,7 @@ PIN_ROBOTS = [
 ]
 
 
+@pytest.mark.slow  # real robots, many configurations each
 @pytest.mark.parametrize("rel", PIN_ROBOTS)
 def test_agrees_with_pinocchio(pin, rel):
     """fk and the three Jacobians equal Pinocchio's (WORLD, LOCAL, LOCAL_WORLD_ALIGNED) to 1e-12."""
@@ -279,6 +283,7 @@ def _serial_urdf(n: int) -> str:
     return f'<robot name="long">{links}{"".join(joints)}</robot>'
 
 
+@pytest.mark.slow  # yourdfpy's scene graph of a 120-joint chain
 @pytest.mark.parametrize("n", [0, 1, 120])
 def test_zero_one_and_many_joints(tmp_path, n):
     path = tmp_path / "long.urdf"

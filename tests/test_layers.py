@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 import subprocess
 import sys
 from pathlib import Path
@@ -26,6 +27,12 @@ LAYERS = {
 }
 
 
+@functools.cache
+def _tree(path: Path) -> ast.Module:
+    """``path`` parsed, once for all the tests that read it."""
+    return ast.parse(path.read_text())
+
+
 def _layer(module: str) -> int:
     return LAYERS[module.split(".")[0]]
 
@@ -35,7 +42,7 @@ def _imports(path: Path) -> set[str]:
     rel = path.relative_to(PACKAGE).with_suffix("")
     here = list(rel.parts[:-1])
     found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(_tree(path)):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = here[: len(here) - (node.level - 1)] if node.level > 1 else here
@@ -100,7 +107,7 @@ def _graph() -> dict[str, set[str]]:
     for name, path in MODULES.items():
         package = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
         found = set()
-        for node in ast.walk(ast.parse(path.read_text())):
+        for node in ast.walk(_tree(path)):
             if isinstance(node, ast.ImportFrom):
                 target = node.module or ""
                 if node.level:
@@ -174,7 +181,7 @@ def test_no_module_name_twice():
 def _heavy_imports(path: Path) -> set[str]:
     """yourdfpy or trimesh, imported by ``path``: an import statement, importlib, or a deferred(...) name."""
     found = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in ast.walk(_tree(path)):
         names = []
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
@@ -197,7 +204,7 @@ def test_no_test_module_imports_another():
     tests = Path(__file__).resolve().parent
     offenders = {}
     for path in sorted(tests.rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text())):
+        for node in ast.walk(_tree(path)):
             names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
                      [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level else [])
             bad = [n for n in names if n.split(".")[-1].startswith("test_")]

@@ -301,6 +301,7 @@ def test_concurrent_loads():
 
 
 # ---------------------------------------------------------------------------------------------- names
+@pytest.mark.slow  # every robot
 def test_every_robot_name_loads_with_its_default_tip():
     from screwcli.model import robots
 

@@ -24,6 +24,8 @@ from conftest import BUNDLED
 
 from screwcli.model import loader, robots
 
+pytestmark = pytest.mark.slow  # yourdfpy's answers over every robot (make test-fast leaves it out)
+
 
 def _pybullet_files() -> list[Path]:
     """pybullet_data's URDFs, the thousand generated objects (random_urdfs) as a seeded sample of 20."""

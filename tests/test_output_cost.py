@@ -97,6 +97,7 @@ CJK = """<robot name="\u4e2d\u6587"><link name="\u5e95\u5ea7"/><link name="\u624
 <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"""
 
 
+@pytest.mark.slow  # pictures drawn
 @pytest.mark.parametrize("args", [["draw", "{u}", "0.1", "-o", "{d}/c.png"], ["draw", "{u}", "0.1", "-o", "{d}/c.svg"],
                                   ["scan", "{u}", "--samples", "30", "--plot", "{d}/s.png"]], ids=lambda a: a[-1][-5:])
 def test_missing_glyphs_are_one_warning(tmp_path, args):

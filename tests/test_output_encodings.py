@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # every case is a real process (make test-fast leaves it out)
+
 SCREW = str(Path(sys.executable).parent / "screw")
 NAMES = {"robot": "\u4e2d\u6587\u673a\u5668\u4eba", "base": "\u5e95\u5ea7", "tip": "\u624b",
          "joint": "\u5173\u8282\u4e00", "joint2": "\u00e9l\u00e9ment"}

@@ -28,6 +28,8 @@ from screwcli.analysis.gridmap import grid_map
 from screwcli.analysis.scene import scene
 from screwcli.cli.render import picture
 
+pytestmark = pytest.mark.slow  # every case draws with matplotlib (make test-fast leaves it out)
+
 SVG = "{http://www.w3.org/2000/svg}"
 REPO = Path(__file__).resolve().parent.parent
 

@@ -70,6 +70,7 @@ def test_scan_is_the_function_whatever_was_imported_first():
     assert isinstance(report, screwcli.ScanReport) and report.samples == 64
 
 
+@pytest.mark.slow  # a real process each
 @pytest.mark.parametrize("name", ["so3", "se3", "euler", "quaternion", "screws", "velocity"])
 def test_the_math_modules_by_their_short_names(name):
     """``screwcli.so3``, ``from screwcli import so3`` and ``import screwcli.so3`` are all screwcli.lie.so3, the

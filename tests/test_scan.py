@@ -226,6 +226,7 @@ def test_prefilter_changes_no_answer_on_robots(robot, ur5, panda):
         assert sum(bool(c) for c in found) > 100  # the special values do produce cases
 
 
+@pytest.mark.slow  # many configurations at the tolerances
 def test_prefilter_changes_no_answer_near_the_tolerances():
     """Axes through one point, parallel families and nearly parallel crossing pairs, perturbed around the
     tolerances (1e-9) and well past them, at many scales and orientations."""
@@ -436,6 +437,7 @@ def test_case_counts_and_joint_sets(ur5):
     assert r.cases[0].count == 4000 and r.singular_without_case == 0
 
 
+@pytest.mark.slow  # a long scan
 def test_progress_and_memory_bounded_by_the_batch(monkeypatch, planar):
     from screwcli.analysis import scan as module
 

@@ -16,6 +16,8 @@ from pathlib import Path
 import pytest
 from conftest import erd
 
+pytestmark = pytest.mark.slow  # every case is a real process and its signals (make test-fast leaves it out)
+
 SCREW = str(Path(sys.executable).parent / "screw")
 TIMEOUT = 60
 TALOS = erd("talos_data/robots/talos_reduced.urdf")

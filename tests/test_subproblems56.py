@@ -63,6 +63,7 @@ def distance_to_axis(w, r, x):
 
 
 # ---------------------------------------------------------------------------------------------- subproblem 5
+@pytest.mark.slow  # many random problems
 @FEWER
 @given(shape=batch_shapes, data=st.data())
 def test_subproblem5_recovers_the_three_rotations(shape, data):
@@ -103,6 +104,7 @@ def test_subproblem5_recovers_the_three_rotations(shape, data):
     assert np.all(found[clear])
 
 
+@pytest.mark.slow  # many random problems
 def test_subproblem5_on_random_problems_finds_the_truth_and_all_solutions_are_exact():
     rng = np.random.default_rng(5)
     N = 2000

@@ -61,6 +61,7 @@ def _chain(rel, base, tip):
 
 
 
+@pytest.mark.slow  # real robots, many configurations each
 @pytest.mark.parametrize(("rel", "base", "tip"), PAIRS, ids=_ids(PAIRS))
 def test_any_two_links_agree_with_pinocchio(rel, base, tip):
     """fk and the spatial, body and hybrid Jacobians equal Pinocchio's oMf[A]^-1 oMf[B] and its Jacobians."""
@@ -83,6 +84,7 @@ def _vee(M):
     return np.stack([M[..., 0, 3], M[..., 1, 3], M[..., 2, 3], M[..., 2, 1], M[..., 0, 2], M[..., 1, 0]], axis=-1)
 
 
+@pytest.mark.slow  # real robots, many configurations each
 @pytest.mark.parametrize(("rel", "base", "tip"), PAIRS[::2], ids=_ids(PAIRS[::2]))
 def test_any_two_links_jacobians_are_derivatives(rel, base, tip):
     """Central differences of fk: J^s = (dg g^-1)^vee, J^b = (g^-1 dg)^vee, hybrid linear rows = dp/dq."""

@@ -114,6 +114,7 @@ def test_a_directory_or_a_mesh_without_filename_is_missing(tmp_path):
     assert "is a directory" in found[0].message and "no filename" in found[1].message
 
 
+@pytest.mark.slow  # every robot
 @pytest.mark.parametrize("name", sorted(e.name for e in robots.entries()))
 def test_every_robot_name_finds_its_meshes_without_any_setting(name):
     """example-robot-data's package:// URIs resolve with no ROS variable; the defects are the files' own."""
@@ -148,6 +149,7 @@ def test_load_reports_a_corrupt_an_empty_and_an_absurdly_scaled_mesh(tmp_path):
     assert "zero factor" in found[3].message and "under 0.1 mm" in found[4].message
 
 
+@pytest.mark.slow  # every mesh format loaded
 def test_load_reads_every_bundled_format():
     """Panda's meshes are COLLADA (visual) and STL (collision): all parse, none is empty or absurd."""
     refs = meshes.references(read_source("panda"))
@@ -167,6 +169,7 @@ def _screw(*args, cwd):
     return r.returncode, r.stdout, r.stderr
 
 
+@pytest.mark.slow  # meshes loaded
 def test_screw_check_reports_a_missing_mesh_an_unknown_package_and_with_meshes_a_corrupt_stl(tmp_path):
     (tmp_path / "corrupt.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 7) + b"\1" * 10)
     text = urdf(("gone.stl", "visual", None), ("package://nowhere/m.stl", "collision", None),
@@ -188,6 +191,7 @@ def test_screw_check_reports_a_missing_mesh_an_unknown_package_and_with_meshes_a
     assert code == 2 and out == "" and err.count("\n") == 1 and "--package" in err
 
 
+@pytest.mark.slow  # every mesh of a robot
 def test_screw_check_of_a_robot_name_finds_its_meshes(tmp_path):
     code, out, err = _screw("check", "ur5", "--meshes", cwd=tmp_path)
     assert code == 0 and "OK, 0 errors, 0 warnings" in out, err
@@ -276,6 +280,7 @@ def test_decimate_keeps_the_shape_within_its_budget():
     assert np.array_equal(V2, small.vertices) and np.array_equal(F2, small.faces)  # under budget: untouched
 
 
+@pytest.mark.slow  # real meshes drawn
 def test_screw_draw_visual_draws_a_robot_names_meshes_within_the_budget(tmp_path):
     from screwcli import load
 
