@@ -331,7 +331,8 @@ def _not_a_file(name: str) -> bool:
         return False
 
 
-def in_cluster(job, input_file: str, r, tally, where: str, chunk: int, ordered: bool, said, on_part=None) -> None:
+def in_cluster(job, input_file: str, r, tally, where: str, chunk: int | None, ordered: bool, said,
+               on_part=None) -> None:
     """Run ``job`` on ``input_file`` on the cluster at ``where``; say what each range would have said (``said``:
     :meth:`Limits.say`) and merge its tallies into ``tally`` (or hand the range to ``on_part``), range after range
     as they are written."""

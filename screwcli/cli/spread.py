@@ -33,17 +33,22 @@ from ..errors import ScrewError
 from ..model.source import cannot_read
 from .messages import note
 
-CHUNK_BYTES = 4 * 1024 * 1024  # bytes per range: ~30,000 lines of 7 joint values, ~0.5 s of fk --json
+# Bytes per range by default: an eighth of each thread's share of the file, so the last ranges end close together,
+# within [CHUNK_LEAST, CHUNK_MOST]. 1 MiB is ~15,000 lines of 7 joint values, ~1 s of a core for fk --json, against
+# the scheduler's 1-30 ms per task (docs/scale.md); 16 MiB keeps what a range's text holds on its worker bounded.
+CHUNK_LEAST = 1024 * 1024
+CHUNK_MOST = 16 * 1024 * 1024
 COUNT_BYTES = 256 * 1024 * 1024  # bytes whose line ends one counting task counts (at ~1 GB/s: a quarter second)
 _READ = 1024 * 1024
 
 UNITS = {"": 1, "k": 1024, "m": 1024**2, "g": 1024**3}
 
 
-def chunk_bytes(text: str | None) -> int:
-    """``--dask-chunk BYTES``: a whole number of bytes >= 1, or with k, M or G (1024, 1024^2, 1024^3)."""
+def chunk_bytes(text: str | None) -> int | None:
+    """``--dask-chunk BYTES``: a whole number of bytes >= 1, or with k, M or G (1024, 1024^2, 1024^3); None
+    (the default, :func:`default_chunk`) without it."""
     if text is None:
-        return CHUNK_BYTES
+        return None
     t = text.strip().lower().removesuffix("b").removesuffix("i")
     unit = t[-1:] if t[-1:] in UNITS else ""
     try:
@@ -62,11 +67,16 @@ def cluster_options(f):
     f = click.option("--unordered", is_flag=True,
                      help="With --dask: write each range of the file as it is done, not in input order.")(f)
     f = click.option("--dask-chunk", metavar="BYTES",
-                     help=f"With --dask: bytes of the --input file per task (k, M, G allowed; default "
-                          f"{CHUNK_BYTES // 1024**2}M).")(f)
+                     help="With --dask: bytes of the --input file per task (k, M, G allowed; default: from the "
+                          "file's size and the cluster's threads, 1M to 16M).")(f)
     return dask_option(f, "Run an --input file on a Dask cluster, in ranges of the file: a scheduler's address, or "
                           "local:N for N worker processes here (default $SCREW_DASK; 'off' runs here). The file "
                           "must be at the same path on every worker. The same output as without it.")
+
+
+def default_chunk(size: int, threads: int) -> int:
+    """Bytes per range for a file of ``size`` bytes on ``threads`` threads (see :data:`CHUNK_LEAST`)."""
+    return max(CHUNK_LEAST, min(CHUNK_MOST, size // (8 * max(1, threads))))
 
 
 # ---------------------------------------------------------------------------------------------- what tasks share
@@ -232,10 +242,10 @@ def _task(job: Job, path: str, label: str, size: int | None, start: int, stop: i
 
 
 # ---------------------------------------------------------------------------------------------- the client
-def run(client, job: Job, name: str, look: Look, *, chunk: int = CHUNK_BYTES, ordered: bool = True,
+def run(client, job: Job, name: str, look: Look, *, chunk: int | None = None, ordered: bool = True,
         on_part=None, progress=None) -> None:
-    """Run ``job`` on the ``--input`` file ``name`` in ranges of ``chunk`` bytes; write the text on standard output
-    as the client's renderer would (``look``: :meth:`Look.of` it).
+    """Run ``job`` on the ``--input`` file ``name`` in ranges of ``chunk`` bytes (default :func:`default_chunk`);
+    write the text on standard output as the client's renderer would (``look``: :meth:`Look.of` it).
 
     ``on_part(part)`` is called for each range as it is written (in input order unless ``ordered`` is False);
     ``progress(bytes, size)`` with the bytes of the file written so far. A bad line raises its error once the lines
@@ -269,6 +279,7 @@ def run(client, job: Job, name: str, look: Look, *, chunk: int = CHUNK_BYTES, or
         if head.heading:
             _write(head.heading)
         # the head's rows are answered again, by their range: what it said and tallied is dropped
+        chunk = default_chunk(head.size, threads) if chunk is None else chunk
         _ranges(client, submit, live, ready, shared, path, name, head, look, chunk, window, ordered, on_part,
                 progress)
     finally:
