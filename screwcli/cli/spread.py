@@ -29,6 +29,7 @@ from typing import Any
 
 import click
 
+from .._parallel import large_allocations, serial
 from ..errors import ScrewError
 from ..model.source import cannot_read
 from .messages import note
@@ -228,8 +229,8 @@ def _task(job: Job, path: str, label: str, size: int | None, start: int, stop: i
     """One range of the file (the head: ``stop`` None, the first chunk), answered by ``job``."""
     part = Part()
     out = Text(look.encoding)
-    try:
-        with _open(path, label, size) as f:
+    try:  # the worker's threads are the parallelism (no pool inside a task), and its malloc keeps big buffers
+        with serial(), large_allocations(), _open(path, label, size) as f:
             head = stop is None
             part.size = os.fstat(f.fileno()).st_size
             lines = Lines(f, start, part.size if stop is None else stop)
