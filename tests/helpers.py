@@ -66,3 +66,25 @@ def local_cluster(workers: int = 2):
     return distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                                     silence_logs=40)
 
+
+def pin_fk(path, chain, Q):
+    """Pinocchio's pose of the chain's tip (the link) for each row of ``Q`` (the chain's variables, by joint
+    name): the independent forward kinematics the IK tests check solutions with."""
+    import numpy as np
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    fid = model.getFrameId(chain.tip, pin.BODY)  # the link (so100 has a joint of the same name)
+    out = []
+    for q in np.reshape(Q, (-1, chain.n)):
+        qp = pin.neutral(model)
+        for name, value in zip(chain.joint_names, q, strict=True):
+            jm = model.joints[model.getJointId(name)]
+            if jm.nq == 1:
+                qp[jm.idx_q] = value
+            else:  # continuous: (cos, sin)
+                qp[jm.idx_q : jm.idx_q + 2] = np.cos(value), np.sin(value)
+        pin.framesForwardKinematics(model, data, qp)
+        out.append(data.oMf[fid].homogeneous.copy())
+    return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))

@@ -17,7 +17,7 @@ from screwcli.cli import cli
 PANDA = erd("panda_description/urdf/panda.urdf")
 KEYS = {"robot", "base", "tip", "joints", "target", "q", "success", "position_error", "rotation_error", "iterations",
         "method"}
-CLOSED = KEYS | {"branch", "singular"}  # a closed-form answer (the UR5 and the elbow have one: docs/ik.md)
+CLOSED = KEYS | {"branch", "singular", "free_joints"}  # a closed-form answer (the UR5 and the elbow: docs/ik.md)
 UR5_Q = np.array([0.3, -1.2, 1.4, -0.5, 0.8, 0.2])
 
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import textbook
-from helpers import run
+from helpers import pin_fk, run
 from scipy.spatial.transform import Rotation
 
 import screwcli
@@ -23,25 +23,6 @@ from screwcli.kinematics.subproblems import wrap_angle
 from screwcli.model import robots
 
 pin = pytest.importorskip("pinocchio")
-
-
-def pin_fk(path, chain, Q):
-    """Pinocchio's pose of the chain's tip for each row of ``Q`` (our variables, by joint name)."""
-    model = pin.buildModelFromUrdf(path)
-    data = model.createData()
-    fid = model.getFrameId(chain.tip, pin.BODY)  # the link (so100 has a joint of the same name)
-    out = []
-    for q in np.reshape(Q, (-1, chain.n)):
-        qp = pin.neutral(model)
-        for name, value in zip(chain.joint_names, q, strict=True):
-            jm = model.joints[model.getJointId(name)]
-            if jm.nq == 1:
-                qp[jm.idx_q] = value
-            else:  # continuous: (cos, sin)
-                qp[jm.idx_q : jm.idx_q + 2] = np.cos(value), np.sin(value)
-        pin.framesForwardKinematics(model, data, qp)
-        out.append(data.oMf[fid].homogeneous.copy())
-    return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))
 
 
 def random_q(chain, N, seed):

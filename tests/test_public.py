@@ -123,7 +123,7 @@ def test_a_chain_prints_as_one_line():
 
 def test_the_methods_show_their_keywords_in_help():
     """help(chain.ik) lists what it takes (no **options): every keyword of screwcli.kinematics.ik.solve, and the
-    closed form's method, lock and decomposition_tol."""
+    closed form's method, lock, sweep and decomposition_tol."""
     import inspect
     import pydoc
 
@@ -134,7 +134,7 @@ def test_the_methods_show_their_keywords_in_help():
         kinds = {p.kind for p in inspect.signature(method).parameters.values()}
         assert inspect.Parameter.VAR_KEYWORD not in kinds, method
     solve = set(inspect.signature(ik.solve).parameters) - {"chain"}
-    closed = {"method", "lock", "decomposition_tol"}  # the closed form's (docs/ik.md)
+    closed = {"method", "lock", "sweep", "decomposition_tol"}  # the closed form's (docs/ik.md)
     assert set(inspect.signature(chain.ik).parameters) == solve | closed
     text = pydoc.render_doc(chain.ik, renderer=pydoc.plaintext)
     signature = text.splitlines()[2]  # "ik(self, target, q0=None, *, seed: 'int' = 0, ...)"

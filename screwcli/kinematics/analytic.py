@@ -100,6 +100,8 @@ class Solutions(NamedTuple):
             ``SINGULAR * size^3``): there the solutions form a continuum and this is one representative.
         position_error: ``(..., K)`` metres; ``rotation_error``: ``(..., K)`` radians.
         branch: ``(K,)`` the label of each solution's branch (the same for every target).
+        free: ``(..., K, m)`` where ``singular``, the joints free to move there (:func:`free_joints`); False
+            elsewhere.
     """
 
     theta: np.ndarray
@@ -108,6 +110,7 @@ class Solutions(NamedTuple):
     position_error: np.ndarray
     rotation_error: np.ndarray
     branch: tuple[str, ...]
+    free: np.ndarray | None = None
 
 
 # ---------------------------------------------------------------------------------------------- geometry
@@ -651,8 +654,48 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
     def batch_first(x):  # (K N,) -> (..., K)
         return np.ascontiguousarray(x.reshape(K, N).T).reshape(shape)
 
+    free = np.zeros((K * N, m), dtype=bool)
+    sing = np.flatnonzero(singular)
+    if sing.size:  # the Jacobian where singular (only there): its null space says which joints are free
+        i, k = sing % N, sing // N
+        free[sing] = free_joints(d.true.fk_jacobian(np.asarray(theta)[i, k], "spatial")[1],
+                                 np.ones(sing.size, dtype=bool))
+    free_bf = np.ascontiguousarray(free.reshape(K, N, m).transpose(1, 0, 2)).reshape(shape + (m,))
     return Solutions(np.ascontiguousarray(theta).reshape(shape + (m,)), batch_first(ok), batch_first(singular),
-                     batch_first(perr), batch_first(rerr), d.branch)
+                     batch_first(perr), batch_first(rerr), d.branch, free_bf)
+
+
+NULL = 1e-6  # a singular value below this times the largest is a direction the joints move in freely
+FREE = 1e-1  # a joint is free where its unit step has at least this much of its length in that null space
+
+
+def free_joints(J, singular) -> np.ndarray:
+    """``(L, m)`` which joints are free at the singular configurations: those whose unit step has at least
+    ``FREE`` of its length in the Jacobian's null space there (right singular vectors of singular values below
+    ``NULL`` times the largest, at least the smallest one). To first order they move without moving the tool:
+    at a wrist singularity the joints whose axes align (the elbow manipulator's 4 and 6 at ``theta_5 = pi/2``),
+    at an elbow singularity the joints that fold the arm. ``J (L, r, m)`` batch-first Jacobians (spatial or body:
+    the same null space), ``singular (L,)``; False where not singular.
+
+    Example: two aligned axes of three (columns 0 and 2 the same twist) are free together.
+
+        >>> J = np.zeros((1, 6, 3)); J[0, 5, 0] = J[0, 5, 2] = 1.0; J[0, 0, 1] = 1.0
+        >>> free_joints(J, np.array([True]))
+        array([[ True, False,  True]])
+    """
+    J = np.asarray(J, dtype=np.float64)
+    out = np.zeros((len(J), J.shape[-1]), dtype=bool)
+    idx = np.flatnonzero(singular)
+    if idx.size:  # only the singular ones: an SVD each
+        _, S, Vt = np.linalg.svd(J[idx], full_matrices=True)
+        m = J.shape[-1]
+        sv = np.zeros((idx.size, m))
+        sv[:, : S.shape[-1]] = S  # fewer rows than joints: the missing singular values are 0
+        null = sv <= NULL * sv[:, :1]
+        null[:, -1] = True  # flagged singular: the smallest direction at least
+        share = np.einsum("lk,lkj->lj", null.astype(float), Vt ** 2)
+        out[idx] = share >= FREE ** 2
+    return out
 
 
 def _pose_errors(g, T):

@@ -549,7 +549,9 @@ def solve(d: SmallDecomposition, target, *, tol=None, position_only: bool = Fals
 
     ``valid`` is the whole target reached (with ``position_only``, for a family that reads only the target's
     position, the position); ``singular`` where the Jacobian's rows matched lose rank (their normalised volume,
-    the product of the singular values over the product of the column norms, below ``analytic.SINGULAR``).
+    the product of the singular values over the product of the column norms, below ``analytic.SINGULAR``; the
+    position rows for a chain of position joints), ``free`` the joints free there
+    (:func:`analytic.free_joints`).
     """
     if position_only and not d.plan.position_only:
         raise A.NoClosedForm(f"{d.family.matches} is solved from the whole pose: position_only needs the numeric "
@@ -570,13 +572,15 @@ def solve(d: SmallDecomposition, target, *, tol=None, position_only: bool = Fals
     ok = perr <= tol_p
     if not position_only:
         ok &= rerr <= tol_r
-    Jr = J[:, rows]
+    # singular in the rows the closed form matches: a chain of position joints by its position rows
+    Jr = J[:, [0, 1, 2] if d.plan.position_only else rows]
     sv = np.linalg.svd(Jr, compute_uv=False)
     norms = np.prod(np.maximum(np.linalg.norm(Jr, axis=-2), 1e-300), axis=-1)
     singular = np.prod(sv, axis=-1) <= A.SINGULAR * norms  # m <= rows: the volume of the m columns
     shape = batch + (K,)
+    free = A.free_joints(Jr, singular).reshape(shape + (m,))
     return A.Solutions(q.reshape(shape + (m,)), ok.reshape(shape), singular.reshape(shape), perr.reshape(shape),
-                       rerr.reshape(shape), d.branch)
+                       rerr.reshape(shape), d.branch, free)
 
 
 A.SMALL_CHAINS[:] = [decompose]

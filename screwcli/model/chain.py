@@ -31,6 +31,8 @@ from ..kinematics.ik import solve as solve_ik
 from ..kinematics.subproblems import wrap_angle
 
 METHODS = ("auto", "analytic", "numeric")
+SWEEP = 32  # values of a swept joint, by default
+MAX_SWEEP = 100_000  # the most a sweep may ask for (each value a closed-form solve of every target)
 
 
 def _reads_position_only(d) -> bool:
@@ -64,6 +66,11 @@ class IKSolutions(NamedTuple):
         singular: ``(..., K)`` the solution is at a singular configuration (one representative of a continuum).
         position_error: ``(..., K)`` metres; rotation_error: ``(..., K)`` radians.
         family: the chain's :class:`~screwcli.kinematics.analytic.Family`.
+        free_joints: ``(..., K, n)`` where ``singular``, the joints free there (they move along the Jacobian's
+            null space without moving the tool, to first order: at a wrist singularity the joints whose axes
+            align); False elsewhere and for locked joints.
+        sweep_value: ``(K,)`` with ``sweep``: the swept joint's value of each slot (the slots of each value
+            together, in the order of the values); else None.
     """
 
     q: np.ndarray
@@ -73,12 +80,15 @@ class IKSolutions(NamedTuple):
     position_error: np.ndarray
     rotation_error: np.ndarray
     family: analytic.Family
+    free_joints: np.ndarray
+    sweep_value: np.ndarray | None = None
 
 
 class IKAnswer(NamedTuple):
     """One answer per target with how it was found (:meth:`Chain.ik_detailed`): the fields of
     :class:`~screwcli.kinematics.ik.IKResult` and ``method (...)`` (``"analytic"`` or ``"numeric"``),
-    ``branch (...)`` (the closed-form branch's label, ``""`` for a numeric answer), ``singular (...)``."""
+    ``branch (...)`` (the closed-form branch's label, ``""`` for a numeric answer), ``singular (...)``,
+    ``free_joints (..., n)`` (False where not singular) and, with ``sweep``, ``sweep_value (...)``."""
 
     q: np.ndarray
     success: np.ndarray
@@ -88,6 +98,8 @@ class IKAnswer(NamedTuple):
     method: np.ndarray
     branch: np.ndarray
     singular: np.ndarray
+    free_joints: np.ndarray | None = None  # (..., n) where singular, the joints free there (IKSolutions')
+    sweep_value: np.ndarray | None = None  # (...) with sweep: the swept joint's value of each answer
 
 
 @dataclass(frozen=True)
@@ -342,7 +354,7 @@ class Chain:
         """
         return resolved_rates(self.jacobian(q, frame), V, threshold=threshold, damping=damping)
 
-    def ik(self, target, q0=None, *, method: str = "auto", lock=None,
+    def ik(self, target, q0=None, *, method: str = "auto", lock=None, sweep=None,
            decomposition_tol: float = analytic.DECOMPOSITION_TOL, seed: int = 0, restarts: int = RESTARTS, tol=None,
            max_iter: int = MAX_ITER, position_only: bool = False, limits: bool = True) -> IKResult:
         """Inverse kinematics: one answer per target, ``(..., 4, 4) -> IKResult`` with ``q (..., n)``.
@@ -351,28 +363,32 @@ class Chain:
         which takes ``options``); ``"analytic"`` the closed form (:meth:`ik_all`), the valid solution nearest ``q0``
         (default: the middle of each joint's range); ``"auto"`` the closed form where the chain decomposes and
         the numeric solver otherwise, and for the targets the closed form does not reach within the limits.
-        ``lock`` (closed form only) holds joints at values: ``{"panda_joint7": 0.3}``.
+        ``lock`` (closed form only) holds joints at values: ``{"panda_joint7": 0.3}``; ``sweep`` (closed form
+        only, see :meth:`ik_all`) samples one more joint over its range and answers with the nearest solution
+        over all its values.
         """
         options = dict(seed=seed, restarts=restarts, tol=tol, max_iter=max_iter, position_only=position_only,
                        limits=limits)
-        return IKResult(*self.ik_detailed(target, q0, method=method, lock=lock, decomposition_tol=decomposition_tol,
-                                          **options)[:5])
+        return IKResult(*self.ik_detailed(target, q0, method=method, lock=lock, sweep=sweep,
+                                          decomposition_tol=decomposition_tol, **options)[:5])
 
-    def ik_detailed(self, target, q0=None, *, method: str = "auto", lock=None,
+    def ik_detailed(self, target, q0=None, *, method: str = "auto", lock=None, sweep=None,
                     decomposition_tol: float = analytic.DECOMPOSITION_TOL, **options) -> IKAnswer:
         """:meth:`ik`, and for each target the method that answered it, its branch and whether it is singular."""
         if method not in METHODS:
             raise ScrewError(f"unknown IK method {method!r}: choose one of {', '.join(METHODS)}", param="method")
         closed = None
         position_only = bool(options.get("position_only"))
+        if sweep is not None and method == "numeric":
+            raise ScrewError("sweep samples a joint for the closed form; the numeric solver moves every joint")
         if method != "numeric":
             try:
-                closed = self.decomposition(lock, tol=decomposition_tol)
+                closed = self.decomposition(self._sweep_lock(lock, sweep), tol=decomposition_tol)
                 if position_only and not _reads_position_only(closed):
                     raise analytic.NoClosedForm(f"the closed form solves {closed.family.matches} from the whole "
                                                 "pose: position_only needs method='numeric'")
             except analytic.NoClosedForm:
-                if method == "analytic" or lock:
+                if method == "analytic" or lock or sweep is not None:
                     raise
                 closed = None
         if closed is None:
@@ -392,8 +408,8 @@ class Chain:
             except ValueError:
                 raise ScrewError(f"q0 has shape {np.shape(q0)}; expected (n,) or the targets' batch {batch} + (n,)")\
                     from None
-        sols = self.ik_all(t, lock, unique=True, limits=options.get("limits", True), tol=options.get("tol"),
-                           decomposition_tol=decomposition_tol, position_only=position_only)
+        sols = self.ik_all(t, lock, sweep=sweep, unique=True, limits=options.get("limits", True),
+                           tol=options.get("tol"), decomposition_tol=decomposition_tol, position_only=position_only)
         n = self.n
         near = self._centre() if q0 is None else self.check_q(q0)
         near = np.broadcast_to(near, batch + (n,))
@@ -423,9 +439,11 @@ class Chain:
         labels = np.array(sols.branch, dtype=object)
         branch = np.where(success, labels[pick] if labels.size else "", "")
         singular = take(sols.singular) & success
+        free = np.take_along_axis(sols.free_joints, pick[..., None, None], axis=-2)[..., 0, :] & singular[..., None]
         methods: np.ndarray = np.full(batch, "analytic", dtype=object)
         iters: np.ndarray = np.zeros(batch, dtype=np.int64)
-        if method == "auto" and not np.all(success) and not lock:
+        swept = None if sols.sweep_value is None else sols.sweep_value[pick]
+        if method == "auto" and not np.all(success) and not lock and sweep is None:
             # on flat copies (a single target has the batch ()), then back to the batch's shape
             q, success, perr, rerr = (np.array(a).reshape((-1,) + a.shape[len(batch):])
                                       for a in (q, success, perr, rerr))
@@ -444,10 +462,13 @@ class Chain:
             q[idx], success[idx], perr[idx], rerr[idx] = (r.q[better], r.success[better], r.position_error[better],
                                                          r.rotation_error[better])
             iters[idx], methods[idx], branch[idx], singular[idx] = r.iterations[better], "numeric", "", False
+            free = free.reshape(-1, n)
+            free[idx] = False
             q = q.reshape(batch + (n,))
             success, perr, rerr, iters, methods, branch, singular = (
                 a.reshape(batch) for a in (success, perr, rerr, iters, methods, branch, singular))
-        return IKAnswer(q, success, perr, rerr, iters, methods, branch, singular)
+            free = free.reshape(batch + (n,))
+        return IKAnswer(q, success, perr, rerr, iters, methods, branch, singular, free, swept)
 
     def _centre(self) -> np.ndarray:
         lo, hi = self.lower, self.upper
@@ -472,6 +493,44 @@ class Chain:
                                  f"{self.upper[i]:g}]", param="lock")
             out[i] = v
         return out
+
+    def sweep_values(self, sweep, lock=None) -> tuple[str, np.ndarray]:
+        """``(name, values)`` of ``sweep``: a joint name (``SWEEP`` values) or ``(name, count)``, the values
+        evenly over the joint's limits, both ends included (a joint without limits: ``count`` angles over a turn,
+        ``-pi`` included, ``pi`` not). Raises ScrewError for an unknown or locked joint, a bad count, or a
+        prismatic joint without limits."""
+        if isinstance(sweep, str):
+            name, count = sweep, SWEEP
+        else:
+            try:
+                name, count = sweep
+            except (TypeError, ValueError):
+                raise ScrewError(f"sweep must be a joint name or (name, count), got {sweep!r}", param="sweep") \
+                    from None
+        if name not in self.joint_names:
+            raise ScrewError(f"cannot sweep {name!r}: not a joint of the chain{did_you_mean(name, self.joint_names)}",
+                             param="sweep")
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= MAX_SWEEP:
+            raise ScrewError(f"sweep {name}: the count must be a whole number from 1 to {MAX_SWEEP}, got {count!r}",
+                             param="sweep")
+        if name in dict(lock or {}):
+            raise ScrewError(f"sweep {name}: it is locked too; sweep it or lock it", param="sweep")
+        i = self.joint_names.index(name)
+        lo, hi = float(self.lower[i]), float(self.upper[i])
+        if np.isfinite(lo) and np.isfinite(hi):
+            values = np.linspace(lo, hi, int(count)) if count > 1 else np.array([0.5 * (lo + hi)])
+        elif self.variable_kinds[i] == "prismatic":
+            raise ScrewError(f"sweep {name}: a prismatic joint without limits has no range to sweep", param="sweep")
+        else:
+            values = np.linspace(-np.pi, np.pi, int(count), endpoint=False)
+        return name, values
+
+    def _sweep_lock(self, lock, sweep) -> dict:
+        """``lock`` with the swept joint at its first value (for the decomposition), or ``lock`` without sweep."""
+        if sweep is None:
+            return dict(lock or {})
+        name, values = self.sweep_values(sweep, lock)
+        return {**dict(lock or {}), name: float(values[0])}
 
     def decomposition(self, lock=None, *, tol: float = analytic.DECOMPOSITION_TOL) -> analytic.Decomposition:
         """The chain's closed-form family (with ``lock``: of the chain left when those joints are held), as
@@ -513,13 +572,17 @@ class Chain:
         """The closed-form family of the chain (raises ``NoClosedForm`` with the reason where there is none)."""
         return self.decomposition(lock, tol=tol).family
 
-    def ik_all(self, target, lock=None, *, unique: bool = False, limits: bool = True, tol=None,
+    def ik_all(self, target, lock=None, *, sweep=None, unique: bool = False, limits: bool = True, tol=None,
                decomposition_tol: float = analytic.DECOMPOSITION_TOL, position_only: bool = False) -> IKSolutions:
         """Every closed-form solution of each target: ``(..., 4, 4) -> IKSolutions`` with ``q (..., K, n)``.
 
         Args:
             target: ``(..., 4, 4)`` tool poses in the base frame.
             lock: ``{joint name: value}`` joints held (a redundant arm leaves six to solve).
+            sweep: a joint name, or ``(name, count)``: that joint is held in turn at ``count`` values over its
+                limits (default ``SWEEP`` = 32, both ends included; :meth:`sweep_values`) and the solutions of
+                every value returned together, value by value, ``sweep_value`` saying each slot's (the Panda
+                with joint 7 swept has a spherical shoulder at every value).
             unique: one representative per branch; otherwise a revolute joint whose range spans more than a turn
                 gives every angle within it that reaches the pose (the UR5's +-2 pi: up to 2^6 per branch).
             limits: a solution outside the joint limits is not valid (False: every solution, in ``(-pi, pi]``).
@@ -532,6 +595,18 @@ class Chain:
         Raises:
             NoClosedForm (a ScrewError): the chain fits no closed-form family; ScrewError: bad targets or lock.
         """
+        if sweep is not None:
+            name, values = self.sweep_values(sweep, lock)
+            parts = [self.ik_all(target, {**dict(lock or {}), name: float(v)}, unique=unique, limits=limits, tol=tol,
+                                 decomposition_tol=decomposition_tol, position_only=position_only) for v in values]
+            return IKSolutions(np.concatenate([p.q for p in parts], -2),
+                               np.concatenate([p.valid for p in parts], -1),
+                               tuple(b for p in parts for b in p.branch),
+                               np.concatenate([p.singular for p in parts], -1),
+                               np.concatenate([p.position_error for p in parts], -1),
+                               np.concatenate([p.rotation_error for p in parts], -1), parts[0].family,
+                               np.concatenate([p.free_joints for p in parts], -2),
+                               np.repeat(values, [len(p.branch) for p in parts]))
         d = self.decomposition(lock, tol=decomposition_tol)
         t = check_targets(target, position_only)
         held = self._lock(lock)
@@ -558,8 +633,12 @@ class Chain:
         q[..., var] = theta / mult
         for i, v in held.items():
             q[..., i] = v
+        free_q = np.zeros(sol.theta.shape[:-1] + (self.n,), dtype=bool)
+        if sol.free is not None:
+            free_q[..., var] = sol.free
         return IKSolutions(q, valid, tuple(sol.branch[k] for k in slot), sol.singular[..., slot],
-                           sol.position_error[..., slot], sol.rotation_error[..., slot], d.family)
+                           sol.position_error[..., slot], sol.rotation_error[..., slot], d.family,
+                           free_q[..., slot, :])
 
     def _to_variables(self, J: np.ndarray) -> np.ndarray:
         """Sum physical-joint columns into variable columns with their multipliers: ``(..., 6, m) -> (..., 6, n)``."""

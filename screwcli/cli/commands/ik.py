@@ -19,7 +19,7 @@ from ...constants import CHUNK
 from ...errors import ScrewError
 from ...kinematics import ik as library
 from ...kinematics.analytic import DECOMPOSITION_TOL, NoClosedForm
-from ...model.chain import METHODS, IKAnswer
+from ...model.chain import METHODS, SWEEP, IKAnswer
 from ...model.parse import fields, number
 from .. import configs, render, spread
 from ..driver import cluster_for, description, in_cluster, open_input
@@ -204,6 +204,9 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
                    "form where the chain has one.")
 @click.option("--lock", "locks", multiple=True, metavar="NAME=VALUE",
               help="Hold a joint at a value (radians, degrees with --deg) for the closed form; repeatable.")
+@click.option("--sweep", metavar="NAME[:N]",
+              help="Sample a joint over its limits at N values (default 32) for the closed form, the others "
+                   "solved at each; with --all every solution of every value.")
 @click.option("--unique", is_flag=True, help="With --all: one solution per branch, not one per turn of joints "
                                               "whose range spans more than a turn.")
 @click.option("--decomposition-tol", type=Real(0.0, strict=True), default=DECOMPOSITION_TOL, show_default=True,
@@ -214,7 +217,7 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
 @cluster_options
 @debug_option
 def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
-       method, locks, unique, decomposition_tol, base, tip, as_json, as_csv, precision, dask_address=None,
+       method, locks, sweep, unique, decomposition_tol, base, tip, as_json, as_csv, precision, dask_address=None,
        dask_chunk=None, unordered=False):
     """Inverse kinematics: joint values that put the tool at a pose.
 
@@ -250,9 +253,12 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
     start = None if q0 is None else _q0(chain, q0, deg)
     options = dict(seed=seed, restarts=restarts, tol=tol, position_only=position_only)
     lock = _locks(chain, locks, deg)
-    closed = dict(method=method, lock=lock, decomposition_tol=decomposition_tol)
+    swept = _sweep(chain, sweep, lock)
+    closed = dict(method=method, lock=lock, sweep=swept, decomposition_tol=decomposition_tol)
     if lock and method == "numeric":
         raise ScrewError("--lock holds joints for the closed form: leave out --method numeric")
+    if swept is not None and method == "numeric":
+        raise ScrewError("--sweep samples a joint for the closed form: leave out --method numeric")
     if unique and not all_:
         raise ScrewError("--unique keeps one solution per branch of --all: add --all")
     out = render.get(fmt, precision=precision, deg=deg, command="ik", chain=chain, position_only=position_only,
@@ -358,23 +364,42 @@ def _locks(chain, locks, deg: bool) -> dict[str, float]:
     return out
 
 
+def _sweep(chain, text, lock):
+    """``(name, count)`` from ``--sweep NAME[:N]`` (checked against the chain), or None."""
+    if text is None:
+        return None
+    name, colon, count = text.partition(":")
+    name = name.strip()
+    if not name:
+        raise ScrewError(f"--sweep {text!r}: expected NAME or NAME:N, e.g. --sweep {chain.joint_names[-1]}:32")
+    n = SWEEP
+    if colon:
+        try:
+            n = int(count.strip())
+        except ValueError:
+            raise ScrewError(f"--sweep {text!r}: N must be a whole number, e.g. {name}:32") from None
+    chain.sweep_values((name, n), lock)  # the name, the count and the range checked here, once
+    return (name, n)
+
+
 def _all(chain, target, start, closed, options, unique: bool):
     """Every solution of one target: the closed form's valid ones, branch by branch, where the chain has one
     (and the method allows), else the numeric solver's distinct solutions over all its starts."""
-    method, lock = closed["method"], closed["lock"]
+    method, lock, sweep = closed["method"], closed["lock"], closed["sweep"]
     if method != "numeric":
         try:
-            s = chain.ik_all(target, lock, unique=unique, tol=options["tol"],
+            s = chain.ik_all(target, lock, sweep=sweep, unique=unique, tol=options["tol"],
                              decomposition_tol=closed["decomposition_tol"], position_only=options["position_only"])
         except NoClosedForm:
-            if method == "analytic" or lock:
+            if method == "analytic" or lock or sweep is not None:
                 raise
         else:
             k = np.flatnonzero(s.valid)
             n = len(k)
             return IKAnswer(s.q[k], np.ones(n, dtype=bool), s.position_error[k], s.rotation_error[k],
                             np.zeros(n, dtype=np.int64), np.full(n, "analytic", dtype=object),
-                            np.array([s.branch[i] for i in k], dtype=object), s.singular[k])
+                            np.array([s.branch[i] for i in k], dtype=object), s.singular[k],
+                            s.free_joints[k], None if s.sweep_value is None else s.sweep_value[k])
     found = library.distinct(chain, target, start, **options)
     n = len(found.q)
     return IKAnswer(*found, np.full(n, "numeric", dtype=object), np.full(n, "", dtype=object),

@@ -57,6 +57,11 @@ class IkJson(Common, JsonRenderer):
             o["method"] = method
             if method == "analytic":
                 o["branch"], o["singular"] = str(r.branch[i]), bool(r.singular[i])
+                free = getattr(r, "free_joints", None)
+                o["free_joints"] = [] if free is None else [j for j, f in zip(self.header.joints, free[i],
+                                                                                strict=True) if f]
+            if getattr(r, "sweep_value", None) is not None:
+                o["sweep_value"] = float(r.sweep_value[i])
             if solved.lines:
                 o["line"] = solved.lines[i]
             if solved.distinct:

@@ -42,6 +42,9 @@ class IkTable(Common, TableRenderer):
         if getattr(r, "method", None) is not None and r.method[i] == "analytic":
             g.add_row("method", "closed form" + (", singular" if r.singular[i] else ""))
             g.add_row("branch", str(r.branch[i]))
+            free = getattr(r, "free_joints", None)
+            if r.singular[i] and free is not None and np.any(free[i]):
+                g.add_row("free joints", ", ".join(j for j, f in zip(self.header.joints, free[i], strict=True) if f))
         else:
             g.add_row("method", "numeric")
             g.add_row("iterations", str(int(r.iterations[i])))
@@ -49,6 +52,15 @@ class IkTable(Common, TableRenderer):
         g.add_row("tolerance", f"{p:.3g} m" + ("" if self.position_only else f", {self.angle_value(a):.3g} "
                                                                              f"{self.angle_unit}"))
         return g
+
+    def _free(self, r) -> str:
+        """``: free wrist_1_joint, wrist_3_joint``: the joints free at any singular solution of ``r``."""
+        free = getattr(r, "free_joints", None)
+        if free is None:
+            return ""
+        names = [j for j, f in zip(self.header.joints, np.any(free[np.asarray(r.singular, bool)], axis=0),
+                                   strict=True) if f]
+        return f"; free: {', '.join(names)}" if names else ""
 
     def _off(self, r, i: int) -> str:
         """How far answer ``i`` is from its target: ``4.16 m`` (and the rotation, unless --position-only)."""
@@ -141,7 +153,7 @@ class IkTable(Common, TableRenderer):
         caption = (f"{n} closed-form solution{'' if n == 1 else 's'} within the limits, worst residual "
                    f"{worst:.2g} m" + ("" if self.position_only else
                                        f", {self.angle_value(worst_r):.2g} {self.angle_unit}")
-                   + ("; * singular (one of a continuum)" if np.any(r.singular) else ""))
+                   + ("; * singular (one of a continuum" + self._free(r) + ")" if np.any(r.singular) else ""))
         cell = 3 + max(len(self.value(x, k)) for row in r.q for x, k in zip(row, h.kinds, strict=True))
         wide = 12 + 26 + cell * len(h.joints) > self.console.width
         if not wide:
