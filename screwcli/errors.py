@@ -1,7 +1,5 @@
 """The one exception type for failures caused by the user's input, and the hint that names what to type instead."""
 
-import difflib
-
 
 class ScrewError(ValueError):
     """A failure the user can act on: bad file, bad URDF, unknown link, wrong values.
@@ -34,6 +32,8 @@ def did_you_mean(name: str, options) -> str:
         >>> did_you_mean("xyz", ["shoulder", "elbow"])
         ''
     """
+    import difflib  # only for a name not found: the start-up of every command goes without it
+
     near = difflib.get_close_matches(name, list(options), n=3)
     if near:
         best = difflib.SequenceMatcher(None, name, near[0]).ratio()

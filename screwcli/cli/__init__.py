@@ -13,7 +13,6 @@ import os
 import signal
 import sys
 import threading
-import traceback
 
 import click
 
@@ -147,6 +146,8 @@ def _quiet_broken_pipe() -> int:
 
 
 def _traceback() -> None:
+    import traceback  # only for a bug: every command's start-up goes without it
+
     traceback.print_exc()
 
 

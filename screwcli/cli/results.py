@@ -14,9 +14,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..analysis import singularity
 from ..errors import ScrewError
-from ..kinematics.conditioning import conditioning
 from ..lie import euler, quaternion, screws
 from ..model import loader
 from ..model.robots import entries
@@ -323,6 +321,9 @@ def jacobian(chain, batch: Batch, frame: str) -> JacobianResult:
 
 def singular(chain, batch: Batch, tol: float | None, measure, threshold: float | None = None) -> SingularResult:
     """The report, and ``measure`` of the hybrid Jacobian (the report's own numbers for all six rows)."""
+    from ..analysis import singularity  # singular's alone: fk and jacobian start without it
+    from ..kinematics.conditioning import conditioning
+
     report = singularity.analyze(chain, batch.q, tol=tol)
     if measure.rows == "all":
         value = np.asarray(getattr(report, measure.name), dtype=float)
