@@ -25,7 +25,8 @@ from screwcli.cli import spread
 from screwcli.lie import quaternion
 
 # A scheduler's HTTP routes take port 8787 on loopback, or another one when a cluster already has it (and says so).
-pytestmark = pytest.mark.filterwarnings("ignore:Port 8787 is already in use:UserWarning")
+pytestmark = [pytest.mark.slow,  # a local cluster, real processes
+              pytest.mark.filterwarnings("ignore:Port 8787 is already in use:UserWarning")]
 
 
 @pytest.fixture(scope="module")

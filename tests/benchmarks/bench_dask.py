@@ -17,8 +17,10 @@ What is timed (best of ``--repeat`` runs each):
   per task;
 - ``fk --input``: ``screw fk panda --input FILE --json`` (``--rows`` configurations within the limits, one per
   line) as a command, its output to a file, here and with ``--dask ADDRESS`` of the same cluster (the default
-  range size, and four times it), the two outputs checked to be the same bytes; the load average is printed
-  before and after each half, since the machine may be shared.
+  range size, and four times it), the two outputs checked to be the same bytes; beside the wall times, the CPU
+  seconds of the command's process and (on the cluster) of the workers' processes in one more run: what the
+  work costs, whatever else the machine runs. The load average is printed before and after each half, since
+  the machine may be shared.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import subprocess
 import sys
 import time
@@ -63,13 +66,23 @@ def per_task_overhead(client, count: int) -> float:
     return (time.perf_counter() - t) / count
 
 
-def input_run(address: str | None, path: Path, out: Path, *extra: str) -> None:
-    """``screw fk panda --input PATH --json [--dask ADDRESS] EXTRA > OUT`` as a user runs it (a fresh process)."""
+def input_run(address: str | None, path: Path, out: Path, *extra: str) -> float:
+    """``screw fk panda --input PATH --json [--dask ADDRESS] EXTRA > OUT`` as a user runs it (a fresh process);
+    the CPU seconds that process used."""
     cmd = [sys.executable, "-m", "screwcli", "fk", "panda", "--input", str(path), "--json", *extra]
     if address is not None:
         cmd += ["--dask", address]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     with open(out, "wb") as f:
         subprocess.run(cmd, stdout=f, check=True, env={**os.environ, "SCREW_DASK": "off"})
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+
+
+def process_cpu() -> float:
+    """CPU seconds this process has used (run on each worker by ``client.run``)."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def input_part(client, address: str, rows: int, repeat: int, tmp: Path) -> list:
@@ -87,9 +100,10 @@ def input_part(client, address: str, rows: int, repeat: int, tmp: Path) -> list:
             f.write("\n".join(" ".join(f"{x:.9f}" for x in row) for row in q) + "\n")
     size = path.stat().st_size
     local, there = tmp / "local.jsonl", tmp / "cluster.jsonl"
-    input_run(None, path, local)  # warm the caches (the file, the robot's cache)
+    cpu_local = input_run(None, path, local)  # also warms the caches (the file, the robot's cache)
     t_local = best_of(lambda: input_run(None, path, local), repeat)
-    out = [(f"local: fk panda --input ({rows:,} lines, {size / 1e6:.0f} MB) --json", t_local, rows, t_local)]
+    out = [(f"local: fk panda --input ({rows:,} lines, {size / 1e6:.0f} MB) --json", t_local, rows, t_local,
+            f"{cpu_local:.1f}")]
     threads = sum(client.nthreads().values())
     default = spread.default_chunk(size, threads)
     for chunk in (default, 4 * default):
@@ -97,9 +111,12 @@ def input_part(client, address: str, rows: int, repeat: int, tmp: Path) -> list:
         extra = () if chunk == default else ("--dask-chunk", str(chunk))
         t = best_of(lambda extra=extra: input_run(address, path, there, *extra), repeat)
         assert there.read_bytes() == local.read_bytes(), "the cluster's output is not the local one"
+        workers = sum(client.run(process_cpu).values())
+        cpu_client = input_run(address, path, there, *extra)  # once more, counting the CPU of every process
+        workers = sum(client.run(process_cpu).values()) - workers
         what = "the default" if chunk == default else "--dask-chunk"
         out.append((f"cluster: the same --dask, {ranges} ranges of {chunk / 2**20:.3g} MiB ({what})", t, rows,
-                    t_local))
+                    t_local, f"{cpu_client:.1f} + {workers:.1f}"))
     return out
 
 
@@ -183,8 +200,10 @@ def main(argv=None) -> int:
     print(f"{'what':62} {'total s':>9} {'us/config':>10} {'vs local':>9}")
     for name, t, n in rows:
         print(f"{name:62} {t:9.3f} {t / n * 1e6:10.3f} {t / (t_local * n / N):8.2f}x")
-    for name, t, n, t0 in inputs:
-        print(f"{name:62} {t:9.3f} {t / n * 1e6:10.3f} {t / t0:8.2f}x")
+    if inputs:
+        print(f"{'':62} {'':9} {'':10} {'':9}  CPU s (client + workers)")
+    for name, t, n, t0, cpu_s in inputs:
+        print(f"{name:62} {t:9.3f} {t / n * 1e6:10.3f} {t / t0:8.2f}x  {cpu_s}")
     print()
     if rows:
         print(f"scheduler overhead per task (2,000 empty tasks, window of {2 * threads}): {overhead * 1e3:.2f} ms")
