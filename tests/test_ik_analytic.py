@@ -311,3 +311,17 @@ def test_ik_refuses_what_it_cannot_do():
     with pytest.raises(analytic.NoClosedForm, match="position joints PRR"):  # a prismatic joint first: not solved
         analytic.decompose([[1, 0, 0], [0, 0, 1], [0, 1, 0]], [[0, 0, 0], [0, 0, 0.3], [0.2, 0, 0.3]],
                            ["prismatic", "revolute", "revolute"], np.eye(4))
+
+
+def test_the_batched_determinant_equals_lapacks():
+    # solve() flags singular solutions by |det J| from a Laplace expansion over the batch: it must equal LAPACK's
+    # LU determinant to rounding (relative to Hadamard's bound, the product of the column norms), on random
+    # Jacobians and on rank-deficient ones (two columns parallel, a zero row)
+    rng = np.random.default_rng(5)
+    J = rng.normal(size=(3000, 6, 6)) * rng.uniform(0.01, 10, (3000, 1, 6))
+    J[:1000, :, 4] = 2.5 * J[:1000, :, 1]
+    J[1000:1500, 3] = 0.0
+    got = analytic._det6(np.ascontiguousarray(np.moveaxis(J, 0, -1)))
+    bound = np.prod(np.linalg.norm(J, axis=-2), axis=-1)
+    assert np.all(np.abs(got - np.linalg.det(J)) <= 1e-13 * bound)
+    assert np.all(np.abs(got[:1500]) <= 1e-13 * bound[:1500])

@@ -716,35 +716,33 @@ def _det(J):
 
 
 _TRIPLES = [(a, b, c) for a in range(6) for b in range(a + 1, 6) for c in range(b + 1, 6)]
-_PAIRS = sorted({(a, b) for a, b, _ in _TRIPLES})
-_DET_CHUNK = 4096
+_COMPLEMENT = [_TRIPLES.index(tuple(j for j in range(6) if j not in S)) for S in _TRIPLES]
+_NEGATIVE = [(sum(S) + 3) % 2 == 1 for S in _TRIPLES]  # (-1)^(the sum of the 1-based rows and columns) = -1
+_DET_CHUNK = 2048
+
+
+def _minors(x, y, z):
+    """The 20 determinants of three columns ``a < b < c`` of the 3 x 6 matrix with rows ``x, y, z (6, C)``:
+    expanded along ``x`` over the 15 2 x 2 minors of ``y, z``."""
+    m = {(b, c): y[b] * z[c] - z[b] * y[c] for b in range(6) for c in range(b + 1, 6)}
+    return [x[a] * m[b, c] - x[b] * m[a, c] + x[c] * m[a, b] for a, b, c in _TRIPLES]
 
 
 def _det6(J):
     """``det J`` of batch-last ``J (6, 6, M)``: Laplace's expansion along the three linear rows, the 20 products of
-    a 3 x 3 minor of those rows and its complement in the angular rows (each minor a triple product), a few
-    hundred numpy calls over the batch instead of one LU factorisation per matrix."""
+    a 3 x 3 minor of those rows and its complement in the angular rows, a few hundred numpy calls over the batch
+    (in chunks that stay in cache) instead of one LU factorisation per matrix."""
     M = J.shape[-1]
     out = np.empty(M)
-    pair = {p: i for i, p in enumerate(_PAIRS)}
     for s in range(0, M, _DET_CHUNK):
         e = min(M, s + _DET_CHUNK)
-        minors = []
-        for rows in (J[:3, :, s:e], J[3:, :, s:e]):
-            x, y, z = rows[0], rows[1], rows[2]  # (6, C) each
-            cross = [(y[a] * z[b] - z[a] * y[b], z[a] * x[b] - x[a] * z[b], x[a] * y[b] - y[a] * x[b])
-                     for a, b in _PAIRS]
-            minors.append([cross[pair[(a, b)]][0] * x[c] + cross[pair[(a, b)]][1] * y[c]
-                           + cross[pair[(a, b)]][2] * z[c] for a, b, c in _TRIPLES])
-        top, bottom = minors
+        top, bottom = _minors(*J[:3, :, s:e]), _minors(*J[3:, :, s:e])
         acc = np.zeros(e - s)
-        for i, S in enumerate(_TRIPLES):
-            rest = tuple(j for j in range(6) if j not in S)
-            term = top[i] * bottom[_TRIPLES.index(rest)]
-            if (sum(S) + 3) % 2:  # the sign of the minor: (-1)^(sum of the 1-based rows and columns)
-                acc -= term
+        for i, j in enumerate(_COMPLEMENT):
+            if _NEGATIVE[i]:
+                acc -= top[i] * bottom[j]
             else:
-                acc += term
+                acc += top[i] * bottom[j]
         out[s:e] = acc
     return out
 
@@ -831,6 +829,8 @@ def representatives(theta, valid, lower, upper, wrap, *, unique: bool = False):
         counts = np.where(finite, np.maximum(1, np.ceil((np.where(finite, hi - lo, 0.0) - 1e-12) / turn)), 1)
         counts = counts.astype(int)
     R = int(np.prod(counts))
+    if R == 1 and not (np.isfinite(lo).any() or np.isfinite(hi).any()):  # no limits: every solution as it is
+        return theta.copy(), valid.copy(), np.arange(K)
     digits = np.array(np.unravel_index(np.arange(R), counts)).T if n else np.zeros((1, 0), dtype=int)  # (R, n)
     base = theta[..., :, None, :]  # (..., K, 1, n)
     if unique:

@@ -8,14 +8,17 @@ KR 6 R900's geometry, tests/industrial.py), the MLS elbow (bundled) and the Pand
 shoulder), ``--n`` poses of random configurations are solved:
 
 - ``chain.ik_all(T, unique=True, limits=False)``: all closed-form solutions of every pose, polished on the true
-  chain, one batched call (``limits=False``: every solution, as EAIK returns them);
+  chain, one batched call (``limits=False``: every solution, as EAIK returns them), on the library's threads
+  (``SCREW_THREADS``, default the usable cores) and on one thread;
 - EAIK (``pip install EAIK``) built from the same joint axes and offsets (``eaik.IK_HP.HPRobot(H, P)``: the six
   joints alone, the tool at the last joint's frame turned to the base's orientation at home, the form its URDF
-  reader builds): its ``IK_batched`` on the same poses and its one-pose ``IK`` in a Python loop (``--loop-n``);
+  reader builds): its ``IK_batched`` on the same poses with its default 4 worker threads and with 1, and its
+  one-pose ``IK`` in a Python loop (``--loop-n``);
 - ``chain.ik(T, method="numeric")`` on the first ``--numeric-n`` poses (one answer per pose, not all of them).
 
-Prints per-pose times, the mean number of exact solutions per pose and the worst residual; names the CPU. Never
-fails on time (a program, not a test).
+Prints per-pose times (the best of ``--repeat`` calls), the mean number of exact solutions per pose and the worst
+residual; names the CPU and the load average at the start (the machine may be shared: read the ratios within one
+run). Never fails on time (a program, not a test).
 """
 
 from __future__ import annotations
@@ -60,10 +63,17 @@ def poses(chain, n, seed, lock=None):
     return chain.fk(q)
 
 
+REPEAT = 3
+
+
 def timed(f, *a, **k):
-    t0 = time.perf_counter()
-    r = f(*a, **k)
-    return r, time.perf_counter() - t0
+    """``(f's result, the shortest wall time of REPEAT calls)``."""
+    best = float("inf")
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        r = f(*a, **k)
+        best = min(best, time.perf_counter() - t0)
+    return r, best
 
 
 def eaik_robot(chain, lock=None):
@@ -86,7 +96,10 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=10000)
     ap.add_argument("--loop-n", type=int, default=2000)
     ap.add_argument("--numeric-n", type=int, default=1000)
+    ap.add_argument("--repeat", type=int, default=3, help="calls timed, the fastest kept (default 3)")
     args = ap.parse_args()
+    global REPEAT
+    REPEAT = args.repeat
     with tempfile.TemporaryDirectory() as tmp:
         kr6 = Path(tmp, "kr6.urdf")
         kr6.write_text(kr6_urdf())
@@ -94,7 +107,9 @@ def main() -> None:
                   ("KR 6 R900 (spherical wrist)", screwcli.load(str(kr6)), None),
                   ("MLS elbow", screwcli.load("elbow"), None),
                   ("Panda, joint 7 locked at 0.3", screwcli.load("panda"), {"panda_joint7": 0.3})]
-        print(f"CPU: {cpu()}; {os.cpu_count()} cores; numpy {np.__version__}; {args.n} poses per robot")
+        load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+        print(f"CPU: {cpu()}; {os.cpu_count()} cores; load average {load}; numpy {np.__version__}; {args.n} poses "
+              "per robot")
         print(f"{'robot':30} {'solver':34} {'us/pose':>9} {'sol/pose':>9} {'worst res':>10}")
         for name, chain, lock in robots:
             T = poses(chain, args.n, 1, lock)
@@ -105,6 +120,14 @@ def main() -> None:
                       float(np.max(s.rotation_error[s.valid], initial=0)))
             print(f"{'':30} {'screw ik_all (closed form, batch)':34} {dt / args.n * 1e6:9.1f} "
                   f"{s.valid.sum(-1).mean():9.2f} {res:10.2g}")
+            before = os.environ.get("SCREW_THREADS")
+            os.environ["SCREW_THREADS"] = "1"
+            _, dt = timed(chain.ik_all, T, lock, unique=True, limits=False)
+            if before is None:
+                os.environ.pop("SCREW_THREADS")
+            else:
+                os.environ["SCREW_THREADS"] = before
+            print(f"{'':30} {'screw ik_all, 1 thread':34} {dt / args.n * 1e6:9.1f}")
             bot = eaik_robot(chain, lock)
             if bot is not None:
                 E = T.copy()
@@ -112,7 +135,9 @@ def main() -> None:
                 batch = list(E)
                 out, dt = timed(bot.IK_batched, batch)
                 count = np.mean([(~np.asarray(o.is_LS, dtype=bool)).sum() for o in out])
-                print(f"{'':30} {'EAIK IK_batched (C++)':34} {dt / args.n * 1e6:9.1f} {count:9.2f}")
+                print(f"{'':30} {'EAIK IK_batched (C++, 4 threads)':34} {dt / args.n * 1e6:9.1f} {count:9.2f}")
+                _, dt = timed(bot.IK_batched, batch, 1)
+                print(f"{'':30} {'EAIK IK_batched, 1 thread':34} {dt / args.n * 1e6:9.1f}")
                 m = min(args.loop_n, args.n)
                 _, dt = timed(lambda bot=bot, batch=batch, m=m: [bot.IK(e) for e in batch[:m]])
                 print(f"{'':30} {'EAIK IK, one pose at a time':34} {dt / m * 1e6:9.1f}")
