@@ -715,7 +715,7 @@ def _det(J):
     return np.abs(_det6(J) if J.shape[:2] == (6, 6) else np.linalg.det(np.moveaxis(J, -1, 0)))
 
 
-_TRIPLES = [(a, b, c) for a in range(6) for b in range(a + 1, 6) for c in range(b + 1, 6)]
+_TRIPLES: list[tuple[int, ...]] = [(a, b, c) for a in range(6) for b in range(a + 1, 6) for c in range(b + 1, 6)]
 _COMPLEMENT = [_TRIPLES.index(tuple(j for j in range(6) if j not in S)) for S in _TRIPLES]
 _NEGATIVE = [(sum(S) + 3) % 2 == 1 for S in _TRIPLES]  # (-1)^(the sum of the 1-based rows and columns) = -1
 _DET_CHUNK = 2048
