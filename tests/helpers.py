@@ -4,6 +4,7 @@ from here, never from one another (a test module is collected once, with its own
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 from click.testing import CliRunner
@@ -88,3 +89,24 @@ def pin_fk(path, chain, Q):
         pin.framesForwardKinematics(model, data, qp)
         out.append(data.oMf[fid].homogeneous.copy())
     return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))
+
+
+GITHUB = re.compile(r"^::(error|warning|notice)(?: ([^:]*))?::(.*)$")
+
+
+def parse_github(line: str) -> dict:
+    """A GitHub Actions workflow command line -> {level, file, line, title, message}, its properties split and
+    unescaped as GitHub's runner reads them (the toolkit's escapes: %25 %0D %0A, and %3A %2C in properties)."""
+    m = GITHUB.match(line)
+    assert m, line
+
+    def unescape(s):
+        return s.replace("%0D", "\r").replace("%0A", "\n").replace("%3A", ":").replace("%2C", ",").replace("%25", "%")
+
+    props = {}
+    for part in (m.group(2) or "").split(","):
+        if part:
+            key, _, value = part.partition("=")
+            assert key in ("file", "line", "endLine", "col", "endColumn", "title"), line
+            props[key] = unescape(value)
+    return {"level": m.group(1), **props, "message": unescape(m.group(3))}

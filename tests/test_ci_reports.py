@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from helpers import parse_github
 
 REPO = Path(__file__).resolve().parent.parent
 BIN = Path(sys.executable).parent
@@ -75,26 +76,6 @@ def test_check_over_a_hundred_files(tmp_path, env):
     assert any(row.startswith("warning,no_limits,j1,") and row.endswith(f",{warn}") for row in rows)
     r = screw(["check", *map(str, good[:3]), str(bad)], env)
     assert r.returncode == 1 and r.stdout.count("chains checked") == 3 and "zero_axis" in r.stdout  # bad.urdf: none
-
-
-GITHUB = re.compile(r"^::(error|warning|notice)(?: ([^:]*))?::(.*)$")
-
-
-def parse_github(line: str) -> dict:
-    """A workflow command line -> {level, file, line, title, message}, unescaped as GitHub's runner does."""
-    m = GITHUB.match(line)
-    assert m, line
-
-    def unescape(s):
-        return s.replace("%0D", "\r").replace("%0A", "\n").replace("%3A", ":").replace("%2C", ",").replace("%25", "%")
-
-    props = {}
-    for part in (m.group(2) or "").split(","):
-        if part:
-            key, _, value = part.partition("=")
-            assert key in ("file", "line", "endLine", "col", "endColumn", "title"), line
-            props[key] = unescape(value)
-    return {"level": m.group(1), **props, "message": unescape(m.group(3))}
 
 
 def test_github_annotations(tmp_path, env):

@@ -88,6 +88,9 @@ class DiffReport(NamedTuple):
     differences: tuple[Difference, ...]
     pose: PoseDiff | None
     pose_skipped: str | None
+    # per joint of the differences (A's name; B's when added): the line of its <joint> element in B's own file,
+    # where the file has it (not for B expanded from xacro); never mutated
+    b_lines: dict[str, int] = {}
 
     @property
     def same(self) -> bool:
@@ -415,4 +418,19 @@ def diff(a, b, *, base: str | None = None, tip: str | None = None, tol: float = 
                 else:
                     pose = found
                     differences += tuple(_pose_differences(pose, ca, cb, pairing, tol))
-    return DiffReport(sa.label, sb.label, tol, differences, pose, skipped)
+    return DiffReport(sa.label, sb.label, tol, differences, pose, skipped, _lines_in_b(differences, pairing, tb, sb))
+
+
+def _lines_in_b(differences, pairing, tb, sb) -> dict[str, int]:
+    """The line of each differing joint's element in B (A's name, or B's for one added), where B's file has it."""
+    if sb.xacro:
+        return {}
+    out = {}
+    for d in differences:
+        if d.joint is None:
+            continue
+        name = d.joint if d.kind == "added" else pairing.pairs.get(d.joint)
+        rj = tb.joints.get(name) if name is not None else None
+        if rj is not None and rj.line:
+            out[d.joint] = rj.line
+    return out

@@ -51,6 +51,40 @@ def renderer(as_json, as_csv, precision, deg=False):
     return render.get(output_format(as_json, as_csv), precision=precision, deg=deg)
 
 
+CI_HERE = ("--format github and --junit FILE are made here, not on a cluster: leave out --dask (or set "
+           "SCREW_DASK=off)")
+
+
+def ci_reports(fmt: str, junit: str | None, suite: str, where, deg: bool = False, **options):
+    """The CI reports asked for (``--format github``, ``--junit FILE``) as one renderer, or None. The JUnit file
+    is opened here (a path that cannot be written is one line before any work), and left as it was if the
+    command ends in an error or Ctrl-C."""
+    import click
+
+    from .render import ci
+
+    parts: list[render.Renderer] = []
+    if fmt == "github":
+        parts.append(ci.GithubRenderer(where=where, deg=deg, **options))
+    if junit:
+        report = ci.JunitRenderer(junit, suite, where=where, deg=deg, **options)
+        click.get_current_context().call_on_close(report.discard)
+        parts.append(report)
+    return None if not parts else parts[0] if len(parts) == 1 else ci.Tee(*parts)
+
+
+def reporter(fmt: str, junit: str | None, suite: str, where, precision: int = 4, deg: bool = False,
+             command: str | None = None, **options):
+    """The renderer of ``--format`` (table, json, csv or github) and, with ``--junit FILE``, the JUnit report."""
+    from .render import ci
+
+    reports = ci_reports(fmt, junit, suite, where, deg, **options)
+    if fmt == "github":
+        return reports
+    main = render.get(fmt, precision=precision, deg=deg, command=command, **options)
+    return main if reports is None else ci.Tee(main, reports)
+
+
 @contextmanager
 def open_input(name: str):
     """``(stream, label, size)`` for ``--input``: a binary stream of a file, or of standard input for ``-``.
@@ -349,11 +383,13 @@ def in_cluster(job, input_file: str, r, tally, where: str, chunk: int | None, or
 
 
 def run(build, robot, base, tip, q, assignments, home, deg, input_file, strict_limits, as_json, as_csv,
-        precision, tips=None, tally=None, dask_address=None, dask_chunk=None, unordered=False):
+        precision, tips=None, tally=None, dask_address=None, dask_chunk=None, unordered=False, out=None):
     """Load the chain, read the configurations, and render ``build(chain, batch)`` for each chunk (:class:`Answers`;
     ``tally.add(result)`` for each result). With ``dask_address`` (``--dask``, else ``SCREW_DASK``), an
     ``--input`` file runs on that cluster in ranges of ``dask_chunk`` bytes (:mod:`screwcli.cli.spread`); the
-    tallies of the ranges merge into ``tally`` (``tally.merge(other)``), the same as the local run's.
+    tallies of the ranges merge into ``tally`` (``tally.merge(other)``), the same as the local run's. ``out``: the
+    caller's renderer (the CI reports of ``--format github`` and ``--junit``, made here only), else that of
+    ``--json``/``--csv``/the table.
     """
     fmt = output_format(as_json, as_csv)  # refuse --json --csv before any work
     if input_file is not None:
@@ -362,12 +398,14 @@ def run(build, robot, base, tip, q, assignments, home, deg, input_file, strict_l
         if input_file == "-" and robot == "-":
             raise ScrewError("ROBOT and --input cannot both be - (standard input): pass one of them as a file")
     where = cluster_for(input_file, dask_address, dask_chunk, unordered)
+    if out is not None and where is not None:
+        raise ScrewError(CI_HERE)
     chain = load_chains(robot, base, tip, tips)
     several = isinstance(chain, MultiChain)
     if several and as_csv:
         raise ScrewError(f"--csv holds one chain's table, and {len(chain)} tips were asked for: give one --tip, "
                          "or use --json (one object per tip)")
-    r = renderer(as_json, as_csv, precision, deg)
+    r = out if out is not None else renderer(as_json, as_csv, precision, deg)
     limits = Limits(chain, strict_limits, deg)
     answers = Answers(chain, build, r, tally)
     if input_file is None:

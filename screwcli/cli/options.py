@@ -325,6 +325,26 @@ output_options = output_options_for(JSON_PER_LINE)
 debug_option = click.option("--debug", is_flag=True, expose_value=False, help="Show a traceback on errors.")
 
 
+REPORT_FORMATS = ("table", "json", "csv", "github")
+
+
+def ci_options(junit_help: str):
+    """``--format table|json|csv|github`` and ``--junit FILE``: the CI reports of the commands with a verdict
+    (check, diff, singular, scan, ik); ``--json``/``--csv`` stay as the short forms of ``--format``."""
+    return _compose(
+        click.option("--format", "fmt", type=click.Choice(REPORT_FORMATS), default=None,
+                     help="github: one GitHub Actions annotation per finding (::error file=F,line=L,title=CODE::...)."),
+        click.option("--junit", metavar="FILE", help=f"Also write a JUnit XML report: {junit_help}"),
+    )
+
+
+def report_format(fmt: str | None, as_json: bool, as_csv: bool) -> str:
+    """The format of ``--format``, or of ``--json``/``--csv`` (refusing both ways at once)."""
+    if fmt is not None and (as_json or as_csv):
+        raise click.UsageError("give --format or --json/--csv, not both")
+    return fmt or output_format(as_json, as_csv)
+
+
 def output_format(as_json: bool, as_csv: bool) -> str:
     if as_json and as_csv:
         raise click.UsageError("--json and --csv are exclusive: choose one")

@@ -273,10 +273,12 @@ class RobotsResult(NamedTuple):
 
 
 class CheckResult(NamedTuple):
-    """A :class:`screwcli.CheckReport`; ``strict`` counts warnings as failures."""
+    """A :class:`screwcli.CheckReport`; ``strict`` counts warnings as failures; ``file`` is the FILE argument as
+    given (for the CI reports)."""
 
     report: Any
     strict: bool = False
+    file: str | None = None
 
     @property
     def command(self) -> str:
@@ -354,10 +356,10 @@ def tree(robot, base, error) -> TreeResult:
     return TreeResult(t.robot, t.label, error.link or t.root, t.root, joints, tuple(error.candidates))
 
 
-def check(report, strict: bool = False) -> CheckResult:
+def check(report, strict: bool = False, file: str | None = None) -> CheckResult:
     """A check report in the CLI's words: its messages name flags (``--tip``), not parameters (``tip=``)."""
     findings = tuple(f._replace(message=flag_words(f.message)) for f in report.findings)
-    return CheckResult(report._replace(findings=findings), strict=strict)
+    return CheckResult(report._replace(findings=findings), strict=strict, file=file)
 
 
 def joint_types(kinds) -> str:

@@ -8,17 +8,19 @@ from __future__ import annotations
 import click
 
 from ...analysis import diff as library
-from .. import render
+from ..driver import reporter
 from ..options import (
     JSON_ONE,
     ScrewCommand,
+    ci_options,
     complete_link,
     complete_robot,
     debug_option,
-    output_format,
     output_options_for,
+    report_format,
     xacro_options,
 )
+from ..render import ci
 from ..results import Compared
 from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
 
@@ -39,9 +41,10 @@ from ..values import MOST_SAMPLES, MOST_SEED, Count, Real
               help="Configurations (within the joint limits) at which the tip poses are compared; 0 for none.")
 @click.option("--seed", type=Count(0, MOST_SEED), default=library.SEED, show_default=True,
               help="Seed of those configurations: the same seed gives the same samples.")
+@ci_options("a test case per joint that differs (named as in A), one for the tip pose.")
 @output_options_for(JSON_ONE)
 @debug_option
-def diff(a, b, base, tip, tol, samples, seed, as_json, as_csv, precision):
+def diff(a, b, base, tip, tol, samples, seed, fmt, junit, as_json, as_csv, precision):
     """Compare the kinematics of two URDFs: exit 0 if the same, 1 if they differ.
 
     A and B are each a URDF path, a robot name or - (standard input, for one of them). Reports the
@@ -66,10 +69,11 @@ def diff(a, b, base, tip, tol, samples, seed, as_json, as_csv, precision):
       xacro robot.xacro | screw diff robot.urdf - --tip tool0
       screw diff a.urdf b.urdf; [ $? -eq 1 ] && echo changed
       screw diff a.urdf b.urdf --json | jq '.differences[]'
+      screw diff /tmp/base.urdf robot.urdf --format github
     """
-    fmt = output_format(as_json, as_csv)
+    fmt = report_format(fmt, as_json, as_csv)
+    out = reporter(fmt, junit, "screw diff", ci.Where(robot=b), precision, command="diff")
     report = library.diff(a, b, base=base, tip=tip, tol=tol, samples=samples, seed=seed)
-    out = render.get(fmt, precision=precision, command="diff")
     out.render(Compared(report))
     out.close()
     if not report.same:

@@ -22,9 +22,9 @@ from ...kinematics.analytic import DECOMPOSITION_TOL, NoClosedForm
 from ...model.chain import METHODS, SWEEP, IKAnswer
 from ...model.parse import fields, number
 from .. import configs, render, spread
-from ..driver import cluster_for, description, in_cluster, open_input
+from ..driver import CI_HERE, cluster_for, description, in_cluster, open_input, reporter
 from ..messages import warn
-from ..options import chain_options, debug_option, output_format, output_options_for, robot_argument
+from ..options import chain_options, ci_options, debug_option, output_options_for, report_format, robot_argument
 from ..progress import Progress
 from ..results import Solved
 from ..spread import cluster_options
@@ -213,12 +213,13 @@ def _target(text: str, label: str, lineno: int, allowed, position_only: bool, de
               metavar="T",
               help="How far from meeting or parallel the axes may be for the closed form: T rad, T * size m.")
 @chain_options
+@ci_options("one test case per target (per line of --input), failed when it is not solved.")
 @output_options_for("Print JSON: one object per target (per solution with --all) and line.")
 @cluster_options
 @debug_option
 def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, seed, restarts, tol, deg, all_,
-       method, locks, sweep, unique, decomposition_tol, base, tip, as_json, as_csv, precision, dask_address=None,
-       dask_chunk=None, unordered=False):
+       method, locks, sweep, unique, decomposition_tol, base, tip, fmt, junit, as_json, as_csv, precision,
+       dask_address=None, dask_chunk=None, unordered=False):
     """Inverse kinematics: joint values that put the tool at a pose.
 
     Newton-Raphson on the body twist error V_b = log(g_st(q)^-1 g_target) (MLS chapter 3), damped
@@ -235,8 +236,11 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
       screw ik ur5_limited --position 0.3 0.2 0.4 --rpy 180 0 90 --deg --all
       screw ik panda --position 0.5 0 0.3 --position-only --json
       screw ik panda --input targets.txt --csv > solutions.csv
+      screw ik panda --input targets.txt --format github --junit ik.xml
     """
-    fmt = output_format(as_json, as_csv)
+    from ..render import ci
+
+    fmt = report_format(fmt, as_json, as_csv)
     if input_file is not None:
         if position is not None or quaternion is not None or rpy is not None or matrix is not None:
             raise ScrewError("--input reads every target from the file: leave out --position, --quaternion, --rpy "
@@ -249,6 +253,8 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
     else:
         target = _single_target(position, quaternion, rpy, matrix, position_only, deg)
     where = cluster_for(input_file, dask_address, dask_chunk, unordered)
+    if where is not None and (fmt == "github" or junit):
+        raise ScrewError(CI_HERE)
     chain = load(robot, base=base, tip=tip)
     start = None if q0 is None else _q0(chain, q0, deg)
     options = dict(seed=seed, restarts=restarts, tol=tol, position_only=position_only)
@@ -261,8 +267,9 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
         raise ScrewError("--sweep samples a joint for the closed form: leave out --method numeric")
     if unique and not all_:
         raise ScrewError("--unique keeps one solution per branch of --all: add --all")
-    out = render.get(fmt, precision=precision, deg=deg, command="ik", chain=chain, position_only=position_only,
-                     tol=library.tolerances(chain, tol))
+    tols = library.tolerances(chain, tol)
+    out = reporter(fmt, junit, "screw ik", ci.Where(robot=robot, input=input_file), precision, deg, command="ik",
+                   chain=chain, position_only=position_only, tol=tols)
     unsolved = 0
     if target is not None:
         result = chain.ik_detailed(target[None], start, **closed, **options)
@@ -274,7 +281,7 @@ def ik(robot, position, quaternion, rpy, matrix, position_only, input_file, q0, 
         unsolved = int(np.sum(~result.success))
     else:
         solving = Solving(description(chain)[0][0], start, closed, options, fmt, precision, deg, position_only,
-                          out.tol, CHUNK if fmt == "table" else 1)
+                          tols, CHUNK if fmt == "table" else 1)
         if where is not None:
             tally = [0, 0]
 

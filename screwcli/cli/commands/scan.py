@@ -19,17 +19,18 @@ from ...analysis.validate import LIMIT_TOL
 from ...constants import CHUNK
 from ...errors import ScrewError
 from .. import cluster, configs, results
-from ..driver import Limits, renderer
+from ..driver import Limits, ci_reports, reporter
 from ..messages import note
 from ..options import (
     JSON_ONE,
     ScrewCommand,
     chain_options,
+    ci_options,
     complete_joint,
     debug_option,
     measure_options,
-    output_format,
     output_options_for,
+    report_format,
     robot_argument,
     tol_option,
 )
@@ -88,10 +89,11 @@ def _finite(report) -> None:
               "of the measure); needed for several ROBOTs.")
 @cluster.dask_option
 @chain_options
+@ci_options("one test case per robot scanned, failed when the near-singular fraction is above --fail-above.")
 @output_options_for(JSON_ONE)
 @debug_option
 def scan(robot, more, samples, seed, tol, measure, threshold, vary, assignments, deg, fail_above, worst, batch, plot,
-         grid, size, summary, dask_address, base, tip, as_json, as_csv, precision):
+         grid, size, summary, dask_address, base, tip, fmt, junit, as_json, as_csv, precision):
     """Scan the workspace: how often and where the robot is singular or near it.
 
     Draws N configurations uniformly within the joint limits (continuous joints, and revolute joints
@@ -111,13 +113,18 @@ def scan(robot, more, samples, seed, tol, measure, threshold, vary, assignments,
       screw scan planar_2r --vary shoulder,elbow --plot map.png --deg
       screw scan panda ur5 --summary -n 100000
       screw scan panda -n 100000000 --dask local:2
+      screw scan robot.urdf --fail-above 0.05 --format github --junit scan.xml
     """
+    from ..render import ci
+
     chosen = library.Measure.parse(measure)  # refuse a bad measure before loading anything
+    fmt = report_format(fmt, as_json, as_csv)  # refuses --json --csv before any work
+    where = ci.Where(robot=robot, fail_above=fail_above)
     if more or summary:
         _summary((robot, *more), samples, seed, tol, chosen, threshold, vary, assignments, deg, fail_above, batch,
-                 plot, dask_address, base, tip, output_format(as_json, as_csv), precision)
+                 plot, dask_address, base, tip, fmt, precision, ci_reports(fmt, junit, "screw scan", where, deg))
         return
-    r = renderer(as_json, as_csv, precision, deg)  # refuses --json --csv before any work
+    r = reporter(fmt, junit, "screw scan", where, precision, deg)
     cluster.address(dask_address)
     if plot is not None:
         check_output(plot)
@@ -195,8 +202,9 @@ def scan_plot(chain, report, path: str, *, grid: int, size, deg: bool, tol) -> N
 
 
 def _summary(robots, samples, seed, tol, chosen, threshold, vary, assignments, deg, fail_above, batch, plot,
-             dask_address, base, tip, fmt, precision):
-    """``screw scan ROBOT... --summary``: each robot scanned with the same options, one row each."""
+             dask_address, base, tip, fmt, precision, reports_out=None):
+    """``screw scan ROBOT... --summary``: each robot scanned with the same options, one row each (and, for
+    ``--format github`` and ``--junit``, handed to ``reports_out``)."""
     if plot is not None:
         raise ScrewError("--plot draws one robot's scan: leave it out with --summary or several ROBOTs")
     if robots.count("-") > 1:
@@ -230,6 +238,12 @@ def _summary(robots, samples, seed, tol, chosen, threshold, vary, assignments, d
         _finite(report)
     from ..render import scan_summary
 
-    scan_summary.write(reports, robots, fmt, sys.stdout, precision)
+    if fmt != "github":
+        scan_summary.write(reports, robots, fmt, sys.stdout, precision)
+    if reports_out is not None:
+        for chain, report, name in zip(chains, reports, robots, strict=True):
+            reports_out.render(results.ScanResult(report, results.Invocation(name, base, tip, tol),
+                                                  tuple(chain.variable_kinds)))
+        reports_out.close()
     if fail_above is not None and any(r.fraction(r.near_singular) > fail_above for r in reports):
         click.get_current_context().exit(1)

@@ -9,14 +9,16 @@ import numpy as np
 
 from ...analysis.scan import Measure
 from .. import results
-from ..driver import run
+from ..driver import reporter, run
 from ..messages import note
 from ..options import (
     ScrewCommand,
+    ci_options,
     debug_option,
     measure_options,
     output_options,
     q_options,
+    report_format,
     robot_argument,
     tips_options,
     tol_option,
@@ -53,10 +55,12 @@ class _Tally:
                  f"a table flags an inverse condition below {results.CLOSE_TO_SINGULAR:g} as close to singular "
                  f"and the verdict stays the rank's.")
 @tips_options
+@ci_options("one test case per configuration (per line of --input) and tip, failed when singular (or "
+            "near-singular with --threshold).")
 @output_options
 @cluster_options
 @debug_option
-def singular(tol, measure, threshold, **kw):
+def singular(tol, measure, threshold, fmt, junit, **kw):
     """Is the chain singular at Q? Exit 0 if regular, 1 if singular or near-singular.
 
     With --threshold X, a configuration whose --measure is below X is near-singular: exit 1 too. With
@@ -73,10 +77,20 @@ def singular(tol, measure, threshold, **kw):
       screw singular elbow 0 0 0 0 0 0; [ $? -eq 1 ] && echo singular
       screw singular ur5 0 -60 0.001 -90 90 0 --deg --threshold 1e-3
       screw singular ur5 0 -1.57 1.2 0 0.3 0 --json
+      screw singular ur5 --input poses.csv --format github --junit singular.xml
     """
+    from ..render import ci
+
     chosen = Measure.parse(measure)  # refuse a bad measure before loading anything
+    fmt = report_format(fmt, kw["as_json"], kw["as_csv"])
+    kw["as_json"], kw["as_csv"] = fmt == "json", fmt == "csv"
     tally = _Tally()
-    run(functools.partial(results.singular, tol=tol, measure=chosen, threshold=threshold), tally=tally, **kw)
+    out = None
+    if fmt == "github" or junit:  # the CI reports: made here (run refuses them with --dask)
+        out = reporter(fmt, junit, "screw singular", ci.Where(robot=kw["robot"], input=kw["input_file"]),
+                       kw["precision"], kw["deg"])
+    run(functools.partial(results.singular, tol=tol, measure=chosen, threshold=threshold), tally=tally, out=out,
+        **kw)
     if kw["input_file"] is not None:
         limit = results.CLOSE_TO_SINGULAR if threshold is None else threshold
         what = "configurations" if len(tally.tips) < 2 else f"answers ({len(tally.tips)} tips per configuration)"

@@ -7,6 +7,7 @@ Formats:
 - ``table``: rich tables for people (colour on a terminal, none when piped or with ``NO_COLOR``);
 - ``json``: one JSON object per configuration and line, full double precision, no nan or inf;
 - ``csv``: a header row and one row per configuration, full precision, radians and metres;
+- ``github``: GitHub Actions annotations, one per finding (:mod:`.ci`, also the JUnit report of ``--junit``);
 - for ``screw export``: ``mr`` (text to read), ``json`` and ``python`` (numpy code to paste).
 
 The modules below this package never import it (they import :mod:`.base`), and none imports one that imports it
@@ -25,7 +26,8 @@ __all__ = ["FORMATS", "Renderer", "get"]
 # format -> (module, class), for every command; (command, format) -> (module, class) where a command has its own.
 # The one deferred import of the renderers: only the chosen format's module is imported, so JSON and CSV never
 # import rich (~25 ms of a warm call).
-FORMATS = {"table": ("table", "TableRenderer"), "json": ("jsonout", "JsonRenderer"), "csv": ("csvout", "CsvRenderer")}
+FORMATS = {"table": ("table", "TableRenderer"), "json": ("jsonout", "JsonRenderer"), "csv": ("csvout", "CsvRenderer"),
+           "github": ("ci", "GithubRenderer")}
 _OWN: dict[tuple[str | None, str], tuple[str, str]] = {
     ("diff", "table"): ("difftable", "DiffTable"),
     ("diff", "json"): ("diff_data", "DiffJson"),

@@ -47,6 +47,9 @@ class Renderer:
         """The text written above the first row of a batch (a table's header, a CSV header line), or ``""``."""
         return ""
 
+    def unreadable(self, result) -> None:
+        """A file ``screw check`` could not read: its one line is on stderr; only CI reports record it."""
+
     def robots(self, result) -> None:
         raise NotImplementedError
 
