@@ -60,7 +60,7 @@ def env():
 
 def test_every_command_and_format_exits_141_quietly_on_a_closed_pipe(env):
     cases = matrix()
-    assert len(cases) >= 33
+    assert len(cases) >= 33 and sum(c[-2:] == ["--format", "github"] for c in cases) == len(GITHUB)
     # every case ROUNDS times with each reader; robots (0.8 s a run: it reads every robot) once
     jobs = [(argv, 1 if argv[0] == "robots" else ROUNDS) for argv in cases]
     out = subprocess.run([sys.executable, str(HERE / "pipe_harness.py")], input=json.dumps(jobs), env=env,
