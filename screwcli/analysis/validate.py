@@ -19,6 +19,7 @@ Linear in the size of the file: every leaf's chain is checked in one walk of the
 from __future__ import annotations
 
 import math
+import re
 from typing import NamedTuple
 
 import numpy as np
@@ -73,7 +74,8 @@ def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport
     try:
         tree = loader.read_tree(src)
     except URDFError as e:
-        return CheckReport(src.label, src.name, (Finding("error", e.code, str(e), e.joint, e.link),), (), src.xacro)
+        return CheckReport(src.label, src.name, xacro_lines((Finding("error", e.code, str(e), e.joint, e.link),), src),
+                           (), src.xacro)
     for param, link in (("base", base), ("tip", tip)):
         if link is not None and link not in tree.children:
             raise URDFError(f"{src.label}: no link named {link!r} (for {param}){did_you_mean(link, tree.links)}",
@@ -83,7 +85,63 @@ def check(robot, base: str | None = None, tip: str | None = None) -> CheckReport
     chain_errors, tips = _chain_errors(tree, src, base, tip)
     seen = {f.message for f in errors}
     errors += [f for f in chain_errors if f.message not in seen]
-    return CheckReport(src.label, tree.robot, tuple(errors) + tuple(warnings), tuple(tips), src.xacro)
+    return CheckReport(src.label, tree.robot, xacro_lines(tuple(errors) + tuple(warnings), src), tuple(tips),
+                       src.xacro)
+
+
+_AT_LINE = re.compile(r"\bat line (\d+)\b")
+
+
+def xacro_lines(findings, src) -> tuple[Finding, ...]:
+    """The findings of a source expanded from xacro with their lines in the xacro files where the expansion
+    keeps them (``line_source="xacro"``, ``file`` the xacro file the element was written in, its ``at line N``
+    said as ``at line M of FILE``), else in the expanded document (``line_source="expanded"``, ``at line N of
+    the expanded document``). A finding's line is its own (a mesh's), the ``at line N`` of its message, else
+    the line of its joint's (or link's) element. Findings of other sources are returned as they are."""
+    if not src.xacro:
+        return tuple(findings)
+    lines = src.xacro_lines or {}
+    text = None
+    out = []
+    for f in findings:
+        if f.line_source is not None:
+            out.append(f)
+            continue
+        if f.code == "xacro_in_urdf":  # its line is the file's own, before expansion
+            m = _AT_LINE.search(f.message)
+            out.append(f._replace(line=int(m.group(1)), file=src.label, line_source="xacro") if m else f)
+            continue
+        m = _AT_LINE.search(f.message)
+        line = f.line if f.line is not None else int(m.group(1)) if m else None
+        if line is None:
+            if text is None:
+                text = src.data.decode("utf-8", "replace")
+            line = _element_line(text, f.joint, f.link)
+        if line is None:
+            out.append(f)
+            continue
+        origin = lines.get(line)
+        if origin is not None:
+            file, at = origin
+            said = f"at line {at} of {file}"
+            out.append(f._replace(message=_say_line(f.message, line, said), line=at, file=file, line_source="xacro"))
+        else:
+            said = f"at line {line} of the expanded document"
+            out.append(f._replace(message=_say_line(f.message, line, said), line=line, line_source="expanded"))
+    return tuple(out)
+
+
+def _say_line(message: str, line: int, said: str) -> str:
+    return re.sub(rf"\bat line {line}\b", said, message)
+
+
+def _element_line(text: str, joint: str | None, link: str | None) -> int | None:
+    for tag, name in (("joint", joint), ("link", link)):
+        if name:
+            found = re.search(rf"<\s*{tag}\b[^>]*\bname\s*=\s*[\"']{re.escape(name)}[\"']", text)
+            if found:
+                return text.count("\n", 0, found.start()) + 1
+    return None
 
 
 def _tree_warnings(tree) -> list[Finding]:

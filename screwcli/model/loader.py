@@ -82,7 +82,11 @@ class Finding(NamedTuple):
         message: one line a person can act on.
         joint, link: what it is about, where that applies.
         element, line: the element (``"visual"``, ``"collision"``) and the line of the file it is about, where
-            that applies (the meshes' findings, :mod:`screwcli.visual.meshes`).
+            that applies (the meshes' findings, :mod:`screwcli.visual.meshes`; for a file expanded from xacro,
+            every finding whose element's line is known, see ``line_source``).
+        file, line_source: for a file expanded from xacro, where ``line`` is: ``"xacro"`` when it is the line
+            of ``file`` (the xacro file, or a file it includes) that the element came from, ``"expanded"``
+            when it is the expanded document's (an element xacro made itself); None otherwise.
     """
 
     level: str
@@ -92,6 +96,8 @@ class Finding(NamedTuple):
     link: str | None = None
     element: str | None = None
     line: int | None = None
+    file: str | None = None
+    line_source: str | None = None
 
 
 # ---------------------------------------------------------------------------------------------- strict XML

@@ -16,7 +16,8 @@ import errno
 import os
 import stat
 import sys
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 from .._deferred import deferred
 from ..errors import ScrewError
@@ -38,6 +39,8 @@ class Source:
     path: str | None
     xacro: bool = False  # expanded with xacro (model/xacro.py): data is the expanded URDF, lines are its own
     stray_xacro: str | None = None  # "<xacro:property> at line 3": xacro in a file not named .xacro
+    # expanded: {line of data: (file, line)} where the element starting that line was written (xacro.expand_mapped)
+    xacro_lines: Mapping[int, tuple[str, int]] | None = field(default=None, compare=False, hash=False, repr=False)
 
 
 def file_kind(mode: int) -> str:
@@ -176,5 +179,6 @@ def _expanded(src: Source) -> Source:
     if not xacro.wanted(src.data, src.path):
         return src
     stray = None if src.path and src.path.lower().endswith(".xacro") else xacro.stray(src.data)
-    data = xacro.expand(src.data, src.label, src.path)
-    return Source(data, src.label, src.name, src.default_tip, src.path, xacro=True, stray_xacro=stray)
+    data, lines = xacro.expand_mapped(src.data, src.label, src.path)
+    return Source(data, src.label, src.name, src.default_tip, src.path, xacro=True, stray_xacro=stray,
+                  xacro_lines=lines)

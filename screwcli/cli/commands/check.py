@@ -68,7 +68,8 @@ def check(files, base, tip, strict, load_meshes, fmt, junit, as_json, as_csv, pr
             found = meshes.check(src, dict(xacro.current().packages), load=load_meshes)
             errors = [f for f in found if f.level == "error"]
             warnings = [f for f in found if f.level != "error"]
-            report = report._replace(findings=(*report.errors, *errors, *report.warnings, *warnings))
+            report = report._replace(findings=validate.xacro_lines((*report.errors, *errors, *report.warnings,
+                                                                     *warnings), src))
             res = results.check(report, strict=strict, file=name)
         except ScrewError as e:
             if (base or tip) and getattr(e, "param", None) in ("base", "tip"):

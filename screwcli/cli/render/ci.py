@@ -39,6 +39,7 @@ class Finding(NamedTuple):
     title: str
     message: str
     line: int | None = None
+    file: str | None = None  # when not the case's (a xacro file's finding in a file it includes)
 
 
 class Outcome(NamedTuple):
@@ -97,8 +98,8 @@ def github(level: str, message: str, *, file: str | None = None, line: int | Non
 def annotation_lines(outcome: Outcome) -> Iterator[str]:
     """The annotation lines of ``outcome``'s findings."""
     for f in outcome.findings:
-        yield github(f.level, f.message, file=outcome.file, line=f.line if f.line is not None else outcome.line,
-                     title=f.title)
+        yield github(f.level, f.message, file=f.file or outcome.file,
+                     line=f.line if f.line is not None else outcome.line, title=f.title)
 
 
 # ---------------------------------------------------------------------------------------------- outcomes
@@ -135,6 +136,14 @@ def _file_text(name: str | None) -> str | None:
         return None
 
 
+def _relative(path: str | None) -> str | None:
+    """An included file as a repository path: relative to the working directory when it is below it."""
+    if path is None or not os.path.isabs(path):
+        return path
+    rel = os.path.relpath(path)
+    return path if rel.startswith("..") else rel
+
+
 def check_outcomes(result) -> list[Outcome]:
     """``screw check``: one case per chain checked, with the failing findings about it (its tip named in the
     message); the file's other failing findings in a case named ``file``, with the warnings (not failures, unless
@@ -147,6 +156,10 @@ def check_outcomes(result) -> list[Outcome]:
 
     def finding(f) -> Finding:
         level = "error" if f.level == "error" or strict else "warning"
+        if f.line_source == "xacro":  # the line of the xacro file (or of a file it includes) it came from
+            return Finding(level, f.code, f.message, f.line, None if f.file == rep.source else _relative(f.file))
+        if f.line_source == "expanded":  # the expanded document's: no line of a file in the repository
+            return Finding(level, f.code, f.message)
         line = f.line if f.line is not None and not expanded else finding_line(f.message, f.joint, f.link, text,
                                                                                 expanded)
         return Finding(level, f.code, f.message, line)

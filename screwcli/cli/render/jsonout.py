@@ -112,7 +112,9 @@ class JsonRenderer(Renderer):
         r = result.report
 
         def finding(f):
-            where = {"element": f.element, "line": f.line} if f.line is not None else {}  # the meshes' findings
+            # a mesh's element and line; for a file expanded from xacro, the line's file and line_source
+            where = {k: v for k, v in (("element", f.element), ("line", f.line), ("file", f.file),
+                                       ("line_source", f.line_source)) if v is not None}
             return {"code": f.code, "message": f.message, "joint": f.joint, "link": f.link, **where}
 
         self._emit([{
