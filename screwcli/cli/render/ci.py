@@ -223,10 +223,12 @@ def singular_outcomes(result, robot: str | None, input_file: str | None, deg: bo
 
 
 def _diff_words(d, pose=None) -> str:
-    def text(x):
+    def text(x, short=False):  # numbers in full (the shortest that round-trips): 0.1 -> 0.10000001 shows
         if isinstance(x, (list, tuple)):
-            return " ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in x)
-        return f"{x:.6g}" if isinstance(x, float) else str(x)
+            return " ".join(text(v, short) for v in x)
+        if isinstance(x, float):
+            return f"{x:.6g}" if short else repr(float(x))
+        return str(x)
 
     if d.kind == "added":
         return f"joint {d.joint!r} added: {text(d.b)}"
@@ -238,7 +240,7 @@ def _diff_words(d, pose=None) -> str:
         most, unit = ((pose.max_position_error, "m") if d.field == "position" else (pose.max_rotation_error, "rad"))
         what = "position (m)" if d.field == "position" else "quaternion (w, x, y, z)"
         return (f"tip {pose.base} -> {pose.tip} {d.field} differs by up to {most:.3g} {unit} over {pose.samples} "
-                f"samples; at the worst, {what} {text(d.a)} in A, {text(d.b)} in B")
+                f"samples; at the worst, {what} {text(d.a, True)} in A, {text(d.b, True)} in B")
     what = f"joint {d.joint!r} {d.field}" if d.joint else d.field
     return f"{what} changed: {text(d.a)} -> {text(d.b)}"
 
