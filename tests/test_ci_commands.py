@@ -209,6 +209,16 @@ def test_a_junit_path_that_cannot_be_written_is_one_line(tmp_path, command):
     fails(*command, "--junit", tmp_path, match="is a directory")
 
 
+@pytest.mark.parametrize("command", [["singular", "ur5"], ["ik", "ur5"]])
+@pytest.mark.parametrize("report", ["github", "junit"])
+def test_ci_reports_are_made_here_not_on_a_cluster(tmp_path, command, report):
+    path = tmp_path / "in.txt"
+    path.write_text("0 0 0 0 0 0\n")
+    flags = ["--format", "github"] if report == "github" else ["--junit", tmp_path / "r.xml"]
+    fails(*command, "--input", path, "--dask", "local:1", *flags, match="leave out --dask")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.txt"]  # no report, no temporary file
+
+
 def test_an_error_mid_run_leaves_the_report_as_it_was(tmp_path):
     report = tmp_path / "r.xml"
     report.write_text("the last run's report")
