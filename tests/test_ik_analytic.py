@@ -221,11 +221,16 @@ def test_the_decomposition_tolerance_and_the_reason_without_one():
     assert d.family.name == "three parallel axes"
     with pytest.raises(analytic.NoClosedForm, match=r"axes 2, 3 and 4 are not parallel \(off by [0-9.e-]+ rad\)"):
         analytic.decompose(w, r, ["revolute"] * 6, chain.home, tol=1e-4)
-    # a UR5 whose axes 5 and 6 pass 0.1 m apart: not the UR family, and no spherical wrist either
+    # a UR5 whose axes 5 and 6 pass 0.1 m apart: not the UR family, but three parallel axes of subproblem 6
     w = np.array([j.axis for j in chain.joints])
     r = np.array([j.point for j in chain.joints])
     r[5] += 0.1 * np.cross(w[4], w[5])
-    with pytest.raises(analytic.NoClosedForm, match="axes 5 and 6 pass 0.1 m apart"):
+    assert analytic.decompose(w, r, ["revolute"] * 6, chain.home).family.summary == (
+        "6R, three parallel axes (joints 2-4), closed-form IK (subproblem 6): up to 8 solutions")
+    # and with axis 4 turned 0.1 rad out of parallel, no family at all
+    k = np.cross(w[3], w[4])
+    w[3] = w[3] * np.cos(0.1) + np.cross(k, w[3]) * np.sin(0.1)
+    with pytest.raises(analytic.NoClosedForm, match=r"axes 2, 3 and 4 are not parallel \(off by 0.1 rad\)"):
         analytic.decompose(w, r, ["revolute"] * 6, chain.home)
 
 

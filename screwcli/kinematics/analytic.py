@@ -43,6 +43,7 @@ import numpy as np
 from .._array import as_array
 from ..errors import ScrewError
 from ..lie import se3
+from . import families6r
 from .engine import Engine
 from .ik import _step as ik_step
 from .ik import body_error as ik_body_error
@@ -279,11 +280,18 @@ def decompose(axes, points, kinds, home, *, tol: float = DECOMPOSITION_TOL) -> D
                            "joints or fewer")
     forward = _Lines(w.copy(), r.copy(), home)
     reasons: list[str] = []
-    for lines, rev in ((forward, False), (forward.reversed(), True)):
+    readings = ((forward, False), (forward.reversed(), True))
+    for lines, rev in readings:
         found = _classify(lines, tol, tol * size, rev, reasons)
         if found is not None:
             family, kind, ideal, branch = found
             return Decomposition(family, kind, ideal, true, size, branch)
+    extra = families6r.classify(readings, lambda lines, rev: _Test(lines, tol, tol * size, rev), _snap_parallel,
+                                _snap_meet)  # subproblems 5 and 6, and the other families EAIK solves
+    if extra is not None:
+        family = Family(extra.name, extra.summary, extra.joints, 8, extra.reversed, extra.test.worst_angle,
+                        extra.test.worst_distance)
+        return Decomposition(family, extra.kind, extra.ideal, true, size, extra.branch)
     raise NoClosedForm("no closed form: " + "; ".join(dict.fromkeys(reasons)))
 
 
@@ -317,10 +325,7 @@ def _classify(lines: _Lines, angle_tol, distance_tol, rev: bool, reasons: list[s
                 first = {"wrist-parallel": ("shoulder", "elbow"), "wrist-shoulder": ("elbow", "shoulder"),
                          "wrist-elbow": ("shoulder", "elbow")}[kind]
                 return family, kind, _Lines(w, r, lines.home), _labels(first + ("wrist",))
-        reasons.extend(t.failures[-3:])
-        reasons.append("the position of the " + ("shoulder" if rev else "wrist") + " centre needs axes "
-                       + ("5 and 4 parallel, or 6 and 5 or 5 and 4 meeting" if rev else
-                          "2 and 3 parallel, or 1 and 2 or 2 and 3 meeting") + " (a general 3R is not solved yet)")
+        reasons.extend(t.failures[-3:])  # never said: a general 3R position is subproblem 5's (families6r)
     else:
         reasons.extend(t.failures)
     # three parallel axes (2, 3, 4 of this reading) and axes 5, 6 meeting
@@ -567,9 +572,9 @@ def _perpendicular(w) -> np.ndarray:
     return _unit(np.cross(w, a))
 
 
-# batch-first solvers, (N, 4, 4) -> (N, K, m), a family's kind to its solver (none here yet), and batch-last ones,
+# batch-first solvers, (N, 4, 4) -> (N, K, m), a family's kind to its solver (families6r's), and batch-last ones,
 # (N, 4, 4) -> (m, K, N), preferred where a kind has one
-_SOLVERS: dict = {}
+_SOLVERS: dict = dict(families6r.SOLVERS)
 _SOLVERS_LAST = {"wrist-parallel": _spherical_wrist, "wrist-shoulder": _spherical_wrist,
                  "wrist-elbow": _spherical_wrist, "three-parallel": _three_parallel}
 
