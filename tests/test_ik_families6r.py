@@ -73,6 +73,9 @@ def test_every_solution_reaches_the_target_and_the_truth_is_among_them(name, rob
     np.testing.assert_allclose(g[:, :3, 3], Tv[:, :3, 3], rtol=0, atol=1e-9)
     np.testing.assert_allclose(g[:, :3, :3], Tv[:, :3, :3], rtol=0, atol=1e-8)
     assert s.valid.sum() >= 60 * 2
+    # each solution once (a root of subproblem 5 or 6 off the unit circle is not polished into another's)
+    d = np.max(np.abs(wrap_angle(s.q[:, :, None] - s.q[:, None, :])), axis=-1)
+    assert np.all(d[s.valid[:, :, None] & s.valid[:, None, :] & ~np.eye(8, dtype=bool)] > 1e-6)
 
 
 @pytest.mark.parametrize("name", NAMES)

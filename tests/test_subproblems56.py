@@ -57,6 +57,13 @@ def conditioning(f, t1, t2, h=1e-6):
     return det / np.maximum(n1 * n2, 1e-300), np.minimum(n1, n2)
 
 
+def assert_distinct(theta, valid):
+    """No two valid slots ``(..., 4, k)`` hold the same solution."""
+    d = np.max(np.abs(wrap_angle(theta[..., :, None, :] - theta[..., None, :, :])), axis=-1)  # (..., 4, 4)
+    both = valid[..., :, None] & valid[..., None, :] & ~np.eye(4, dtype=bool)
+    assert np.all(d[both] > 1e-8)
+
+
 def distance_to_axis(w, r, x):
     d = x - r
     return np.linalg.norm(d - w * np.sum(w * d, axis=-1, keepdims=True), axis=-1)
@@ -84,6 +91,7 @@ def test_subproblem5_recovers_the_three_rotations(shape, data):
     scale = np.maximum(1.0, np.maximum(np.linalg.norm(p - r2, axis=-1), np.linalg.norm(q - r2, axis=-1)))
     miss = np.linalg.norm(left - right, axis=-1)
     assert np.all(miss[s.valid] <= 1e-9 * np.broadcast_to(scale[..., None], miss.shape)[s.valid])
+    assert_distinct(np.stack([s.theta1, s.theta2, s.theta3], -1), s.valid)
 
     # the truth is among them where it is an isolated, well-conditioned solution: the circles are circles, the
     # axes 1 and 2 are not coplanar, and the (height, distance) conditions cross transversally at the truth
@@ -119,8 +127,9 @@ def test_subproblem5_on_random_problems_finds_the_truth_and_all_solutions_are_ex
     found = np.any(same(s.theta1, t[0][:, None], 1e-6) & same(s.theta2, t[1][:, None], 1e-6)
                    & same(s.theta3, t[2][:, None], 1e-6) & s.valid, axis=-1)
     assert found.mean() > 0.995  # the rest: near tangency, where the truth is a double root
-    # solutions come in the quartic's numbers: 0, 2 or 4 of them (a double root fills two slots)
-    assert set(np.unique(s.valid.sum(-1))) <= {0, 1, 2, 3, 4} and (s.valid.sum(-1) == 4).mean() > 0.05
+    # up to four, each once
+    assert (s.valid.sum(-1) == 4).mean() > 0.05
+    assert_distinct(np.stack([s.theta1, s.theta2, s.theta3], -1), s.valid)
 
 
 def test_subproblem5_without_solution_is_finite_and_not_valid():
@@ -162,6 +171,7 @@ def test_subproblem6_recovers_both_rotations(shape, data):
     miss = np.abs(got - d[..., None, :]).max(-1)
     size = np.maximum(1.0, np.max(np.linalg.norm(p, axis=-1), axis=-1))
     assert np.all(miss[s.valid] <= 1e-9 * np.broadcast_to(size[..., None], miss.shape)[s.valid])
+    assert_distinct(np.stack([s.theta1, s.theta2], -1), s.valid)
     quality, speed = conditioning(lambda a, b: sp6_sides(h, k, p, a, b), t1, t2)
     clear = (quality > 0.05) & (speed > 1e-2)
     found = np.any(same(s.theta1, t1[..., None], 1e-6) & same(s.theta2, t2[..., None], 1e-6) & s.valid, axis=-1)
@@ -181,6 +191,7 @@ def test_subproblem6_on_random_problems():
     found = np.any(same(s.theta1, t1[:, None], 1e-6) & same(s.theta2, t2[:, None], 1e-6) & s.valid, axis=-1)
     assert found.mean() > 0.995
     assert (s.valid.sum(-1) == 4).mean() > 0.05
+    assert_distinct(np.stack([s.theta1, s.theta2], -1), s.valid)
 
 
 def test_subproblem6_counts_and_no_solution():

@@ -617,7 +617,8 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
 
     Returns:
         :class:`Solutions`, ``K`` = ``d.family.solutions``; branch ``k`` is the same sign choice of every
-        subproblem for every target, so solution ``k`` of neighbouring targets lies on the same branch.
+        subproblem for every target, so solution ``k`` of neighbouring targets lies on the same branch. A
+        solution two slots reach (within 1e-6 rad on every joint) is valid in the first of them only.
 
     Every solution of the ideal chain is checked on the true chain by one batched forward kinematics (and
     Jacobian, for ``singular``); only those that miss the target by more than the tolerance are polished by
@@ -655,6 +656,16 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
     ok = (perr <= tol_p) & (rerr <= tol_r)
     singular = det <= SINGULAR * d.size ** 3
     shape = batch + (K,)
+    # a solution found by two slots (two branches merging, or a root of subproblem 5 or 6 off the unit circle
+    # polished onto another's solution) is valid in the first only: one solution, listed once
+    okn = ok.reshape(K, N)
+    for k in range(1, K):
+        for j in range(k):
+            same = okn[j] & okn[k]
+            if same.any():
+                same &= np.max(np.abs(wrap_angle(theta[:, k] - theta[:, j])), axis=-1) <= 1e-6
+                okn[k] &= ~same
+    ok = okn.reshape(-1)
 
     def batch_first(x):  # (K N,) -> (..., K)
         return np.ascontiguousarray(x.reshape(K, N).T).reshape(shape)

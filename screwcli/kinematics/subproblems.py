@@ -364,7 +364,7 @@ class Subproblem5(NamedTuple):
     """The four solutions of subproblem 5: ``theta1``, ``theta2``, ``theta3`` ``(..., 4)`` and ``valid (..., 4)``.
 
     Solution ``k`` is ``(theta1[..., k], theta2[..., k], theta3[..., k])``; slots without a solution hold finite
-    angles, not valid; a solution of multiplicity two (circles that touch) fills two slots.
+    angles, not valid; each solution is valid in one slot only (a double one, where the circles touch, too).
     """
 
     theta1: np.ndarray
@@ -447,8 +447,10 @@ def _unit_pair(A, b):
     leaves one equation in the other angle alone (two solutions, as subproblem 4) and ``E``'s row space one in
     ``E``'s angle (two each). Either way every solution is then refined by Newton steps on the two equations in
     both angles. Every root gives a slot: those off the circle (no solution there) give finite angles that the
-    caller's check rejects. Returns ``(theta_s (..., 4), theta_t (..., 4))`` in ``(-pi, pi]``, sorted by ``theta_s``
-    (then ``theta_t``).
+    caller's check rejects. Returns ``(theta_s (..., 4), theta_t (..., 4), distinct (..., 4))``, the angles in
+    ``(-pi, pi]`` sorted by ``theta_s`` (then ``theta_t``), ``distinct`` False for a slot equal to an earlier one
+    (a double root; or the angle of a pair of roots off the unit circle, which Newton took to a solution another
+    root gives): one solution fills one slot.
     """
     A1, A2 = A[..., :2], A[..., 2:]
 
@@ -497,7 +499,13 @@ def _unit_pair(A, b):
     th_s, th_t = wrap_angle(th_s), wrap_angle(th_t)
     # by theta_s, and equal ones (two solutions sharing it) by theta_t
     order = np.argsort(np.round(th_s, 8) + (th_t + np.pi) * 1e-10, axis=-1)
-    return np.take_along_axis(th_s, order, -1), np.take_along_axis(th_t, order, -1)
+    th_s, th_t = np.take_along_axis(th_s, order, -1), np.take_along_axis(th_t, order, -1)
+    # a slot that ends where an earlier one does (a double root, or a pair of roots off the unit circle whose
+    # angle Newton took to a solution another root already gave) is not a solution of its own
+    same = (np.abs(wrap_angle(th_s[..., :, None] - th_s[..., None, :])) <= 1e-8) & (
+        np.abs(wrap_angle(th_t[..., :, None] - th_t[..., None, :])) <= 1e-8)
+    distinct = ~np.any(same & np.tri(4, k=-1, dtype=bool), axis=-1)
+    return th_s, th_t, distinct
 
 
 def _circle(k, u):
@@ -565,12 +573,12 @@ def _subproblem5(w1, r1, w2, r2, w3, r3, p, q, tol) -> Subproblem5:
 
     F1, e1 = rows(c1, U1)
     F3, e3 = rows(c3, U3)
-    t1, t3 = _unit_pair(np.concatenate([F1, -F3], -1), e3 - e1)
+    t1, t3, distinct = _unit_pair(np.concatenate([F1, -F3], -1), e3 - e1)
     x1 = c1[..., None, :] + np.einsum("...ij,...kj->...ki", U1, np.stack([np.cos(t1), np.sin(t1)], -1))
     x3 = c3[..., None, :] + np.einsum("...ij,...kj->...ki", U3, np.stack([np.cos(t3), np.sin(t3)], -1))
     t2 = _angle(w2[..., None, :], x3, x1)
     miss = np.linalg.norm(_rotate(w2[..., None, :], t2, x3) - x1, axis=-1)
-    ok = miss <= _scale(p - r2, q - r2, tol)[..., None]
+    ok = (miss <= _scale(p - r2, q - r2, tol)[..., None]) & distinct
     return Subproblem5(t1, wrap_angle(t2), t3, ok)
 
 
@@ -628,9 +636,9 @@ def _subproblem6(h, k, p, d, tol) -> Subproblem6:
     b = d - np.stack([const[..., 0] + const[..., 1], const[..., 2] + const[..., 3]], -1)
     A, b = np.broadcast_arrays(A, b[..., None])
     b = b[..., 0]
-    t1, t2 = _unit_pair(A, b)
+    t1, t2, distinct = _unit_pair(A, b)
     s = np.stack([np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2)], -1)  # (..., 4 slots, 4)
     miss = np.abs(np.einsum("...ij,...kj->...ki", A, s) - b[..., None, :]).max(axis=-1)
     size = np.max(np.linalg.norm(h, axis=-1) * np.linalg.norm(p, axis=-1), axis=-1)
-    ok = miss <= tol * np.maximum(1.0, size)[..., None]
+    ok = (miss <= tol * np.maximum(1.0, size)[..., None]) & distinct
     return Subproblem6(t1, t2, ok)

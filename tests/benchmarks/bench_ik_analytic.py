@@ -5,7 +5,9 @@ Run: ``.venv/bin/python tests/benchmarks/bench_ik_analytic.py [--n 10000] [--loo
 
 For the UR5 (example-robot-data, ranges of one turn: ``ur5_limited``), a spherical-wrist industrial arm (the KUKA
 KR 6 R900's geometry, tests/industrial.py), the MLS elbow (bundled) and the Panda with joint 7 locked (a spherical
-shoulder), ``--n`` poses of random configurations are solved:
+shoulder), and the four arms of tests/sixr.py (the families of subproblems 5 and 6 and EAIK's others: a spherical
+wrist with a general 3R position or with axes 1 and 2 parallel, three parallel axes 1-3 with 5 and 6 meeting, three
+parallel axes 2-4 alone), ``--n`` poses of random configurations are solved:
 
 - ``chain.ik_all(T, unique=True, limits=False)``: all closed-form solutions of every pose, polished on the true
   chain, one batched call (``limits=False``: every solution, as EAIK returns them), on the library's threads
@@ -18,7 +20,10 @@ shoulder), ``--n`` poses of random configurations are solved:
 
 Prints per-pose times (the best of ``--repeat`` calls), the mean number of exact solutions per pose and the worst
 residual; names the CPU and the load average at the start (the machine may be shared: read the ratios within one
-run). Never fails on time (a program, not a test).
+run). For EAIK both the solutions it does not flag least squares and (on the first ``--check-n`` poses) the
+distinct ones its own forward kinematics says reach the pose within 1e-9 (EAIK 1.2.2 flags every solution of its
+subproblem-5 family least squares), and how often its set equals ours there. ``--robots WORD`` keeps the robots
+whose name holds it. Never fails on time (a program, not a test).
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from industrial import kr6_urdf  # noqa: E402
+from sixr import GEOMETRIES, six_joint_urdf  # noqa: E402
 
 import screwcli  # noqa: E402
 
@@ -91,12 +97,33 @@ def eaik_robot(chain, lock=None):
     return HPRobot(H, P)
 
 
+def exact_sets(bot, chain, E, out, s, m):
+    """EAIK's distinct solutions that its forward kinematics says reach the pose (1e-9), on the first ``m`` poses:
+    ``(mean count, poses where the set equals ours, m)``."""
+    counts, equal = [], 0
+    for i in range(m):
+        found: list = []
+        for x in np.asarray(out[i].Q).reshape(-1, chain.n):
+            if np.abs(bot.fwdKin(x) - E[i]).max() < 1e-9 and not any(close(x, y) for y in found):
+                found.append(x)
+        counts.append(len(found))
+        ours = s.q[i][s.valid[i]]
+        equal += len(ours) == len(found) and all(any(close(x, y) for y in ours) for x in found)
+    return float(np.mean(counts)), equal, m
+
+
+def close(a, b) -> bool:
+    return bool(np.all(np.abs(np.remainder(a - b + np.pi, 2 * np.pi) - np.pi) < 1e-6))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=10000)
     ap.add_argument("--loop-n", type=int, default=2000)
     ap.add_argument("--numeric-n", type=int, default=1000)
     ap.add_argument("--repeat", type=int, default=3, help="calls timed, the fastest kept (default 3)")
+    ap.add_argument("--check-n", type=int, default=500)
+    ap.add_argument("--robots", default="")
     args = ap.parse_args()
     global REPEAT
     REPEAT = args.repeat
@@ -107,6 +134,11 @@ def main() -> None:
                   ("KR 6 R900 (spherical wrist)", screwcli.load(str(kr6)), None),
                   ("MLS elbow", screwcli.load("elbow"), None),
                   ("Panda, joint 7 locked at 0.3", screwcli.load("panda"), {"panda_joint7": 0.3})]
+        for key, (points, axes, _, _) in GEOMETRIES.items():
+            path = Path(tmp, f"{key}.urdf")
+            path.write_text(six_joint_urdf(points, axes))
+            robots.append((f"sixr {key}", screwcli.load(str(path)), None))
+        robots = [r for r in robots if args.robots.lower() in r[0].lower()]
         load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
         print(f"CPU: {cpu()}; {os.cpu_count()} cores; load average {load}; numpy {np.__version__}; {args.n} poses "
               "per robot")
@@ -136,6 +168,9 @@ def main() -> None:
                 out, dt = timed(bot.IK_batched, batch)
                 count = np.mean([(~np.asarray(o.is_LS, dtype=bool)).sum() for o in out])
                 print(f"{'':30} {'EAIK IK_batched (C++, 4 threads)':34} {dt / args.n * 1e6:9.1f} {count:9.2f}")
+                exact, equal, m = exact_sets(bot, chain, E, out, s, min(args.check_n, args.n))
+                print(f"{'':30} {f'EAIK, FK-exact, first {m} poses':34} {'':9} {exact:9.2f}   sets equal to ours: "
+                      f"{equal}/{m}")
                 _, dt = timed(bot.IK_batched, batch, 1)
                 print(f"{'':30} {'EAIK IK_batched, 1 thread':34} {dt / args.n * 1e6:9.1f}")
                 m = min(args.loop_n, args.n)
