@@ -213,3 +213,20 @@ def test_subproblem6_refuses_bad_arguments():
         subproblem6([X] * 4, [2 * Z] * 4, [X] * 4, [0.0, 0.0])
     with pytest.raises(ScrewError, match=r"h must have shape \(\.\.\., 4, 3\)"):
         subproblem6([X] * 3, [Z] * 4, [X] * 4, [0.0, 0.0])
+
+
+def test_subproblem5_on_a_degenerate_problem_gives_finite_angles_not_an_error():
+    """Found by hypothesis in CI: axes 1 and 2 equal, axis 3 parallel to them to 1e-38 and a point at 1e-121
+    made the quartic's coefficients nan, and numpy's eigvals raised. Every slot is finite now, and each slot
+    called valid meets the equation (scipy's expm)."""
+    w = np.array([0.0, 1.0, 0.0])
+    w3 = np.array([0.0, 1.0, 1.17549435e-38])
+    xi1, xi2, xi3 = revolute(w, np.zeros(3)), revolute(w, np.zeros(3)), revolute(w3, np.array([8.5e-121, 0, 0]))
+    q = np.array([1.0, 0.0, 0.0])
+    for p in (q, np.array([8.5e-121, 0.0, 0.0]), np.zeros(3)):
+        s = subproblem5(xi1, xi2, xi3, p, q)
+        assert all(np.all(np.isfinite(t)) for t in s[:3])
+        for k in np.flatnonzero(s.valid):
+            left = apply(motion(xi1, s.theta1[k]), p)
+            right = apply(motion(xi2, s.theta2[k]) @ motion(xi3, s.theta3[k]), q)
+            assert np.linalg.norm(left - right) <= 1e-9

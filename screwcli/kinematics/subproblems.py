@@ -406,6 +406,10 @@ def _quartic_pair(F, E, b):
     comp = np.zeros(coef.shape[:-1] + (4, 4), dtype=complex)
     comp[..., 0, :] = -coef[..., 1:] / coef[..., :1]
     comp[..., 1, 0] = comp[..., 2, 1] = comp[..., 3, 2] = 1.0
+    # a degenerate problem (axes parallel to 1e-38, points at 1e-121) can make the coefficients nan: its slots
+    # get the roots of z^4 (angle 0), finite angles that the caller's check of the equations rejects
+    broken = ~np.all(np.isfinite(comp), axis=(-1, -2))
+    comp = np.where(broken[..., None, None], np.eye(4, k=-1), comp)
     x = np.angle(np.linalg.eigvals(comp))
     s = np.stack([np.cos(x), np.sin(x)], -1)  # (..., 4, 2)
     rhs = np.einsum("...ij,...kj->...ki", adj, b[..., None, :] - np.einsum("...ij,...kj->...ki", F, s))
