@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import textbook
+from helpers import pin_fk
 from industrial import kr6_urdf
 
 import screwcli
@@ -30,25 +31,6 @@ def kr6_path(tmp_path_factory):
     p = tmp_path_factory.mktemp("kr6") / "kr6.urdf"
     p.write_text(kr6_urdf())
     return str(p)
-
-
-def pin_fk(path, chain, Q):
-    """Pinocchio's pose of the chain's tip for each row of ``Q`` (our variables, by joint name)."""
-    model = pin.buildModelFromUrdf(path)
-    data = model.createData()
-    fid = model.getFrameId(chain.tip)
-    out = []
-    for q in np.reshape(Q, (-1, chain.n)):
-        qp = pin.neutral(model)
-        for name, value in zip(chain.joint_names, q, strict=True):
-            jm = model.joints[model.getJointId(name)]
-            if jm.nq == 1:
-                qp[jm.idx_q] = value
-            else:  # continuous: (cos, sin)
-                qp[jm.idx_q : jm.idx_q + 2] = np.cos(value), np.sin(value)
-        pin.framesForwardKinematics(model, data, qp)
-        out.append(data.oMf[fid].homogeneous.copy())
-    return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))
 
 
 def random_q(chain, N, seed):

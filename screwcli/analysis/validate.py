@@ -116,7 +116,7 @@ def xacro_lines(findings, src) -> tuple[Finding, ...]:
         if line is None:
             if text is None:
                 text = src.data.decode("utf-8", "replace")
-            line = _element_line(text, f.joint, f.link)
+            line = element_line(text, f.joint, f.link)
         if line is None:
             out.append(f)
             continue
@@ -135,7 +135,8 @@ def _say_line(message: str, line: int, said: str) -> str:
     return re.sub(rf"\bat line {line}\b", said, message)
 
 
-def _element_line(text: str, joint: str | None, link: str | None) -> int | None:
+def element_line(text: str, joint: str | None, link: str | None) -> int | None:
+    """The line in ``text`` of the ``<joint>`` (else ``<link>``) element of that name, or None."""
     for tag, name in (("joint", joint), ("link", link)):
         if name:
             found = re.search(rf"<\s*{tag}\b[^>]*\bname\s*=\s*[\"']{re.escape(name)}[\"']", text)

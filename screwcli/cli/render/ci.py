@@ -117,12 +117,9 @@ def finding_line(message: str, joint: str | None, link: str | None, text: str | 
         return int(m.group(1))
     if text is None:
         return None
-    for tag, name in (("joint", joint), ("link", link)):
-        if name:
-            found = re.search(rf"<\s*{tag}\b[^>]*\bname\s*=\s*[\"']{re.escape(name)}[\"']", text)
-            if found:
-                return text.count("\n", 0, found.start()) + 1
-    return None
+    from ...analysis.validate import element_line
+
+    return element_line(text, joint, link)
 
 
 def _file_text(name: str | None) -> str | None:
