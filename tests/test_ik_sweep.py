@@ -131,3 +131,33 @@ def test_singular_targets_say_which_joints_are_free(name, q, free):
     regular = json.loads(run("ik", "elbow", "--position", "0.1", "0.5", "0.3", "--rpy", "0.1", "0.2", "0.3",
                              "--json").stdout)
     assert regular["singular"] is False and regular["free_joints"] == []
+
+
+def test_free_joints_are_those_of_the_svd_null_space():
+    """analytic.free_joints reads a rank-5 Jacobian from its cofactors where that is sure to agree with the SVD:
+    against numpy's SVD (the rule of docs/ik.md) on random 6 x 6 matrices of rank 6, 5 (a column a combination
+    of others, up to a perturbation) and 4, columns of very different lengths."""
+    from screwcli.kinematics import analytic
+
+    rng = np.random.default_rng(7)
+    M = 3000
+    J = rng.standard_normal((M, 6, 6)) * 10.0 ** rng.uniform(-1, 0.5, (M, 1, 6))
+    rows = np.arange(M)
+    for drop in range(2):  # column k a combination of some of the others (rank 5), then a second one (rank 4)
+        k = rng.integers(0, 6, M)
+        coef = rng.standard_normal((M, 6)) * (rng.uniform(0, 1, (M, 6)) < 0.5)
+        coef[rows, k] = 0.0
+        noise = rng.standard_normal((M, 6)) * 10.0 ** rng.uniform(-16, -5, (M, 1))
+        pick = rows if drop == 0 else rows[rng.uniform(0, 1, M) < 0.3]
+        J[pick, :, k[pick]] = (np.einsum("mrc,mc->mr", J, coef) + noise)[pick]
+    J[:100] = rng.standard_normal((100, 6, 6))  # full rank, flagged singular all the same: the smallest direction
+    _, S, Vt = np.linalg.svd(J)
+    null = S <= 1e-6 * S[:, :1]
+    null[:, -1] = True
+    expected = np.einsum("lk,lkj->lj", null.astype(float), Vt ** 2) >= 1e-2
+    got = analytic.free_joints(J, np.ones(M, dtype=bool))
+    assert np.array_equal(got, expected)
+    assert not analytic.free_joints(J, np.zeros(M, dtype=bool)).any()
+    # and the cofactors (not the SVD they fall back on) answered most of them, those among them too
+    free, sure = analytic._free_cofactors(np.ascontiguousarray(np.moveaxis(J, 0, -1)))
+    assert sure.mean() > 0.5 and np.array_equal(free[sure], expected[sure])

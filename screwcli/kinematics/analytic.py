@@ -659,12 +659,16 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
     # a solution found by two slots (two branches merging, or a root of subproblem 5 or 6 off the unit circle
     # polished onto another's solution) is valid in the first only: one solution, listed once
     okn = ok.reshape(K, N)
+    tl = np.transpose(theta, (2, 1, 0))  # (m, K, N), in (-pi, pi]
     for k in range(1, K):
         for j in range(k):
-            same = okn[j] & okn[k]
-            if same.any():
-                same &= np.max(np.abs(wrap_angle(theta[:, k] - theta[:, j])), axis=-1) <= 1e-6
-                okn[k] &= ~same
+            idx = np.flatnonzero(okn[j] & okn[k])
+            for c in range(m):  # the targets where the two agree on every joint so far (few after the first)
+                if idx.size == 0:
+                    break
+                gap = np.abs(tl[c, k, idx] - tl[c, j, idx])
+                idx = idx[np.minimum(gap, 2.0 * np.pi - gap) <= 1e-6]
+            okn[k, idx] = False
     ok = okn.reshape(-1)
 
     def batch_first(x):  # (K N,) -> (..., K)
@@ -673,9 +677,12 @@ def solve(d: Decomposition, target, *, tol=None) -> Solutions:
     free = np.zeros((K * N, m), dtype=bool)
     sing = np.flatnonzero(singular)
     if sing.size:  # the Jacobian where singular (only there): its null space says which joints are free
-        i, k = sing % N, sing // N
-        free[sing] = free_joints(d.true.fk_jacobian(np.asarray(theta)[i, k], "spatial")[1],
-                                 np.ones(sing.size, dtype=bool))
+        Js = J[..., sing]  # the check's, where the solution was not polished since
+        moved = np.flatnonzero(np.isin(sing, live)) if live.size else live
+        if moved.size:
+            t = sing[moved]
+            Js[..., moved] = _kinematics(d.true, np.asarray(theta)[t % N, t // N], "spatial")[1]
+        free[sing] = _free_last(Js)
     free_bf = np.ascontiguousarray(free.reshape(K, N, m).transpose(1, 0, 2)).reshape(shape + (m,))
     return Solutions(np.ascontiguousarray(theta).reshape(shape + (m,)), batch_first(ok), batch_first(singular),
                      batch_first(perr), batch_first(rerr), d.branch, free_bf)
@@ -702,16 +709,103 @@ def free_joints(J, singular) -> np.ndarray:
     J = np.asarray(J, dtype=np.float64)
     out = np.zeros((len(J), J.shape[-1]), dtype=bool)
     idx = np.flatnonzero(singular)
-    if idx.size:  # only the singular ones: an SVD each
-        _, S, Vt = np.linalg.svd(J[idx], full_matrices=True)
-        m = J.shape[-1]
-        sv = np.zeros((idx.size, m))
-        sv[:, : S.shape[-1]] = S  # fewer rows than joints: the missing singular values are 0
-        null = sv <= NULL * sv[:, :1]
-        null[:, -1] = True  # flagged singular: the smallest direction at least
-        share = np.einsum("lk,lkj->lj", null.astype(float), Vt ** 2)
-        out[idx] = share >= FREE ** 2
+    if idx.size:  # only the singular ones
+        out[idx] = _free_last(np.ascontiguousarray(np.moveaxis(J[idx], 0, -1)))
     return out
+
+
+def _free_svd(J) -> np.ndarray:
+    """:func:`free_joints` of batch-first ``J (L, r, m)``, every one flagged singular: an SVD each."""
+    _, S, Vt = np.linalg.svd(J, full_matrices=True)
+    m = J.shape[-1]
+    sv = np.zeros((len(J), m))
+    sv[:, : S.shape[-1]] = S  # fewer rows than joints: the missing singular values are 0
+    null = sv <= NULL * sv[:, :1]
+    null[:, -1] = True  # flagged singular: the smallest direction at least
+    share = np.einsum("lk,lkj->lj", null.astype(float), Vt ** 2)
+    return share >= FREE ** 2
+
+
+def _free_last(J) -> np.ndarray:
+    """:func:`free_joints` of batch-last ``J (r, m, L)``, every one flagged singular: ``(L, m)``.
+
+    A 6 x 6 Jacobian of rank 5 (nearly every singular one: the null space is one direction) is read without an
+    SVD: its null vector is the row of cofactors of largest norm (``J adj(J) = det(J) I``), and the answer is
+    taken only where it is certain to be the SVD's, i.e. where the second smallest singular value is certainly
+    above ``NULL`` times the largest (``sigma_5 >= |cofactor row| / |J|_F^4``, at least twice the bound) and
+    every joint's share ``v_j^2`` is farther from ``FREE^2`` than that null vector can be wrong (by ``|J v|``,
+    an upper bound on the smallest singular value, over that row's norm); the others (two or more directions
+    nearly null, or close to a threshold) take the SVD, as do Jacobians that are not 6 x 6."""
+    r, m, L = J.shape
+    if (r, m) != (6, 6):
+        return _free_svd(np.moveaxis(J, -1, 0))
+    out = np.zeros((L, m), dtype=bool)
+    sure = np.zeros(L, dtype=bool)
+    for s in range(0, L, _DET_CHUNK):
+        e = min(L, s + _DET_CHUNK)
+        out[s:e], sure[s:e] = _free_cofactors(J[..., s:e])
+    rest = np.flatnonzero(~sure)
+    if rest.size:
+        out[rest] = _free_svd(np.moveaxis(J[..., rest], -1, 0))
+    return out
+
+
+def _cofactor_plan() -> list:
+    """For row ``i`` and column ``j`` of a 6 x 6 matrix, the terms of its cofactor ``(-1)^(i+j) M_ij`` by
+    Laplace's expansion of the 5 x 5 minor along the two rows left of ``i``'s half (rows 0-2 or 3-5): ``(pair of
+    columns, index in _TRIPLES of the other three, sign)``, the pair's 2 x 2 minor in those two rows times the
+    three's 3 x 3 minor in the other half."""
+    plan = []
+    for i in range(6):
+        row = []
+        for j in range(6):
+            cols = [c for c in range(6) if c != j]
+            terms = []
+            for p1 in range(5):
+                for p2 in range(p1 + 1, 5):
+                    three = tuple(c for k, c in enumerate(cols) if k not in (p1, p2))
+                    # the 5 x 5 minor's rows: (the two rows, the other half) for i in rows 0-2, else the other
+                    # half first; expanded along the two rows (1-based positions 1, 2, or 4, 5)
+                    at = 3 if i < 3 else 9
+                    sign = (-1) ** (at + p1 + p2 + 2 + i + j)
+                    terms.append(((cols[p1], cols[p2]), _TRIPLES.index(three), sign))
+            row.append(terms)
+        plan.append(row)
+    return plan
+
+
+def _free_cofactors(J):
+    """``(free (C, 6), sure (C,))`` for batch-last 6 x 6 ``J (6, 6, C)`` by their cofactors (:func:`_free_last`)."""
+    C = J.shape[-1]
+    top, bottom = _minors(*J[:3]), _minors(*J[3:])
+    cof = np.empty((6, 6, C))
+    for i in range(6):
+        a, b = [x for x in ((0, 1, 2) if i < 3 else (3, 4, 5)) if x != i]
+        x, y = J[a], J[b]
+        two = {(p, q): x[p] * y[q] - x[q] * y[p] for p in range(6) for q in range(p + 1, 6)}
+        three = bottom if i < 3 else top
+        for j in range(6):
+            acc = cof[i, j]
+            acc[:] = 0.0
+            for pair, t, sign in _COFACTOR_PLAN[i][j]:
+                if sign > 0:
+                    acc += two[pair] * three[t]
+                else:
+                    acc -= two[pair] * three[t]
+    norms = np.einsum("ijc,ijc->ic", cof, cof)
+    best = np.argmax(norms, axis=0)
+    cols = np.arange(C)
+    n = np.sqrt(norms[best, cols])
+    F = np.sqrt(np.einsum("ijc,ijc->c", J, J))
+    F4 = F ** 4
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        v = cof[best, :, cols].T / n  # (6, C) the unit null vector
+        Jv = np.sqrt(np.sum(np.einsum("rjc,jc->rc", J, v) ** 2, axis=0))
+        wrong = (2.0 * np.sqrt(5.0) * Jv * F4 + 1e-13 * F4 * F) / n  # how far v can be from the SVD's
+        share = v * v
+        sure = (n > 2.0 * NULL * F4 * F) & (wrong < 1e-3)
+        sure &= np.all(np.abs(share - FREE ** 2) > 3.0 * wrong + 1e-12, axis=0)
+    return (share >= FREE ** 2).T, sure
 
 
 def _pose_errors(g, T):
@@ -742,6 +836,9 @@ def _minors(x, y, z):
     expanded along ``x`` over the 15 2 x 2 minors of ``y, z``."""
     m = {(b, c): y[b] * z[c] - z[b] * y[c] for b in range(6) for c in range(b + 1, 6)}
     return [x[a] * m[b, c] - x[b] * m[a, c] + x[c] * m[a, b] for a, b, c in _TRIPLES]
+
+
+_COFACTOR_PLAN = _cofactor_plan()
 
 
 def _det6(J):

@@ -84,10 +84,18 @@ def wrap_angle(theta) -> np.ndarray:
         >>> subproblems.wrap_angle([3 * np.pi / 2, -np.pi, np.pi])
         array([-1.57079633,  3.14159265,  3.14159265])
     """
-    t = np.asarray(theta, dtype=np.float64)
+    out = np.array(theta, dtype=np.float64, order="C")  # the angles already in (-pi, pi] (most of them) as they are
+    flat = out.reshape(-1)
+    idx = np.flatnonzero((flat > np.pi) | (flat <= -np.pi))
+    if idx.size:
+        flat[idx] = _wrap(flat[idx])
+    return out[()]
+
+
+def _wrap(t):
     w = np.pi - np.remainder(np.pi - t, 2.0 * np.pi)
     # just above pi, pi - t is a tiny negative number whose remainder rounds to 2 pi itself: -pi, not pi
-    return np.where(w <= -np.pi, np.pi, w)[()]
+    return np.where(w <= -np.pi, np.pi, w)
 
 
 def _dot(a, b):
