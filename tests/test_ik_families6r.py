@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg
+from scipy.spatial.transform import Rotation, Slerp
 from sixr import GEOMETRIES, six_joint_urdf
 
 import screwcli
@@ -187,3 +188,48 @@ def test_root_labels_follow_a_straight_path(name, robots):
     turned = chain.ik_all(Rz @ T[0], unique=True, limits=False)
     ok = s.valid[0] & turned.valid
     np.testing.assert_allclose(wrap_angle(turned.q[ok][:, 0] - s.q[0][ok][:, 0]), 0.7, atol=1e-8)
+
+
+def straight_path(chain, rng, n=100, length=0.5, turn=1.0):
+    """``n`` poses on a straight line from the pose of a random configuration: the position moved ``length``
+    metres along a random direction, the orientation turned ``turn`` radians about a random axis (slerp)."""
+    g0 = chain.fk(rng.uniform(-np.pi, np.pi, chain.n))
+    dp = rng.normal(size=3)
+    rv = rng.normal(size=3)
+    R0 = Rotation.from_matrix(g0[:3, :3])
+    s = np.linspace(0.0, 1.0, n)
+    T = np.tile(np.eye(4), (n, 1, 1))
+    T[:, :3, :3] = Slerp([0, 1], Rotation.concatenate([R0, R0 * Rotation.from_rotvec(turn * rv / np.linalg.norm(rv))]))(
+        s).as_matrix()
+    T[:, :3, 3] = g0[:3, 3] + s[:, None] * (length * dp / np.linalg.norm(dp))
+    return T
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_solution_k_of_neighbouring_poses_on_a_path_is_the_same_branch(name, robots):
+    """Along straight-line paths of 100 poses (half a metre and a radian each), wherever solution ``k`` is
+    regular (smallest singular value of the body Jacobian above 2e-2) and apart from the other slots (no other
+    valid solution within 0.3 rad on every joint, no slot without a solution within 0.2 rad in ``theta_1``, the
+    angle the roots of subproblems 5 and 6 are ordered by), the solution of the next pose nearest it is solution
+    ``k`` again. Where it is not apart, two roots meet (and may leave in either order) or a pair of the
+    quartic's roots off the unit circle passes it: there labels may exchange."""
+    _, chain = robots[name]
+    rng = np.random.default_rng(21)
+    followed = 0
+    for _ in range(12):
+        s = chain.ik_all(straight_path(chain, rng), unique=True, limits=False)
+        q, v = s.q, s.valid
+        K = q.shape[1]
+        J = chain.jacobian(q.reshape(-1, 6), frame="body").reshape(q.shape[:2] + (6, 6))
+        regular = v & (np.linalg.svd(J, compute_uv=False)[..., -1] > 2e-2)
+        d = np.max(np.abs(wrap_angle(q[:, :, None] - q[:, None, :])), axis=-1)
+        d1 = np.abs(wrap_angle(q[:, :, None, 0] - q[:, None, :, 0]))
+        other = ~np.eye(K, dtype=bool)
+        apart = ~np.any(other & ((v[:, None, :] & (d < 0.3)) | (~v[:, None, :] & (d1 < 0.2))), axis=-1)
+        step = np.max(np.abs(wrap_angle(q[1:, None, :] - q[:-1, :, None])), axis=-1)  # (99, K now, K next)
+        step = np.where(v[1:, None, :], step, np.inf)
+        on = regular[:-1] & apart[:-1] & (step.min(axis=-1) < 0.15)  # the branch goes on to the next pose
+        nearest = np.argmin(step, axis=-1)
+        assert np.all(nearest[on] == np.broadcast_to(np.arange(K), nearest.shape)[on])
+        followed += on.sum()
+    assert followed >= 1000

@@ -20,8 +20,10 @@
 
 The four roots of subproblems 5 and 6 have no sign to name them by: they are labelled ``root1`` .. ``root4`` in
 the order of ``theta_1`` measured from the direction of the target point about axis 1 (so that a turn of the
-target about axis 1 keeps every label). A root keeps its label along a path until it passes that cut (half a
-turn from the target's direction) or meets another root (where two branches merge).
+target about axis 1 keeps every label); a slot without a solution keeps the angle the quartic gives it (see
+:func:`subproblems._unit_pair`), so it holds its place in that order. A root keeps its label along a path until
+it passes that cut (half a turn from the target's direction), meets another root (where two branches merge) or
+a pair of the quartic's roots off the unit circle passes it.
 
 Arrays only. :mod:`screwcli.kinematics.analytic` calls :func:`classify` after its own families, handing it the
 tools to check and snap axes (its ``_Test`` and snapping functions: this module does not import it), and looks

@@ -41,6 +41,7 @@ __all__ = ["Subproblem1", "Subproblem2", "Subproblem3", "Subproblem4", "Subprobl
            "subproblem2", "subproblem3", "subproblem4", "subproblem5", "subproblem6", "wrap_angle"]
 
 TOL = 1e-9  # metres, times max(1, the distance of the points from the axis point)
+REACH = 0.05  # radians: how far the Newton steps of subproblems 5 and 6 may move a root of the quartic
 
 
 class Subproblem1(NamedTuple):
@@ -495,6 +496,12 @@ def _unit_pair(A, b):
 
     res = residual(th_s, th_t)
     err = np.max(np.abs(res), axis=-1)
+    # ... but a slot stays within REACH of where the quartic put it (a rank-one solve's rougher roots excepted):
+    # a pair of roots off the unit circle then keeps the angle it has there, which moves continuously with the
+    # problem, instead of wandering to wherever Newton lowers the residual (the slots' order is the callers'
+    # branch labels)
+    s0, t0 = th_s, th_t
+    reach = np.where(flat, np.inf, REACH)[..., None] if np.any(flat) else REACH
     for _ in range(6):
         J = np.stack([Ak[..., 0] * -np.sin(th_s)[..., None] + Ak[..., 1] * np.cos(th_s)[..., None],
                       Ak[..., 2] * -np.sin(th_t)[..., None] + Ak[..., 3] * np.cos(th_t)[..., None]], -1)
@@ -505,7 +512,7 @@ def _unit_pair(A, b):
         un, vn = th_s - du, th_t - dv
         rn = residual(un, vn)
         en = np.max(np.abs(rn), axis=-1)
-        better = en < err
+        better = (en < err) & (np.abs(un - s0) <= reach) & (np.abs(vn - t0) <= reach)
         th_s, th_t = np.where(better, un, th_s), np.where(better, vn, th_t)
         res, err = np.where(better[..., None], rn, res), np.where(better, en, err)
     th_s, th_t = wrap_angle(th_s), wrap_angle(th_t)
