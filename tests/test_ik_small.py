@@ -67,6 +67,30 @@ def test_real_small_chains_every_solution_reaches_the_target_and_the_truth_is_am
     np.testing.assert_allclose(g[:, :3, :3], Tv[:, :3, :3], rtol=0, atol=1e-8)
 
 
+def test_hextilt_keeps_both_branches_of_a_nearly_stretched_arm():
+    """The hextilt arm (5R, axes 1-3 parallel, a wrist 1.2e-4 m from spherical) nearly stretched: the ideal
+    chain's two elbow solutions nearly coincide, or the target lies beyond its fold (both get the same
+    least-squares start), and Newton on the true chain took both slots to one solution (listed twice) while the
+    other was lost: 4 of these 200 targets. Every true configuration is found again, to within what the
+    tolerance determines there (``1e-8 / sigma_min`` of its Jacobian: near the fold a residual of 1e-9 moves
+    the angles by ~1e-5), each solution once, and every one reaches the target by Pinocchio's FK."""
+    chain = screwcli.load("hextilt")
+    path = str(robots.lookup("hextilt").path)
+    q = random_q(chain, 200, seed=3)
+    T = pin_fk(path, chain, q)
+    s = chain.ik_all(T, unique=True, limits=False)
+    smin = np.linalg.svd(chain.jacobian(q, frame="body"), compute_uv=False)[:, -1]
+    off = np.max(np.abs(wrap_angle(s.q - q[:, None, :])), axis=-1)
+    assert np.all(np.any(s.valid & (off <= np.maximum(1e-6, 1e-8 / smin)[:, None]), axis=-1))
+    assert np.sum(np.any(s.valid & (off <= 1e-6), axis=-1)) >= 198
+    d = np.max(np.abs(wrap_angle(s.q[:, :, None] - s.q[:, None, :])), axis=-1)
+    assert not np.any(s.valid[:, :, None] & s.valid[:, None, :] & ~np.eye(4, dtype=bool) & (d <= 1e-6))
+    g = pin_fk(path, chain, s.q[s.valid])
+    Tv = np.broadcast_to(T[:, None], s.q.shape[:2] + (4, 4))[s.valid]
+    np.testing.assert_allclose(g[:, :3, 3], Tv[:, :3, 3], rtol=0, atol=2e-9)
+    np.testing.assert_allclose(g[:, :3, :3], Tv[:, :3, :3], rtol=0, atol=1e-8)
+
+
 # ---------------------------------------------------------------------------------------------- synthetic chains
 def expm_fk(w, r, kinds, home, theta):
     """``exp(xi_1 th_1) ... exp(xi_m th_m) g_st(0)`` by scipy's expm (the oracle); prismatic ``xi = (v, 0)``."""

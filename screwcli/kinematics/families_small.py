@@ -504,11 +504,11 @@ def _task_error(g, T):
     return np.concatenate([T[:, :3, 3] - g[:, :3, 3], w_s], -1), perr, rerr
 
 
-def _polish(engine, q, T, tol_p, tol_r, rows, reach, revolute):
+def _polish(engine, q, T, tol_p, tol_r, rows, reach, revolute, steps: int = A.POLISH_ITER):
     """Damped Gauss-Newton ``dq = (J^T J + lambda s I)^-1 J^T e`` on the rows matched of the hybrid Jacobian, on
     the true chain (``lambda`` from ``1e-12``, tenfold up after a step that does not help, down after one that
     does, as :func:`analytic._polish`; at most ``analytic.POLISH_ITER`` steps); slots farther than ``reach`` are
-    left as they are: ``(q, perr, rerr, J)``."""
+    left as they are: ``(q, perr, rerr, J, near)``, ``near`` the slots within ``reach`` (those polished)."""
     q = np.array(q)
     g, J = engine.fk_jacobian(q, "hybrid")
     J = np.array(J)
@@ -519,10 +519,11 @@ def _polish(engine, q, T, tol_p, tol_r, rows, reach, revolute):
         return p / tol_p if pos_only else np.maximum(p / tol_p, a / tol_r)
 
     s = score(perr, rerr)
-    live = np.flatnonzero((s > 1.0) & (perr <= reach[0]) & (pos_only | (rerr <= reach[1])))
+    near = (perr <= reach[0]) & (pos_only | (rerr <= reach[1]))
+    live = np.flatnonzero((s > 1.0) & near)
     lam = np.full(len(q), 1e-12)
     m = q.shape[-1]
-    for _ in range(A.POLISH_ITER):
+    for _ in range(steps):
         if live.size == 0:
             break
         Jr = J[live][:, rows]
@@ -541,7 +542,93 @@ def _polish(engine, q, T, tol_p, tol_r, rows, reach, revolute):
         lam[live] = np.where(better, np.maximum(lam[live] * 0.1, 1e-12), lam[live] * 10.0)
         live = live[(s[live] > 1.0) & (lam[live] <= 1e2)]
     q[:, revolute] = wrap_angle(q[:, revolute])
-    return q, perr, rerr, J
+    return q, perr, rerr, J, near
+
+
+SAME = 1e-6  # two slots whose solutions are this close on every joint (radians, metres) hold one solution
+NEAR = 0.5  # a solution this close to another slot's closed-form start may be that start's other root
+SPLIT = (2e-2, 1e-1)  # steps along the Jacobian's null direction, to either side of a fold
+RESTART_STEPS = 8  # Newton steps from each restart (from a start beside the fold it takes two to five)
+
+
+def _diff(a, b, revolute):
+    d = a - b
+    return np.where(revolute, wrap_angle(d), d)
+
+
+def _recover(engine, th0, polished, T, tol, rows, reach, revolute):
+    """The branches a near-double root loses, found again; a solution two slots reach, valid in the first only.
+
+    Near a fold of the position stage (the arm nearly stretched, a subproblem 3 or 4 with nearly one solution)
+    two closed-form solutions of the ideal chain nearly coincide, and on a chain that is not quite ideal the
+    target may even lie beyond the ideal chain's fold, where both slots get the same least-squares start. The
+    true chain's two solutions lie on either side of the fold, along the direction its Jacobian is blind to, and
+    Newton from the common start takes both slots to the same one, or to none (stuck at the fold). Each such
+    slot (its closed-form start within :data:`NEAR` of another slot's, and not valid though polished, or
+    holding an earlier slot's solution) is started again from the mirror image of each solution found near its
+    start (``2 start - found``) and from steps of :data:`SPLIT` either way along the null direction of its
+    Jacobian, all polished together; it takes the converged one nearest its closed-form start that no slot of
+    its target holds yet.
+
+    Args: ``th0 (N, K, m)`` the closed-form starts; ``polished``: ``(q, perr, rerr, J, ok, near)`` of the
+    polish, flat over ``N K`` (``near``: the slots within ``reach`` at the start); ``T (N, 4, 4)``; ``tol``
+    ``(metres, radians)``; ``rows`` the Jacobian's rows matched. Returns ``(q, perr, rerr, J, ok)``, flat.
+    """
+    N, K, m = th0.shape
+    q, perr, rerr, J, ok, near = (np.array(x).reshape((N, K) + np.shape(x)[1:]) for x in polished)
+    tol_p, tol_r = tol
+
+    def apart(a, b):  # the largest joint difference, turns of revolute joints ignored
+        return np.max(np.abs(_diff(a, b, revolute)), axis=-1)
+
+    dup = np.zeros_like(ok)
+    for k in range(1, K):
+        for j in range(k):
+            both = ok[:, j] & ok[:, k] & ~dup[:, j]
+            if both.any():
+                dup[:, k] |= both & (apart(q[:, k], q[:, j]) <= SAME)
+    ok &= ~dup
+    twin = apart(th0[:, :, None], th0[:, None, :]) <= NEAR  # (N, K, K): starts of a near-double root
+    twin &= ~np.eye(K, dtype=bool)
+    i, k = np.nonzero(((~ok & near) | dup) & twin.any(axis=-1))
+    if not i.size:
+        return (q.reshape(N * K, m), perr.reshape(-1), rerr.reshape(-1), J.reshape((N * K,) + J.shape[2:]),
+                ok.reshape(-1))
+    start = th0[i, k]  # (L, m)
+    mirror = start[:, None] + _diff(start[:, None], q[i], revolute)  # (L, K, m)
+    use_mirror = ok[i] & (apart(q[i], start[:, None]) <= NEAR)
+    base = np.where(dup[i, k][:, None], start, q[i, k])
+    Jb = J[i, k]
+    if dup[i, k].any():  # a duplicate's Jacobian at its start, not at the solution it reached
+        Jb[dup[i, k]] = np.asarray(engine.fk_jacobian(start[dup[i, k]], "hybrid")[1])
+    n = np.linalg.svd(Jb[:, rows])[2][:, -1]  # (L, m): the direction the rows are blindest to
+    steps = np.array([sg * st for st in SPLIT for sg in (1.0, -1.0)])
+    starts = np.concatenate([mirror, base[:, None] + steps[None, :, None] * n[:, None]], axis=1)  # (L, C, m)
+    mask = np.concatenate([use_mirror, np.ones((i.size, steps.size), dtype=bool)], axis=1)
+    L, C = mask.shape
+    flat = np.flatnonzero(mask.reshape(-1))
+    qs = np.zeros((L * C, m))
+    ps, rs = np.full(L * C, np.inf), np.full(L * C, np.inf)
+    Js = np.zeros((L * C,) + J.shape[2:])
+    qs[flat], ps[flat], rs[flat], Js[flat], _ = _polish(engine, starts.reshape(L * C, m)[flat],
+                                                        T[np.repeat(i, C)[flat]], tol_p, tol_r, rows, reach,
+                                                        revolute, RESTART_STEPS)
+    conv = ((ps <= tol_p) & ((rs <= tol_r) | (len(rows) == 3))).reshape(L, C)
+    qs, ps, rs, Js = qs.reshape(L, C, m), ps.reshape(L, C), rs.reshape(L, C), Js.reshape((L, C) + J.shape[2:])
+    for kk in range(K):  # slot by slot, so two slots of one target do not take the same solution
+        sel = np.flatnonzero(k == kk)
+        if not sel.size:
+            continue
+        ii = i[sel]
+        held = np.any(ok[ii][:, None, :] & (apart(qs[sel][:, :, None], q[ii][:, None]) <= SAME), axis=-1)
+        score = np.where(conv[sel] & ~held, apart(qs[sel], start[sel][:, None]), np.inf)  # (Ls, C)
+        best = np.argmin(score, axis=-1)
+        got = np.isfinite(score[np.arange(sel.size), best])
+        ii, c, sel = ii[got], best[got], sel[got]
+        q[ii, kk], perr[ii, kk], rerr[ii, kk] = qs[sel, c], ps[sel, c], rs[sel, c]
+        J[ii, kk], ok[ii, kk] = Js[sel, c], True
+    return (q.reshape(N * K, m), perr.reshape(-1), rerr.reshape(-1), J.reshape((N * K,) + J.shape[2:]),
+            ok.reshape(-1))
 
 
 def solve(d: SmallDecomposition, target, *, tol=None, position_only: bool = False) -> A.Solutions:
@@ -568,10 +655,12 @@ def solve(d: SmallDecomposition, target, *, tol=None, position_only: bool = Fals
     reach = max(1e-3, 1e3 * off)
     rows = [0, 1, 2] if position_only else list(range(6))
     revolute = ~np.array(d.plan.prismatic, dtype=bool)
-    q, perr, rerr, J = _polish(d.true, flat, TT, tol_p, tol_r, rows, (reach * d.size, reach), revolute)
+    q, perr, rerr, J, near = _polish(d.true, flat, TT, tol_p, tol_r, rows, (reach * d.size, reach), revolute)
     ok = perr <= tol_p
     if not position_only:
         ok &= rerr <= tol_r
+    q, perr, rerr, J, ok = _recover(d.true, th, (q, perr, rerr, J, ok, near), T, (tol_p, tol_r), rows,
+                                    (reach * d.size, reach), revolute)
     # singular in the rows the closed form matches: a chain of position joints by its position rows
     Jr = J[:, [0, 1, 2] if d.plan.position_only else rows]
     sv = np.linalg.svd(Jr, compute_uv=False)
