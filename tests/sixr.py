@@ -46,3 +46,17 @@ def six_joint_urdf(points, axes) -> str:
             f'<axis xyz="{" ".join(repr(float(v)) for v in a)}"/>'
             f'<limit lower="{-np.pi!r}" upper="{np.pi!r}" effort="1" velocity="1"/></joint>')
     return '<robot name="six">' + "".join(links) + "".join(joints) + "</robot>"
+
+
+S3 = (0.0, S2, S2)
+SEARCH_GEOMETRIES = {  # arms no closed form fits, for IK-Geo's 1-D searches (screwcli/kinematics/search.py):
+    # name: (points, axes, family summary's start, IK-Geo's Robot constructor)
+    "meet_56": (  # axes 5 and 6 meet, no other pair meets or is parallel
+        [(0, 0, 0), (0.05, 0.1, 0.4), (0.1, 0.3, 0.8), (0.45, 0.25, 0.95), (0.7, 0.2, 0.9), (0.7, 0.2, 0.9)],
+        [Z, Y, (S2, 0, S2), X, S3, X],
+        "6R, axes 5 and 6 meeting: 1-D search over joint 4 (subproblem 5)", "two_intersecting"),
+    "parallel_23": (  # axes 2 and 3 parallel, no pair meets
+        [(0, 0, 0), (0.05, 0.1, 0.4), (0.5, 0.12, 0.45), (0.8, 0.2, 0.6), (0.9, 0.35, 0.65), (1.0, 0.4, 0.5)],
+        [Z, Y, Y, X, S3, (S2, 0, S2)],
+        "6R, axes 2 and 3 parallel: 1-D search over joint 1 (subproblem 6)", "two_parallel"),
+}

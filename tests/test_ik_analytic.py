@@ -209,9 +209,13 @@ def test_the_decomposition_tolerance_and_the_reason_without_one():
     r[5] += 0.1 * np.cross(w[4], w[5])
     assert analytic.decompose(w, r, ["revolute"] * 6, chain.home).family.summary == (
         "6R, three parallel axes (joints 2-4), closed-form IK (subproblem 6): up to 8 solutions")
-    # and with axis 4 turned 0.1 rad out of parallel, no family at all
+    # with axis 4 turned 0.1 rad out of parallel, no closed form: axes 2 and 3 still parallel, a 1-D search
     k = np.cross(w[3], w[4])
     w[3] = w[3] * np.cos(0.1) + np.cross(k, w[3]) * np.sin(0.1)
+    assert "1-D search" in analytic.decompose(w, r, ["revolute"] * 6, chain.home).family.summary
+    # and with axis 3 turned too and axis 1 moved off axis 2, no family at all
+    w[2] = w[2] * np.cos(0.1) + np.cross(k, w[2]) * np.sin(0.1)
+    r[0] += 0.05 * np.cross(w[0], w[1]) / np.linalg.norm(np.cross(w[0], w[1]))
     with pytest.raises(analytic.NoClosedForm, match=r"axes 2, 3 and 4 are not parallel \(off by 0.1 rad\)"):
         analytic.decompose(w, r, ["revolute"] * 6, chain.home)
 

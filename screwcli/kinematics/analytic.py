@@ -59,6 +59,7 @@ SINGULAR = 1e-8  # |det J_b| / size^3 below this: a singular configuration
 # The decompose of chains of fewer than six joints or with prismatic joints: families_small, which imports this
 # module, puts its own here when the package imports it (so this module need not import it back).
 SMALL_CHAINS: list = []
+SEARCHES: list = []  # IK-Geo's 1-D searches, for 6R chains no closed form fits: search.py puts its classify here
 
 
 class NoClosedForm(ScrewError):
@@ -292,6 +293,12 @@ def decompose(axes, points, kinds, home, *, tol: float = DECOMPOSITION_TOL) -> D
         family = Family(extra.name, extra.summary, extra.joints, 8, extra.reversed, extra.test.worst_angle,
                         extra.test.worst_distance)
         return Decomposition(family, extra.kind, extra.ideal, true, size, extra.branch)
+    for search in SEARCHES:
+        found = search(readings, lambda lines, rev: _Test(lines, tol, tol * size, rev), _snap_parallel, _snap_meet)
+        if found is not None:
+            family = Family(found.name, found.summary, found.joints, found.solutions, found.reversed,
+                            found.test.worst_angle, found.test.worst_distance)
+            return Decomposition(family, found.kind, found.ideal, true, size, found.branch)
     raise NoClosedForm("no closed form: " + "; ".join(dict.fromkeys(reasons)))
 
 

@@ -384,6 +384,8 @@ class Chain:
         if method != "numeric":
             try:
                 closed = self.decomposition(self._sweep_lock(lock, sweep), tol=decomposition_tol)
+                if method == "auto" and closed.kind.startswith("search-") and not lock and sweep is None:
+                    raise analytic.NoClosedForm("a 1-D search: slower than the numeric solver for one answer")
                 if position_only and not _reads_position_only(closed):
                     raise analytic.NoClosedForm(f"the closed form solves {closed.family.matches} from the whole "
                                                 "pose: position_only needs method='numeric'")

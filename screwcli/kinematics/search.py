@@ -1,0 +1,549 @@
+"""IK-Geo's 1-D search families: 6R arms that fit no closed form, solved by sampling one joint angle.
+
+Elias & Wen (IK-Geo, 2022-2025) solve a 6R arm that has only two meeting or two parallel axes by fixing one
+joint: what is left is solved by subproblems, all but one equation of the pose, and the one left over is a
+residual ``e(q)`` of the fixed angle ``q``. Its zeros, over every branch of the subproblems, are the solutions.
+:func:`screwcli.kinematics.analytic.decompose` tries these after every closed form (this module registers
+:func:`classify` there), each also on the chain read from the tool:
+
+- **axes 5 and 6 meeting** (IK-Geo's ``two_intersecting``; reversed: axes 1 and 2 meeting, the search over
+  joint 3): the point ``c`` where 5 and 6 meet is moved by joints 1-4 only. For a fixed ``theta_4``,
+  ``exp(-xi_1 theta_1) y = exp(xi_2 theta_2) exp(xi_3 theta_3) exp(xi_4 theta_4) c`` (``y = g_d g_st(0)^-1 c``)
+  is subproblem 5 (up to 4 roots); the rotation left, ``M = (R_1 .. R_4)^T R_d R_0^T = R_5 R_6``, must keep
+  axis 5's angle with axis 6: ``e = w_5 . M w_6 - w_5 . w_6``. At a zero ``theta_5`` and ``theta_6`` are
+  subproblem 1. Axes 1 and 2 of the reading must be neither parallel nor meeting (subproblem 5's condition).
+- **axes 2 and 3 parallel** (IK-Geo's ``two_parallel``; reversed: axes 4 and 5, the search over joint 6): for a
+  fixed ``theta_1``, joints 2 and 3 keep heights along their direction ``h``, which gives two equations in
+  ``(theta_4, theta_6)`` (the height of a point of axis 5 and of axis 5's direction): subproblem 6 (up to 4
+  roots); ``theta_2 + theta_3`` and ``theta_5`` are then subproblem 1, and the point of axis 3 must lie at its
+  distance from axis 2: ``e = |P s| - |P (r_3 - r_2)|`` (``P`` the projection normal to ``h``).
+
+Up to 16 solutions (4 branches, several zeros each). How every zero is found (:func:`_search`): ``e`` is
+sampled on a grid of ``GRID`` values over a turn for every target and every branch at once (numpy, batched);
+the four roots of the subproblem are followed from sample to sample (the assignment of the next sample's roots
+to the tracks that moves the joint angles least); a sign change of a track between two samples is a zero,
+refined by regula falsi (Illinois) steps on the track; a cell where a track is born or dies (two roots of the
+subproblem merging: a fold) or where ``|e|`` has a local minimum that a parabola through three samples
+puts near zero (a near-tangent double root, or two zeros in one cell) is sampled again, ``SUB`` points, twice
+deeper; at the deepest level a fold between samples of opposite signs, and a minimum, seed the polish directly.
+Every solution is then checked and polished on the true chain as every closed form's (:func:`analytic.solve`),
+so a zero the search missed is a solution missing, never a wrong one reported as valid.
+
+Branch labels: ``zero1`` .. ``zero16``, the zeros in the order of the searched angle (from ``-pi`` for joint 4;
+for joint 1 measured from the direction of the target point about axis 1, so that turning the target about
+axis 1 keeps every label). A zero keeps its label along a path while no zero before it appears or vanishes
+(two zeros meeting) and none crosses the cut, half a turn from the start of the order.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..lie import se3
+from . import analytic as A
+from .subproblems import _angle, _rotate, _unit_pair, wrap_angle
+
+__all__ = ["GRID", "SUB", "Found", "classify", "solve_ideal"]
+
+GRID = 128  # samples of the searched angle over a turn
+SUB = 16  # samples of a cell sampled again (a fold, a minimum of |e| near zero)
+DEPTH = 2  # how many times a cell is sampled again
+REFINE = 12  # regula falsi steps on a bracketed zero
+K = 16  # slots: a 6R has at most 16 solutions
+ABERTH = 14  # Aberth-Ehrlich steps for the quartic's roots
+CHUNK = 8192  # subproblems evaluated at once (memory bounded)
+FAST = 0.5  # radians a joint moves between two samples on a track, beyond which the cell is sampled again
+BUBBLE = 0.0  # a minimum of the roots' distance from the unit circle at most this is sampled again
+SEED = 1e-6  # a minimum of |e| at the deepest level at most this seeds the polish
+PENALTY = 4.0  # the cost of continuing a track with a root that is (not) valid where the last was not (was)
+_PERMS = np.array(list(itertools.permutations(range(4))))  # (24, 4)
+
+
+class Found(NamedTuple):
+    """A search family that fits (as :class:`families6r.Found`, with the most ``solutions``)."""
+
+    kind: str
+    name: str
+    summary: str
+    joints: tuple[int, ...]
+    reversed: bool
+    test: Any
+    ideal: Any
+    branch: tuple[str, ...]
+    solutions: int
+
+
+LABELS = tuple(f"zero{k + 1}" for k in range(K))
+
+
+def _label(i, rev):
+    return 6 - i if rev else i + 1
+
+
+def _pair(a, b, rev):
+    lo, hi = sorted((_label(a, rev), _label(b, rev)))
+    return f"{lo} and {hi}"
+
+
+def classify(readings, make_test, snap_parallel, snap_meet) -> Found | None:
+    """The first search family that fits (``readings``, ``make_test``, the snapping functions as
+    :func:`families6r.classify` takes them), or None: axes 5 and 6 meeting (or 1 and 2), then axes 2 and 3
+    parallel (or 4 and 5)."""
+    for family in ORDER:
+        for lines, rev in readings:
+            found = family(lines, make_test, snap_parallel, snap_meet, rev)
+            if found is not None:
+                return found
+    return None
+
+
+ORDER: list = []
+
+
+def _meet_56(lines, make_test, snap_parallel, snap_meet, rev):
+    t = make_test(lines, rev)
+    if not t.meet(4, 5):
+        return None
+    side = make_test(lines, rev)  # subproblem 5 needs axes 1 and 2 neither parallel nor meeting
+    if side.parallel(0, 1) or side.meet(0, 1):
+        return None
+    w, r = lines.w.copy(), lines.r.copy()
+    snap_meet(w, r, (4, 5))
+    summary = (f"6R, axes {_pair(4, 5, rev)} meeting: 1-D search over joint {_label(3, rev)} (subproblem 5), "
+               f"up to {K} solutions")
+    joints = tuple(sorted({_label(i, rev) for i in (4, 5)}))
+    return Found("search-meet", "two meeting axes (1-D search)", summary, joints, rev, t,
+                 type(lines)(w, r, lines.home), LABELS, K)
+
+
+def _parallel_23(lines, make_test, snap_parallel, snap_meet, rev):
+    t = make_test(lines, rev)
+    if not t.parallel(1, 2):
+        return None
+    w, r = lines.w.copy(), lines.r.copy()
+    snap_parallel(w, [1, 2])
+    d = r[2] - r[1]
+    if np.linalg.norm(d - w[1] * np.dot(w[1], d)) <= t.distance_tol:  # the same line: nothing to search
+        return None
+    summary = (f"6R, axes {_pair(1, 2, rev)} parallel: 1-D search over joint {_label(0, rev)} (subproblem 6), "
+               f"up to {K} solutions")
+    return Found("search-parallel", "two parallel axes (1-D search)", summary,
+                 tuple(sorted({_label(i, rev) for i in (1, 2)})), rev, t, type(lines)(w, r, lines.home), LABELS, K)
+
+
+# ---------------------------------------------------------------------------------------------- the residuals
+def _dot(a, b):
+    return np.sum(a * b, axis=-1)
+
+
+def _perp(w):
+    a = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    c = np.cross(w, a)
+    return c / np.linalg.norm(c)
+
+
+def _circle_terms(h, k, p):
+    """``h^T rot(k, theta) p = coef . (cos, sin) + const`` for ``h (..., 3)``, the chain's ``k``, ``p`` (3,)."""
+    along = k * np.dot(k, p)
+    cols = np.stack([p - along, np.cross(k, p)])  # (2, 3)
+    return np.einsum("...i,ji->...j", h, cols), _dot(h, along)
+
+
+def _aberth(c, iterations=None):
+    """The four roots ``(M, 4)`` of ``c[:, 0] z^4 + ... + c[:, 4]`` (complex ``c (M, 5)``, ``c[:, 0] != 0``) by
+    Aberth-Ehrlich steps from points on the unit circle, batched (no per-problem LAPACK call)."""
+    p = c[:, 1:] / c[:, :1]
+    iterations = ABERTH if iterations is None else iterations
+    z = np.broadcast_to(np.exp(1j * (0.5 * np.pi * np.arange(4) + 0.4)), (len(c), 4)).copy()
+    off = ~np.eye(4, dtype=bool)
+    for _ in range(iterations):
+        P = (((z + p[:, :1]) * z + p[:, 1:2]) * z + p[:, 2:3]) * z + p[:, 3:4]
+        dP = ((4.0 * z + 3.0 * p[:, :1]) * z + 2.0 * p[:, 1:2]) * z + p[:, 2:3]
+        ratio = P / np.where(dP != 0, dP, 1e-300)
+        diff = z[:, :, None] - z[:, None, :]
+        inv = np.where(off, 1.0 / np.where(off, diff, 1.0), 0.0)
+        step = ratio / (1.0 - ratio * inv.sum(-1))
+        z = np.where(np.isfinite(step), z - step, z)
+    return z
+
+
+def _pair_roots(A2, b):
+    """The four root pairs of ``A2 (M, 2, 4) (cos x, sin x, cos y, sin y) = b (M, 2)``: ``(x, y, ok) (M, 4)``,
+    ``ok`` where they meet the equations (a root of the quartic on the unit circle). As
+    :func:`subproblems._unit_pair` (the better conditioned block eliminated, a quartic in ``exp(i x)``), its roots
+    found by :func:`_aberth`; where both blocks are nearly singular, by ``_unit_pair`` itself."""
+    A1, A3 = A2[..., :2], A2[..., 2:]
+
+    def quality(M):
+        return np.abs(np.linalg.det(M)) / np.maximum(np.sum(M * M, axis=(-1, -2)), 1e-300)
+
+    q1, q3 = quality(A1), quality(A3)
+    swap = q1 > q3  # eliminate the better block
+    F = np.where(swap[:, None, None], A3, A1)
+    E = np.where(swap[:, None, None], A1, A3)
+    D = E[:, 0, 0] * E[:, 1, 1] - E[:, 0, 1] * E[:, 1, 0]
+    adj = np.stack([np.stack([E[:, 1, 1], -E[:, 0, 1]], -1), np.stack([-E[:, 1, 0], E[:, 0, 0]], -1)], -2)
+    G = adj @ F
+    g = np.einsum("mij,mj->mi", adj, b)
+    S = np.swapaxes(G, -1, -2) @ G
+    t = np.einsum("mji,mj->mi", G, g)
+    cc = np.sum(g * g, -1) - D * D
+    a0 = 0.5 * (S[:, 0, 0] + S[:, 1, 1]) + cc
+    a1, b1 = -2.0 * t[:, 0], -2.0 * t[:, 1]
+    a2, b2 = 0.5 * (S[:, 0, 0] - S[:, 1, 1]), S[:, 0, 1]
+    coef = np.stack([(a2 - 1j * b2) / 2, (a1 - 1j * b1) / 2, a0 + 0j, (a1 + 1j * b1) / 2, (a2 + 1j * b2) / 2], -1)
+    scale = np.max(np.abs(coef), -1)
+    scale = np.where(scale > 0, scale, 1.0)
+    coef = coef / scale[:, None]
+    coef[:, 0] = np.where(np.abs(coef[:, 0]) < 1e-13, 1e-13, coef[:, 0])
+    coef = np.where(np.all(np.isfinite(coef), -1)[:, None], coef, np.array([1, 0, 0, 0, 0]))
+    z = _aberth(coef)
+    x = np.angle(z)
+    gap = np.abs(np.abs(z) - 1.0)  # how far each root is from the unit circle (0: a solution)
+    sx = np.stack([np.cos(x), np.sin(x)], -1)  # (M, 4, 2)
+    rhs = np.einsum("mij,mkj->mki", adj, b[:, None, :] - np.einsum("mij,mkj->mki", F, sx))
+    sign = np.where(D >= 0, 1.0, -1.0)[:, None]
+    y = np.arctan2(sign * rhs[..., 1], sign * rhs[..., 0])
+    th_s, th_t = np.where(swap[:, None], y, x), np.where(swap[:, None], x, y)
+    flat = np.flatnonzero(np.maximum(q1, q3) < 1e-2)
+    if flat.size:  # both ellipses nearly flattened to segments: subproblems' own rank-one treatment
+        fs, ft, _ = _unit_pair(A2[flat], b[flat])
+        th_s[flat], th_t[flat] = fs, ft
+        gap[flat] = 0.0
+    s4 = np.stack([np.cos(th_s), np.sin(th_s), np.cos(th_t), np.sin(th_t)], -1)
+    miss = np.abs(np.einsum("mij,mkj->mki", A2, s4) - b[:, None, :]).max(-1)
+    tol = 1e-7 * np.maximum(1.0, np.abs(A2).sum(-1).max(-1) + np.abs(b).max(-1))
+    ok = miss <= tol[:, None]
+    # one solution in one slot: a slot equal to an earlier valid one (a double root) is not valid again
+    same = (np.abs(wrap_angle(th_s[:, :, None] - th_s[:, None, :])) <= 1e-9) & (
+        np.abs(wrap_angle(th_t[:, :, None] - th_t[:, None, :])) <= 1e-9) & ok[:, None, :]
+    ok &= ~np.any(same & np.tri(4, k=-1, dtype=bool), -1)
+    return th_s, th_t, ok, np.where(ok, 0.0, np.maximum(gap, 1e-12))
+
+
+class _Context(NamedTuple):
+    kind: str
+    w: np.ndarray
+    r: np.ndarray
+    Rd: np.ndarray  # (N, 3, 3) R_T R_0^T
+    t: np.ndarray  # (N, 3) where T g_0^-1 takes the origin
+    start: np.ndarray  # (N,) where each target's order of zeros starts
+
+
+def _context(d, T) -> _Context:
+    w, r, g0 = d.ideal.w, d.ideal.r, d.ideal.home
+    G = T @ se3.inverse(g0, check=False)
+    Rd, t = G[:, :3, :3], G[:, :3, 3]
+    if d.kind == "search-meet":
+        start = np.full(len(T), -np.pi)
+    else:  # from the direction of the target point (where the tool point goes) about axis 1
+        y = t + np.einsum("nij,j->ni", Rd, g0[:3, 3])
+        u = y - r[0]
+        e1 = _perp(w[0])
+        start = np.arctan2(_dot(np.cross(e1, u), w[0]), u @ e1) - np.pi
+    return _Context(d.kind, w, r, Rd, t, start)
+
+
+def _evaluate(ctx: _Context, idx, q):
+    """``(theta (M, 4, 6), e (M, 4), ok (M, 4))`` at the searched angles ``q (M,)`` of targets ``idx (M,)``: the
+    four branches' joint values, residuals and whether the subproblem has that root."""
+    out = [(_meet if ctx.kind == "search-meet" else _parallel)(ctx, idx[s:s + CHUNK], q[s:s + CHUNK])
+           for s in range(0, len(q), CHUNK)]
+    if not out:
+        return np.zeros((0, 4, 6)), np.zeros((0, 4)), np.zeros((0, 4), dtype=bool), np.zeros((0, 4))
+    return tuple(np.concatenate(p) for p in zip(*out, strict=True))
+
+
+def _meet(ctx: _Context, idx, q4):
+    w, r = ctx.w, ctx.r
+    Rd, t = ctx.Rd[idx], ctx.t[idx]
+    c = r[4]
+    y = t + Rd @ c  # (M, 3)
+    p4 = r[3] + _rotate(w[3], q4, c - r[3])  # exp(xi4 q4) c
+    # subproblem 5: exp(xi1 t1) y = exp(xi2 t2) exp(xi3 t3) p4 with t1 = -q1 (as subproblems._subproblem5)
+    c1 = r[0] - r[1] + w[0] * _dot(w[0], y - r[0])[:, None]
+    c3 = r[2] - r[1] + w[2] * _dot(w[2], p4 - r[2])[:, None]
+
+    def circle(k, u):
+        return np.stack([u - k * _dot(k, u)[:, None], np.cross(k, u)], -1)  # (M, 3, 2)
+
+    U1, U3 = circle(w[0], y - r[0]), circle(w[2], p4 - r[2])
+
+    def rows(cc, U):
+        F = np.stack([np.einsum("i,mij->mj", w[1], U), 2.0 * np.einsum("mi,mij->mj", cc, U)], -2)
+        e = np.stack([cc @ w[1], _dot(cc, cc) + np.sum(U[..., 0] ** 2, -1)], -1)
+        return F, e
+
+    F1, e1 = rows(c1, U1)
+    F3, e3 = rows(c3, U3)
+    t1, t3, ok, gap = _pair_roots(np.concatenate([F1, -F3], -1), e3 - e1)
+    x1 = c1[:, None] + np.einsum("mij,mkj->mki", U1, np.stack([np.cos(t1), np.sin(t1)], -1))
+    x3 = c3[:, None] + np.einsum("mij,mkj->mki", U3, np.stack([np.cos(t3), np.sin(t3)], -1))
+    t2 = _angle(w[1], x3, x1)
+    q1, q2, q3 = -t1, t2, t3
+    qq4 = np.broadcast_to(q4[:, None], q1.shape)
+
+    def undo(x):  # R4^T R3^T R2^T R1^T x
+        for k, a in enumerate((q1, q2, q3, qq4)):
+            x = _rotate(w[k], -a, x)
+        return x
+
+    Mw6 = undo(np.broadcast_to((Rd @ w[5])[:, None], q1.shape + (3,)))
+    e = Mw6 @ w[4] - np.dot(w[4], w[5])
+    q5 = _angle(w[4], np.broadcast_to(w[5], Mw6.shape), Mw6)
+    v = _perp(w[5])
+    Mv = undo(np.broadcast_to((Rd @ v)[:, None], q1.shape + (3,)))
+    q6 = _angle(w[5], np.broadcast_to(v, Mv.shape), _rotate(w[4], -q5, Mv))
+    return np.stack([q1, q2, q3, qq4, q5, q6], -1), e, ok, gap
+
+
+def _parallel(ctx: _Context, idx, q1):
+    w, r = ctx.w, ctx.r
+    Rd, t = ctx.Rd[idx], ctx.t[idx]
+    h = w[1]
+    R1h = _rotate(w[0], q1, h)  # (M, 3)
+    a = np.einsum("mji,mj->mi", Rd, R1h)  # Rd^T R1 h
+    # h^T rot(w4, q4)(r5 - r4) - a^T rot(-w6, q6)(r5 - r6) = d1;  h^T rot(w4, q4) w5 - a^T rot(-w6, q6) w5 = 0
+    c14, k14 = _circle_terms(h, w[3], r[4] - r[3])
+    c16, k16 = _circle_terms(a, -w[5], r[4] - r[5])
+    c24, k24 = _circle_terms(h, w[3], w[4])
+    c26, k26 = _circle_terms(a, -w[5], w[4])
+    d1 = np.dot(h, r[0] - r[3]) + a @ r[5] + _dot(R1h, t - r[0])
+    M = len(q1)
+    A2 = np.empty((M, 2, 4))
+    A2[:, 0, :2], A2[:, 0, 2:] = c14, -c16
+    A2[:, 1, :2], A2[:, 1, 2:] = c24, -c26
+    b = np.stack([d1 - k14 + k16, np.broadcast_to(-k24, (M,)) + k26], -1)
+    q4, q6, ok, gap = _pair_roots(A2, b)
+    qq1 = np.broadcast_to(q1[:, None], q4.shape)
+
+    def right(x):  # R1^T Rd R6^T x
+        return _rotate(w[0], -qq1, np.einsum("mij,mkj->mki", Rd, _rotate(w[5], -q6, x)))
+
+    q23 = _angle(h, _rotate(w[3], q4, w[4]), right(np.broadcast_to(w[4], q4.shape + (3,))))
+    v = _perp(w[4])
+    R5v = _rotate(w[3], -q4, _rotate(h, -q23, right(np.broadcast_to(v, q4.shape + (3,)))))
+    q5 = _angle(w[4], np.broadcast_to(v, R5v.shape), R5v)
+    # u = G e6^-1 e5^-1 r4, G = e1^-1 T g0^-1;  e2 e3 r4 = rot(h, q23)(r4 - r3) + r2 + R2 (r3 - r2) = u
+    x0 = r[4] + _rotate(w[4], -q5, np.broadcast_to(r[3] - r[4], q5.shape + (3,)))
+    x1 = r[5] + _rotate(w[5], -q6, x0 - r[5])
+    u = r[0] + _rotate(w[0], -qq1, np.einsum("mij,mkj->mki", Rd, x1) + (t - r[0])[:, None])
+    s = u - _rotate(h, q23, np.broadcast_to(r[3] - r[2], q23.shape + (3,))) - r[1]
+    d = r[2] - r[1]
+    link = np.linalg.norm(d - h * np.dot(h, d))
+    e = np.linalg.norm(s - h * (s @ h)[..., None], axis=-1) - link
+    q2 = _angle(h, np.broadcast_to(d, s.shape), s)
+    return np.stack([qq1, q2, q23 - q2, q4, q5, q6], -1), e, ok, gap
+
+
+# ---------------------------------------------------------------------------------------------- the search
+def _match(th0, ok0, th1, ok1):
+    """``(M, 4)``: the slot of the next sample that continues each track (the assignment that moves the joint
+    angles least, valid roots continued by valid ones where they can)."""
+    dist = np.abs(wrap_angle(th0[:, :, None, :] - th1[:, None, :, :])).sum(-1)  # (M, 4, 4)
+    both = ok0[:, :, None] & ok1[:, None, :]
+    one = ok0[:, :, None] ^ ok1[:, None, :]
+    cost = np.where(both, dist, np.where(one, PENALTY, 0.1 * dist))
+    total = cost[:, np.arange(4), _PERMS].sum(-1)  # (M, 24)
+    return _PERMS[np.argmin(total, -1)]
+
+
+def _take(x, p):
+    return np.take_along_axis(x, p.reshape(p.shape + (1,) * (x.ndim - 2)), 1)
+
+
+def _scan(ctx, idx, lo, width, S, cyclic):
+    """Sample ``S`` angles from ``lo`` over ``width`` (``cyclic``: a whole turn, the last sample followed by the
+    first) for targets ``idx (C,)`` and follow the tracks: ``q (C, S')``, ``theta (C, S', 4, 6)``, ``e``, ``ok``
+    ``(C, S', 4)`` and ``gap (C, S')``, the distance from the unit circle of the nearest root that is not a
+    solution (``inf`` where every root is one); ``S' = S + 1`` where ``cyclic`` (the first sample again)."""
+    C = len(idx)
+    frac = np.arange(S) / (S if cyclic else S - 1)
+    q = lo[:, None] + width[:, None] * frac
+    th, e, ok, gap = _evaluate(ctx, np.repeat(idx, S), q.ravel())
+    th, e, ok = th.reshape(C, S, 4, 6), e.reshape(C, S, 4), ok.reshape(C, S, 4)
+    gmin = np.min(np.where(ok.reshape(C, S, 4), np.inf, gap.reshape(C, S, 4)), -1)
+    if cyclic:
+        q = np.concatenate([q, q[:, :1] + width[:, None]], 1)
+        th, e, ok, gmin = (np.concatenate([x, x[:, :1]], 1) for x in (th, e, ok, gmin))
+    for j in range(1, q.shape[1]):
+        p = _match(th[:, j - 1], ok[:, j - 1], th[:, j], ok[:, j])
+        th[:, j], e[:, j], ok[:, j] = _take(th[:, j], p), _take(e[:, j], p), _take(ok[:, j], p)
+    return q, th, e, ok, gmin
+
+
+def _events(q, th, e, ok, gmin):
+    """The cells between samples ``j`` and ``j + 1`` with a sign change on a track ``k`` (``(c, j, k)``), and the
+    ranges of samples to sample again (``(c, j0, j1)``): a cell where a track is born or dies (a fold) with
+    residuals there that may hide a zero; a minimum of ``|e|`` that a parabola through three samples puts near or
+    past zero (a near-tangent double root, or two zeros in one cell); a minimum of ``gap`` (roots that come near
+    the unit circle: a pair of solutions may be born and die between two samples)."""
+    ok2 = ok[:, :-1] & ok[:, 1:]
+    c, j, k = np.nonzero(ok2 & (e[:, :-1] * e[:, 1:] <= 0))
+    change = ok[:, :-1] ^ ok[:, 1:]  # (C, S, 4)
+    val = np.where(ok[:, :-1], e[:, :-1], e[:, 1:])
+    lo = np.min(np.where(change, val, np.inf), -1)
+    hi = np.max(np.where(change, val, -np.inf), -1)
+    small = np.min(np.where(change, np.abs(val), np.inf), -1)
+    fold = (np.sum(change, -1) == 1) | (lo * hi <= 0) | (small <= 0.25 * (hi - lo))
+    fold &= np.any(change, -1)
+    cf, jf = np.nonzero(fold)
+    a = np.abs(e)
+    mid = ok[:, :-2] & ok[:, 1:-1] & ok[:, 2:] & (a[:, 1:-1] <= a[:, :-2]) & (a[:, 1:-1] < a[:, 2:])
+    mid &= (e[:, :-2] * e[:, 1:-1] > 0) & (e[:, 1:-1] * e[:, 2:] > 0)
+    e0, e1, e2 = e[:, :-2], e[:, 1:-1], e[:, 2:]
+    curv = e0 - 2 * e1 + e2
+    slope = 0.5 * (e2 - e0)
+    vertex = e1 - np.where(curv != 0, slope * slope / (2 * np.where(curv != 0, curv, 1.0)), 0.0)
+    mid &= (vertex * np.sign(e1) < 0.25 * np.abs(e1)) | (np.abs(e1) < 0.2 * np.minimum(np.abs(e0), np.abs(e2)))
+    cm, jm, _ = np.nonzero(mid)
+    # a track's first (last) valid sample whose residual, carried on one step outward, changes sign or is small
+    first = ~ok[:, :-2] & ok[:, 1:-1] & ok[:, 2:] & (e1 * e2 > 0) & (
+        ((2 * e1 - e2) * e1 <= 0) | (np.abs(e1) < 0.2 * np.abs(e2)))
+    last = ok[:, :-2] & ok[:, 1:-1] & ~ok[:, 2:] & (e0 * e1 > 0) & (
+        ((2 * e1 - e0) * e1 <= 0) | (np.abs(e1) < 0.2 * np.abs(e0)))
+    ce, je, _ = np.nonzero(first | last)
+    # roots that move fast (near two of them meeting): the grid is too coarse there
+    step = np.abs(wrap_angle(th[:, 1:] - th[:, :-1])).max(-1)  # (C, S, 4)
+    cv, jv = np.nonzero(np.any(ok2 & (step > FAST), -1))
+    g0, g1, g2 = gmin[:, :-2], gmin[:, 1:-1], gmin[:, 2:]
+    cb, jb = np.nonzero((g1 < g0) & (g1 <= g2) & (g1 <= BUBBLE))
+    again = np.concatenate([np.stack([cf, jf, jf + 1], -1), np.stack([cm, jm, jm + 2], -1),
+                            np.stack([cb, jb, jb + 2], -1), np.stack([ce, je, je + 2], -1),
+                            np.stack([cv, jv, jv + 1], -1)])
+    if len(again):
+        again = np.unique(again, axis=0)
+    return (c, j, k), again.reshape(-1, 3)
+
+
+def _seeds(ctx, idx, q, th, e, ok, gmin):
+    """At the deepest level, starts for the polish: ``(c, q, theta)`` where a fold's dying (or born) tracks have
+    residuals of both signs, at a minimum of ``|e|`` of at most ``SEED``, and where roots come within ``SEED`` of
+    the unit circle without a solution sampled (the roots' angles there)."""
+    dying = ok[:, :-1] ^ ok[:, 1:]  # (C, S, 4)
+    val = np.where(ok[:, :-1], e[:, :-1], e[:, 1:])
+    both = np.any(dying & (val > 0), -1) & np.any(dying & (val < 0), -1)
+    c, j = np.nonzero(both)
+    k = np.argmin(np.where(dying[c, j], np.abs(val[c, j]), np.inf), -1)
+    left = ok[c, j, k]
+    jj = np.where(left, j, j + 1)
+    out_c, out_q, out_th = [c], [q[c, jj]], [th[c, jj, k]]
+    a = np.where(ok, np.abs(e), np.inf)
+    at = np.argmin(a, 1)  # (C, 4)
+    low = np.take_along_axis(a, at[:, None], 1)[:, 0] <= SEED
+    cm, km = np.nonzero(np.all(ok, 1) & (at > 0) & (at < a.shape[1] - 1) & low)
+    jm = at[cm, km]
+    out_c.append(cm)
+    out_q.append(q[cm, jm])
+    out_th.append(th[cm, jm, km])
+    gb = np.argmin(gmin, 1)
+    cb = np.flatnonzero((gmin[np.arange(len(gmin)), gb] <= SEED) & ~np.any(ok, (1, 2)))
+    if cb.size:  # every root there, valid or not: the polish decides
+        thb, _, _, _ = _evaluate(ctx, idx[cb], q[cb, gb[cb]])
+        out_c.append(np.repeat(cb, 4))
+        out_q.append(np.repeat(q[cb, gb[cb]], 4))
+        out_th.append(thb.reshape(-1, 6))
+    return np.concatenate(out_c), np.concatenate(out_q), np.concatenate(out_th)
+
+
+def _refine(ctx, idx, qa, qb, ea, eb, tha, thb):
+    """Regula falsi (Illinois) on brackets ``[qa, qb]`` of a track: ``(q, theta (B, 6), |e|)``; at each step the
+    root nearest the track (the joint values interpolated between the ends) continues it."""
+    qa, qb, ea, eb, tha, thb = (np.array(x, dtype=float) for x in (qa, qb, ea, eb, tha, thb))
+    side = np.zeros(len(qa), dtype=int)
+    best_q = np.where(np.abs(ea) <= np.abs(eb), qa, qb)
+    best_th = np.where((np.abs(ea) <= np.abs(eb))[:, None], tha, thb)
+    best_e = np.minimum(np.abs(ea), np.abs(eb))
+    for _ in range(REFINE):
+        den = eb - ea
+        f = np.where(den != 0, -ea / np.where(den != 0, den, 1.0), 0.5)
+        f = np.clip(f, 0.0, 1.0)
+        qm = qa + f * (qb - qa)
+        guess = tha + f[:, None] * wrap_angle(thb - tha)
+        th, e, ok, _ = _evaluate(ctx, idx, qm)
+        dist = np.abs(wrap_angle(th - guess[:, None])).sum(-1) + np.where(ok, 0.0, PENALTY)
+        k = np.argmin(dist, -1)
+        r = np.arange(len(qm))
+        em, thm = e[r, k], th[r, k]
+        use = ok[r, k]
+        better = use & (np.abs(em) < best_e)
+        best_q, best_e = np.where(better, qm, best_q), np.where(better, np.abs(em), best_e)
+        best_th = np.where(better[:, None], thm, best_th)
+        left = use & (em * ea > 0)  # the zero lies in [qm, qb]
+        right = use & ~left
+        # Illinois: an end kept twice has its residual halved
+        eb = np.where(left & (side == 1), 0.5 * eb, eb)
+        ea = np.where(right & (side == -1), 0.5 * ea, ea)
+        qa, ea, tha = np.where(left, qm, qa), np.where(left, em, ea), np.where(left[:, None], thm, tha)
+        qb, eb, thb = np.where(right, qm, qb), np.where(right, em, eb), np.where(right[:, None], thm, thb)
+        side = np.where(left, 1, np.where(right, -1, side))
+    return best_q, best_th, best_e
+
+
+def _search(ctx, N):
+    """Every zero of every target: ``(c, q, theta)`` candidates, possibly repeated."""
+    idx = np.arange(N)
+    q, th, e, ok, gmin = _scan(ctx, idx, ctx.start, np.full(N, 2 * np.pi), GRID, True)
+    found = []
+    for depth in range(DEPTH + 1):
+        (c, j, k), again = _events(q, th, e, ok, gmin)
+        if len(c):
+            qz, thz, _ = _refine(ctx, idx[c], q[c, j], q[c, j + 1], e[c, j, k], e[c, j + 1, k], th[c, j, k],
+                                 th[c, j + 1, k])
+            found.append((idx[c], qz, thz))
+        if depth == DEPTH:
+            sc, sq, sth = _seeds(ctx, idx, q, th, e, ok, gmin)
+            found.append((idx[sc], sq, sth))
+            break
+        if not len(again):
+            break
+        ca, j0, j1 = again.T
+        lo, hi = q[ca, j0], q[ca, j1]
+        idx = idx[ca]
+        q, th, e, ok, gmin = _scan(ctx, idx, lo, hi - lo, SUB, False)
+    if not found:
+        return np.zeros(0, int), np.zeros(0), np.zeros((0, 6))
+    cs, qs, ths = (np.concatenate(x) for x in zip(*found, strict=True))
+    return cs, qs, ths
+
+
+def solve_ideal(d, T) -> np.ndarray:
+    """Every zero of the search on the ideal chain: ``theta (N, K, 6)`` for targets ``T (N, 4, 4)`` (in the
+    decomposition's reading), slot ``k`` the ``k``-th zero in the order of the searched angle; slots without
+    one hold ``nan`` (the closed form's caller makes them finite, not valid)."""
+    T = np.asarray(T, dtype=float)
+    N = len(T)
+    ctx = _context(d, T)
+    cs, qs, ths = _search(ctx, N)
+    out = np.full((N, K, 6), np.nan)
+    if not len(cs):
+        return out
+    key = np.remainder(qs - ctx.start[cs], 2 * np.pi)
+    order = np.lexsort((key, cs))
+    cs, key, ths = cs[order], key[order], wrap_angle(ths[order])
+    # drop a candidate equal to an earlier one of its target (the same zero found twice)
+    counts = np.bincount(cs, minlength=N)
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    slot = np.arange(len(cs)) - first[cs]
+    L = int(counts.max())
+    pad = np.full((N, L, 6), np.nan)
+    pad[cs, slot] = ths
+    same = np.all(np.abs(wrap_angle(pad[:, :, None] - pad[:, None, :])) <= 1e-7, -1)  # (N, L, L)
+    dup = np.any(same & np.tri(L, k=-1, dtype=bool), -1)
+    keep = ~dup & ~np.isnan(pad[..., 0])
+    rank = np.cumsum(keep, -1) - 1
+    n, s = np.nonzero(keep & (rank < K))
+    out[n, rank[n, s]] = pad[n, s]
+    return out
+
+
+def _solver(d, T):
+    return solve_ideal(d, T)
+
+
+ORDER[:] = [_meet_56, _parallel_23]
+A._SOLVERS.update({"search-meet": _solver, "search-parallel": _solver})
+A.SEARCHES[:] = [classify]
