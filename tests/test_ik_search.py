@@ -77,7 +77,7 @@ def test_every_solution_reaches_the_target_and_the_truth_is_among_them(name, rob
         diff = np.abs(wrap_angle(qs[:, None] - qs[None])).max(-1) + np.eye(len(qs))
         assert np.all(diff > 1e-6), i
     assert np.all(np.isfinite(s.q))
-    # a search can miss a zero where the solution curve turns fast (docs/ik.md: 0.3-2% of random poses)
+    # a search can miss a zero where the solution curve turns fast (docs/ik.md: 1-1.3% of random poses, nearly all within 0.02 of singular)
     assert found >= len(Q) - 1
     assert s.branch == tuple(f"zero{k + 1}" for k in range(16))
 
@@ -187,8 +187,10 @@ def _xarm6():
 
 def test_a_real_arm_the_xarm6_falls_to_the_search():
     path, chain = _xarm6()
-    assert chain.ik_family().summary == ("6R, axes 1 and 2 meeting: 1-D search over joint 3 (subproblem 5), "
-                                         "up to 16 solutions")
+    # both searches fit (axes 2 and 3 parallel, axes 1 and 2 meeting): both run, their solutions merged
+    assert chain.ik_family().summary == ("6R, axes 2 and 3 parallel: 1-D search over joint 1 (subproblem 6); and "
+                                         "axes 1 and 2 meeting: 1-D search over joint 3 (subproblem 5), up to 16 "
+                                         "solutions")
     lo, hi = np.maximum(chain.lower, -np.pi), np.minimum(chain.upper, np.pi)
     Q = np.random.default_rng(4).uniform(lo, hi, (12, 6))
     T = chain.fk(Q)
@@ -199,5 +201,4 @@ def test_a_real_arm_the_xarm6_falls_to_the_search():
         found += _has(s.q[i][ok], Q[i])
         if ok.any():
             assert np.allclose(pin_fk(path, chain, s.q[i][ok]), T[i], atol=1e-8), i
-    # the xArm6's solution curves have narrow windows the grid can miss (docs/ik.md: 4 of 100 random poses)
-    assert found >= 11
+    assert found == len(Q)  # docs/ik.md: 1 of 300 random poses missed

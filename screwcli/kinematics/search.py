@@ -38,6 +38,8 @@ axis 1 keeps every label). A zero keeps its label along a path while no zero bef
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -53,9 +55,8 @@ SUB = 16  # samples of a cell sampled again (a fold, a minimum of |e| near zero)
 DEPTH = 2  # how many times a cell is sampled again
 REFINE = 12  # regula falsi steps on a bracketed zero
 K = 16  # slots: a 6R has at most 16 solutions
-ABERTH = 14  # Aberth-Ehrlich steps for the quartic's roots
 CHUNK = 8192  # subproblems evaluated at once (memory bounded)
-FAST = 0.5  # radians a joint moves between two samples on a track, beyond which the cell is sampled again
+FAST = 0.25  # radians a joint moves between two samples on a track, beyond which the cell is sampled again
 BUBBLE = 0.0  # a minimum of the roots' distance from the unit circle at most this is sampled again
 SEED = 1e-6  # a minimum of |e| at the deepest level at most this seeds the polish
 PENALTY = 4.0  # the cost of continuing a track with a root that is (not) valid where the last was not (was)
@@ -89,15 +90,29 @@ def _pair(a, b, rev):
 
 
 def classify(readings, make_test, snap_parallel, snap_meet) -> Found | None:
-    """The first search family that fits (``readings``, ``make_test``, the snapping functions as
-    :func:`families6r.classify` takes them), or None: axes 5 and 6 meeting (or 1 and 2), then axes 2 and 3
-    parallel (or 4 and 5)."""
+    """The search families that fit (``readings``, ``make_test``, the snapping functions as
+    :func:`families6r.classify` takes them), or None: axes 2 and 3 parallel (or 4 and 5), and axes 5 and 6
+    meeting (or 1 and 2), each in the first reading that fits. Where both fit (the xArm6) both searches run and
+    their solutions are merged: the first is the decomposition's, the second rides along in its ideal lines
+    (:class:`_SearchLines`)."""
+    founds = []
     for family in ORDER:
         for lines, rev in readings:
             found = family(lines, make_test, snap_parallel, snap_meet, rev)
             if found is not None:
-                return found
-    return None
+                founds.append(found)
+                break
+    if not founds:
+        return None
+    first = founds[0]
+    if len(founds) == 1:
+        return first
+    other = founds[1]
+    summary = first.summary.replace(f", up to {K} solutions", "") + "; and " + other.summary.split(", ", 1)[1]
+    ideal = _SearchLines(first.ideal.w, first.ideal.r, first.ideal.home,
+                         ((other.kind, other.ideal, other.reversed),))
+    joints = tuple(sorted(set(first.joints) | set(other.joints)))
+    return first._replace(summary=summary, joints=joints, ideal=ideal, name=first.name + " and " + other.name)
 
 
 ORDER: list = []
@@ -152,29 +167,48 @@ def _circle_terms(h, k, p):
     return np.einsum("...i,ji->...j", h, cols), _dot(h, along)
 
 
-def _aberth(c, iterations=None):
-    """The four roots ``(M, 4)`` of ``c[:, 0] z^4 + ... + c[:, 4]`` (complex ``c (M, 5)``, ``c[:, 0] != 0``) by
-    Aberth-Ehrlich steps from points on the unit circle, batched (no per-problem LAPACK call)."""
-    p = c[:, 1:] / c[:, :1]
-    iterations = ABERTH if iterations is None else iterations
-    z = np.broadcast_to(np.exp(1j * (0.5 * np.pi * np.arange(4) + 0.4)), (len(c), 4)).copy()
-    off = ~np.eye(4, dtype=bool)
-    for _ in range(iterations):
-        P = (((z + p[:, :1]) * z + p[:, 1:2]) * z + p[:, 2:3]) * z + p[:, 3:4]
-        dP = ((4.0 * z + 3.0 * p[:, :1]) * z + 2.0 * p[:, 1:2]) * z + p[:, 2:3]
-        ratio = P / np.where(dP != 0, dP, 1e-300)
-        diff = z[:, :, None] - z[:, None, :]
-        inv = np.where(off, 1.0 / np.where(off, diff, 1.0), 0.0)
-        step = ratio / (1.0 - ratio * inv.sum(-1))
-        z = np.where(np.isfinite(step), z - step, z)
-    return z
+def _trig_roots(a0, a1, b1, a2, b2):
+    """The four roots ``(x, |imaginary part|) (M, 4)`` of ``a0 + a1 cos x + b1 sin x + a2 cos 2x + b2 sin 2x``
+    (the quartic of :func:`subproblems._quartic_pair`, as a real one): ``x = phi + 2 atan t`` makes it a real
+    quartic in ``t`` whose leading coefficient is the polynomial's value at ``phi + pi``, ``phi`` the quarter turn
+    where that is largest (so no root runs off to infinity); its companion matrix's eigenvalues (real LAPACK,
+    batched), the real roots then refined by two Newton steps on the polynomial itself. A pair of complex roots
+    gives the angle of its real part, with its imaginary part."""
+    M = len(a0)
+    size = np.abs(a0) + np.abs(a1) + np.abs(b1) + np.abs(a2) + np.abs(b2)
+    size = np.where(size > 0, size, 1.0)
+    phis = 0.5 * np.pi * np.arange(4)
+    at_pi = (a0[:, None] + a1[:, None] * np.cos(phis + np.pi) + b1[:, None] * np.sin(phis + np.pi)
+             + a2[:, None] * np.cos(2 * phis) + b2[:, None] * np.sin(2 * phis))  # f(phi + pi), (M, 4)
+    phi = phis[np.argmax(np.abs(at_pi), -1)]
+    c, s_ = np.cos(phi), np.sin(phi)
+    c2, s2 = np.cos(2 * phi), np.sin(2 * phi)
+    A1, B1 = a1 * c + b1 * s_, b1 * c - a1 * s_  # the polynomial in x' = x - phi
+    A2, B2 = a2 * c2 + b2 * s2, b2 * c2 - a2 * s2
+    coef = np.stack([a0 - A1 + A2, 2 * B1 - 4 * B2, 2 * a0 - 6 * A2, 2 * B1 + 4 * B2, a0 + A1 + A2], -1) / size[:, None]
+    lead = coef[:, 0]
+    lead = np.where(np.abs(lead) > 1e-300, lead, 1e-300)
+    comp = np.zeros((M, 4, 4))
+    comp[:, 0, :] = -coef[:, 1:] / lead[:, None]
+    comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
+    comp = np.where(np.all(np.isfinite(comp), (-1, -2))[:, None, None], comp, np.eye(4, k=-1))
+    roots = np.linalg.eigvals(comp)
+    x = phi[:, None] + 2.0 * np.arctan(roots.real)
+    imag = np.abs(roots.imag) / (1.0 + np.abs(roots) ** 2)
+    P = [a[:, None] for a in (a0, a1, b1, a2, b2)]
+    for _ in range(2):  # Newton on f(x) itself
+        f = P[0] + P[1] * np.cos(x) + P[2] * np.sin(x) + P[3] * np.cos(2 * x) + P[4] * np.sin(2 * x)
+        df = -P[1] * np.sin(x) + P[2] * np.cos(x) - 2 * P[3] * np.sin(2 * x) + 2 * P[4] * np.cos(2 * x)
+        step = np.where(np.abs(df) > 1e-12 * size[:, None], f / np.where(df != 0, df, 1.0), 0.0)
+        x = np.where(imag < 1e-6, x - np.clip(step, -0.1, 0.1), x)
+    return x, imag
 
 
 def _pair_roots(A2, b):
     """The four root pairs of ``A2 (M, 2, 4) (cos x, sin x, cos y, sin y) = b (M, 2)``: ``(x, y, ok) (M, 4)``,
     ``ok`` where they meet the equations (a root of the quartic on the unit circle). As
     :func:`subproblems._unit_pair` (the better conditioned block eliminated, a quartic in ``exp(i x)``), its roots
-    found by :func:`_aberth`; where both blocks are nearly singular, by ``_unit_pair`` itself."""
+    found by :func:`_trig_roots`; where both blocks are nearly singular, by ``_unit_pair`` itself."""
     A1, A3 = A2[..., :2], A2[..., 2:]
 
     def quality(M):
@@ -194,15 +228,7 @@ def _pair_roots(A2, b):
     a0 = 0.5 * (S[:, 0, 0] + S[:, 1, 1]) + cc
     a1, b1 = -2.0 * t[:, 0], -2.0 * t[:, 1]
     a2, b2 = 0.5 * (S[:, 0, 0] - S[:, 1, 1]), S[:, 0, 1]
-    coef = np.stack([(a2 - 1j * b2) / 2, (a1 - 1j * b1) / 2, a0 + 0j, (a1 + 1j * b1) / 2, (a2 + 1j * b2) / 2], -1)
-    scale = np.max(np.abs(coef), -1)
-    scale = np.where(scale > 0, scale, 1.0)
-    coef = coef / scale[:, None]
-    coef[:, 0] = np.where(np.abs(coef[:, 0]) < 1e-13, 1e-13, coef[:, 0])
-    coef = np.where(np.all(np.isfinite(coef), -1)[:, None], coef, np.array([1, 0, 0, 0, 0]))
-    z = _aberth(coef)
-    x = np.angle(z)
-    gap = np.abs(np.abs(z) - 1.0)  # how far each root is from the unit circle (0: a solution)
+    x, gap = _trig_roots(a0, a1, b1, a2, b2)
     sx = np.stack([np.cos(x), np.sin(x)], -1)  # (M, 4, 2)
     rhs = np.einsum("mij,mkj->mki", adj, b[:, None, :] - np.einsum("mij,mkj->mki", F, sx))
     sign = np.where(D >= 0, 1.0, -1.0)[:, None]
@@ -540,10 +566,37 @@ def solve_ideal(d, T) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True)
+class _SearchLines(A._Lines):
+    """The ideal lines of the first search, and ``(kind, lines, reversed)`` of another one that fits too."""
+
+    alternate: tuple = ()
+
+
 def _solver(d, T):
-    return solve_ideal(d, T)
+    """``theta (N, K, 6)`` of the decomposition's search and, where another one fits too, of that one (in its
+    reading, turned into this one's), merged: this search's zeros first, in their order, then the other's that
+    this one missed."""
+    out = solve_ideal(d, T)
+    for kind, lines, rev in getattr(d.ideal, "alternate", ()):
+        flip = rev != d.family.reversed
+        other = solve_ideal(SimpleNamespace(kind=kind, ideal=lines), se3.inverse(T, check=False) if flip else T)
+        out = _merge(out, other[..., ::-1] if flip else other)
+    return out
 
 
-ORDER[:] = [_meet_56, _parallel_23]
+def _merge(a, b):
+    """The solutions of ``a`` then those of ``b`` not in ``a`` (within 1e-7 rad), ``K`` slots: ``(N, K, 6)``."""
+    both = np.concatenate([a, b], 1)
+    same = np.all(np.abs(wrap_angle(both[:, :, None] - both[:, None, :])) <= 1e-7, -1)
+    keep = ~np.any(same & np.tri(both.shape[1], k=-1, dtype=bool), -1) & ~np.isnan(both[..., 0])
+    rank = np.cumsum(keep, -1) - 1
+    out = np.full(a.shape, np.nan)
+    n, s = np.nonzero(keep & (rank < K))
+    out[n, rank[n, s]] = both[n, s]
+    return out
+
+
+ORDER[:] = [_parallel_23, _meet_56]
 A._SOLVERS.update({"search-meet": _solver, "search-parallel": _solver})
 A.SEARCHES[:] = [classify]
