@@ -55,6 +55,11 @@ SEARCH_GEOMETRIES = {  # arms no closed form fits, for IK-Geo's 1-D searches (sc
         [(0, 0, 0), (0.05, 0.1, 0.4), (0.1, 0.3, 0.8), (0.45, 0.25, 0.95), (0.7, 0.2, 0.9), (0.7, 0.2, 0.9)],
         [Z, Y, (S2, 0, S2), X, S3, X],
         "6R, axes 5 and 6 meeting: 1-D search over joint 4 (subproblem 5)", "two_intersecting"),
+    "meet_23_56": (  # axes 2 and 3 meet, and 5 and 6 (a Panda-like arm: its joint 1 locked)
+        [(0, 0, 0), (0.05, 0.1, 0.4), (0.05, 0.1, 0.4), (0.45, 0.25, 0.95), (0.7, 0.2, 0.9), (0.7, 0.2, 0.9)],
+        [Z, Y, (S2, 0, S2), X, S3, X],
+        "6R, axes 2 and 3 meeting and 5 and 6 meeting: 1-D search over joint 1 (subproblems 3 and 2)",
+        "two_intersecting"),
     "parallel_23": (  # axes 2 and 3 parallel, no pair meets
         [(0, 0, 0), (0.05, 0.1, 0.4), (0.5, 0.12, 0.45), (0.8, 0.2, 0.6), (0.9, 0.35, 0.65), (1.0, 0.4, 0.5)],
         [Z, Y, Y, X, S3, (S2, 0, S2)],

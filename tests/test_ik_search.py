@@ -52,7 +52,7 @@ def _has(qs, q, atol=1e-6):
 def test_the_family_is_found_and_named(name, robots):
     _, chain = robots[name]
     f = chain.ik_family()
-    assert f.summary == SEARCH_GEOMETRIES[name][2] + ", up to 16 solutions"
+    assert f.summary.startswith(SEARCH_GEOMETRIES[name][2]) and f.summary.endswith(", up to 16 solutions")
     assert f.solutions == 16 and len(chain.decomposition().branch) == 16
     assert not f.reversed and f.angle_off < 1e-12 and f.distance_off < 1e-12
     r = robots[name + "_reversed"][1].ik_family()
@@ -77,7 +77,8 @@ def test_every_solution_reaches_the_target_and_the_truth_is_among_them(name, rob
         diff = np.abs(wrap_angle(qs[:, None] - qs[None])).max(-1) + np.eye(len(qs))
         assert np.all(diff > 1e-6), i
     assert np.all(np.isfinite(s.q))
-    # a search can miss a zero where the solution curve turns fast (docs/ik.md: 1-1.3% of random poses, nearly all within 0.02 of singular)
+    # a search can miss a zero where the solution curve turns fast (docs/ik.md: about 1% of random poses, most of
+    # them within 0.02 of singular)
     assert found >= len(Q) - 1
     assert s.branch == tuple(f"zero{k + 1}" for k in range(16))
 
@@ -101,7 +102,8 @@ def test_the_numeric_solver_from_many_starts_finds_nothing_more(name, robots):
 @pytest.mark.parametrize("name", NAMES)
 def test_ik_geo_finds_nothing_more(name, robots):
     """IK-Geo's own search (the Rust crate's Python bindings, PyPI ik-geo): its solutions reach the pose only to
-    about 1e-4 (sampled, not refined), so each one that reaches it within 1e-3 must be within 1e-2 rad of ours."""
+    about 1e-4 (sampled, not refined), so each one that reaches it within 1e-3 is taken to the solution it is near
+    by the numeric solver started there, and that must be one of ours."""
     ik_geo = pytest.importorskip("ik_geo", reason="the ik-geo test extra (Linux, Python 3.10-3.12)")
     _, chain = robots[name]
     points, axes, _, ctor = SEARCH_GEOMETRIES[name]
@@ -124,9 +126,13 @@ def test_ik_geo_finds_nothing_more(name, robots):
         err = np.linalg.norm(g[:, :3, 3] - T[i, :3, 3], axis=-1) + np.linalg.norm(g[:, :3, :3] - T[i, :3, :3],
                                                                                      axis=(-1, -2))
         ours = s.q[i][s.valid[i]]
-        for q in qs[err < 1e-3]:
+        near = qs[err < 1e-3]
+        if not len(near):
+            continue
+        r = chain.ik(np.broadcast_to(T[i], (len(near), 4, 4)), near, method="numeric", limits=False)
+        for q0, q in zip(near[r.success], r.q[r.success], strict=True):
             theirs_total += 1
-            assert _has(ours, q, 1e-2), (i, q)
+            assert _has(ours, q, 1e-6), (i, q0, q)
     assert theirs_total >= 10
 
 
@@ -187,10 +193,10 @@ def _xarm6():
 
 def test_a_real_arm_the_xarm6_falls_to_the_search():
     path, chain = _xarm6()
-    # both searches fit (axes 2 and 3 parallel, axes 1 and 2 meeting): both run, their solutions merged
-    assert chain.ik_family().summary == ("6R, axes 2 and 3 parallel: 1-D search over joint 1 (subproblem 6); and "
-                                         "axes 1 and 2 meeting: 1-D search over joint 3 (subproblem 5), up to 16 "
-                                         "solutions")
+    # two searches fit (axes 1 and 2 and axes 4 and 5 meeting; axes 2 and 3 parallel): both run, merged
+    assert chain.ik_family().summary == ("6R, axes 1 and 2 meeting and 4 and 5 meeting: 1-D search over joint 6 "
+                                         "(subproblems 3 and 2); and axes 2 and 3 parallel: 1-D search over joint 1 "
+                                         "(subproblem 6), up to 16 solutions")
     lo, hi = np.maximum(chain.lower, -np.pi), np.minimum(chain.upper, np.pi)
     Q = np.random.default_rng(4).uniform(lo, hi, (12, 6))
     T = chain.fk(Q)
@@ -202,3 +208,23 @@ def test_a_real_arm_the_xarm6_falls_to_the_search():
         if ok.any():
             assert np.allclose(pin_fk(path, chain, s.q[i][ok]), T[i], atol=1e-8), i
     assert found == len(Q)  # docs/ik.md: 1 of 300 random poses missed
+
+
+def test_a_redundant_arm_with_a_joint_locked_the_panda_with_joint_1():
+    """The Panda with joint 1 locked: axes 1 and 2 (its joints 2, 3) meet and so do 4 and 5 (its 5, 6): the search
+    over joint 6 (its 7) with subproblems 3 and 2, merged with the search of subproblem 5."""
+    chain = screwcli.load("panda")
+    lock = {"panda_joint1": 0.3}
+    f = chain.ik_family(lock)
+    assert f.summary.startswith("6R, axes 1 and 2 meeting and 4 and 5 meeting: 1-D search over joint 6 "
+                                "(subproblems 3 and 2); and ") and f.reversed
+    lo, hi = np.maximum(chain.lower, -np.pi), np.minimum(chain.upper, np.pi)
+    Q = np.random.default_rng(8).uniform(lo, hi, (12, 7))
+    Q[:, 0] = 0.3
+    T = chain.fk(Q)
+    s = chain.ik_all(T, lock, unique=True, limits=False)
+    found = sum(_has(s.q[i][s.valid[i]], Q[i]) for i in range(len(Q)))
+    assert found >= len(Q) - 1  # docs/ik.md: 3% of random poses missed
+    g = chain.fk(s.q[s.valid])
+    assert np.allclose(g, np.repeat(T, s.valid.sum(-1), axis=0), atol=1e-8)
+    assert np.all(s.q[..., 0] == 0.3)

@@ -46,7 +46,7 @@ import numpy as np
 
 from ..lie import se3
 from . import analytic as A
-from .subproblems import _angle, _rotate, _unit_pair, wrap_angle
+from .subproblems import _angle, _rotate, _subproblem2, _subproblem3, _unit_pair, wrap_angle
 
 __all__ = ["GRID", "SUB", "Found", "classify", "solve_ideal"]
 
@@ -131,6 +131,21 @@ def _meet_56(lines, make_test, snap_parallel, snap_meet, rev):
                f"up to {K} solutions")
     joints = tuple(sorted({_label(i, rev) for i in (4, 5)}))
     return Found("search-meet", "two meeting axes (1-D search)", summary, joints, rev, t,
+                 type(lines)(w, r, lines.home), LABELS, K)
+
+
+def _meet_meet(lines, make_test, snap_parallel, snap_meet, rev):
+    t = make_test(lines, rev)
+    if not (t.meet(4, 5) and t.meet(1, 2)):
+        return None
+    w, r = lines.w.copy(), lines.r.copy()
+    snap_meet(w, r, (4, 5))
+    snap_meet(w, r, (1, 2))
+    first, second = sorted((_pair(1, 2, rev), _pair(4, 5, rev)))
+    summary = (f"6R, axes {first} meeting and {second} meeting: 1-D search over joint "
+               f"{_label(0, rev)} (subproblems 3 and 2), up to {K} solutions")
+    joints = tuple(sorted({_label(i, rev) for i in (1, 2, 4, 5)}))
+    return Found("search-meet-meet", "two pairs of meeting axes (1-D search)", summary, joints, rev, t,
                  type(lines)(w, r, lines.home), LABELS, K)
 
 
@@ -263,7 +278,7 @@ def _context(d, T) -> _Context:
     w, r, g0 = d.ideal.w, d.ideal.r, d.ideal.home
     G = T @ se3.inverse(g0, check=False)
     Rd, t = G[:, :3, :3], G[:, :3, 3]
-    if d.kind == "search-meet":
+    if d.kind == "search-meet":  # joint 4: from -pi
         start = np.full(len(T), -np.pi)
     else:  # from the direction of the target point (where the tool point goes) about axis 1
         y = t + np.einsum("nij,j->ni", Rd, g0[:3, 3])
@@ -276,7 +291,8 @@ def _context(d, T) -> _Context:
 def _evaluate(ctx: _Context, idx, q):
     """``(theta (M, 4, 6), e (M, 4), ok (M, 4))`` at the searched angles ``q (M,)`` of targets ``idx (M,)``: the
     four branches' joint values, residuals and whether the subproblem has that root."""
-    out = [(_meet if ctx.kind == "search-meet" else _parallel)(ctx, idx[s:s + CHUNK], q[s:s + CHUNK])
+    f = {"search-meet": _meet, "search-meet-meet": _two_meet, "search-parallel": _parallel}[ctx.kind]
+    out = [f(ctx, idx[s:s + CHUNK], q[s:s + CHUNK])
            for s in range(0, len(q), CHUNK)]
     if not out:
         return np.zeros((0, 4, 6)), np.zeros((0, 4)), np.zeros((0, 4), dtype=bool), np.zeros((0, 4))
@@ -324,6 +340,37 @@ def _meet(ctx: _Context, idx, q4):
     Mv = undo(np.broadcast_to((Rd @ v)[:, None], q1.shape + (3,)))
     q6 = _angle(w[5], np.broadcast_to(v, Mv.shape), _rotate(w[4], -q5, Mv))
     return np.stack([q1, q2, q3, qq4, q5, q6], -1), e, ok, gap
+
+
+def _two_meet(ctx: _Context, idx, q1):
+    w, r = ctx.w, ctx.r
+    Rd, t = ctx.Rd[idx], ctx.t[idx]
+    c, o = r[4], r[1]  # where axes 5 and 6 meet, where axes 2 and 3 meet
+    y = t + Rd @ c
+    z = r[0] + _rotate(w[0], -q1, y - r[0])  # exp(-xi1 q1) y = exp(xi2 q2) exp(xi3 q3) exp(xi4 q4) c
+    # |exp(xi4 q4) c - o| = |z - o| (subproblem 3), then subproblem 2 about axes 2 and 3 through o
+    s3 = _subproblem3(w[3], np.broadcast_to(c - r[3], z.shape), np.broadcast_to(o - r[3], z.shape),
+                      np.linalg.norm(z - o, axis=-1), 1e-9)
+    q4 = s3.theta  # (M, 2)
+    p4 = r[3] + _rotate(w[3], q4, c - r[3])  # (M, 2, 3)
+    s2 = _subproblem2(w[1], w[2], p4 - o, np.broadcast_to((z - o)[:, None], p4.shape), 1e-9)
+    q2, q3 = s2.theta1.reshape(-1, 4), s2.theta2.reshape(-1, 4)  # (M, 4): q4's sign, then subproblem 2's
+    qq4 = np.repeat(q4, 2, -1)
+    ok = np.repeat(s3.valid, 2, -1) & s2.valid.reshape(-1, 4)
+    qq1 = np.broadcast_to(q1[:, None], q2.shape)
+
+    def undo(x):  # R4^T R3^T R2^T R1^T x
+        for k, a in enumerate((qq1, q2, q3, qq4)):
+            x = _rotate(w[k], -a, x)
+        return x
+
+    Mw6 = undo(np.broadcast_to((Rd @ w[5])[:, None], q2.shape + (3,)))
+    e = Mw6 @ w[4] - np.dot(w[4], w[5])
+    q5 = _angle(w[4], np.broadcast_to(w[5], Mw6.shape), Mw6)
+    v = _perp(w[5])
+    Mv = undo(np.broadcast_to((Rd @ v)[:, None], q2.shape + (3,)))
+    q6 = _angle(w[5], np.broadcast_to(v, Mv.shape), _rotate(w[4], -q5, Mv))
+    return np.stack([qq1, q2, q3, qq4, q5, q6], -1), e, ok, np.zeros(ok.shape)
 
 
 def _parallel(ctx: _Context, idx, q1):
@@ -597,6 +644,6 @@ def _merge(a, b):
     return out
 
 
-ORDER[:] = [_parallel_23, _meet_56]
-A._SOLVERS.update({"search-meet": _solver, "search-parallel": _solver})
+ORDER[:] = [_meet_meet, _parallel_23, _meet_56]
+A._SOLVERS.update({"search-meet": _solver, "search-meet-meet": _solver, "search-parallel": _solver})
 A.SEARCHES[:] = [classify]
