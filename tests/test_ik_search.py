@@ -228,3 +228,35 @@ def test_a_redundant_arm_with_a_joint_locked_the_panda_with_joint_1():
     g = chain.fk(s.q[s.valid])
     assert np.allclose(g, np.repeat(T, s.valid.sum(-1), axis=0), atol=1e-8)
     assert np.all(s.q[..., 0] == 0.3)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_labels_along_a_straight_path(name, robots):
+    """Along 100 poses (6 cm, the orientation kept), while no zero appears or vanishes (the count of solutions
+    stays), solution k of one pose is the continuation of solution k of the last (it moves a little): the label
+    is the zero's rank in the order of the searched angle. Where two zeros swap that order (meet_23_56's path
+    passes two solutions 5e-4 rad apart in joint 1) their labels swap: at most one step in 50."""
+    _, chain = robots[name]
+    q0 = np.array([0.4, 0.5, -0.6, 0.9, 0.7, -0.3])
+    T = np.broadcast_to(chain.fk(q0), (100, 4, 4)).copy()
+    T[:, :3, 3] += np.linspace(0.0, 1.0, 100)[:, None] * np.array([0.03, -0.04, 0.03])
+    s = chain.ik_all(T, unique=True, limits=False)
+    count = s.valid.sum(-1)
+    steady = (count[1:] == count[:-1]) & (count[1:] > 0)
+    assert steady.sum() >= 80
+    both = s.valid[1:] & s.valid[:-1] & steady[:, None]
+    jump = np.max(np.abs(wrap_angle(s.q[1:] - s.q[:-1])), axis=-1)
+    assert np.sum(np.any(both & (jump >= 0.1), -1)) <= steady.sum() // 50
+
+
+def test_a_turn_of_the_target_about_axis_1_keeps_the_labels_of_the_search_over_joint_1(robots):
+    _, chain = robots["parallel_23"]
+    q = _configs(chain, 6, 31)
+    T = chain.fk(q)
+    q2 = q.copy()
+    q2[:, 0] += 0.7  # the same arm, turned about axis 1 (through the base origin, along z)
+    T2 = chain.fk(q2)
+    a, b = chain.ik_all(T, unique=True, limits=False), chain.ik_all(T2, unique=True, limits=False)
+    assert np.array_equal(a.valid, b.valid)
+    d = wrap_angle(b.q - a.q)
+    assert np.allclose(d[a.valid][:, 0], 0.7, atol=1e-8) and np.allclose(d[a.valid][:, 1:], 0.0, atol=1e-8)

@@ -12,13 +12,20 @@ residual ``e(q)`` of the fixed angle ``q``. Its zeros, over every branch of the 
   is subproblem 5 (up to 4 roots); the rotation left, ``M = (R_1 .. R_4)^T R_d R_0^T = R_5 R_6``, must keep
   axis 5's angle with axis 6: ``e = w_5 . M w_6 - w_5 . w_6``. At a zero ``theta_5`` and ``theta_6`` are
   subproblem 1. Axes 1 and 2 of the reading must be neither parallel nor meeting (subproblem 5's condition).
+- **axes 2 and 3 meeting, and 5 and 6** (reversed the same; a Panda or an xArm7 with joint 1 locked, the xArm6):
+  for a fixed ``theta_1`` the point ``c`` where 5 and 6 meet is placed by joints 2-4, and since 2 and 3 meet in
+  ``o``, ``|exp(xi_4 theta_4) c - o| = |exp(-xi_1 theta_1) y - o|`` is subproblem 3 for ``theta_4`` and
+  ``(theta_2, theta_3)`` subproblem 2 (4 branches, no quartic); the residual is the first family's.
 - **axes 2 and 3 parallel** (IK-Geo's ``two_parallel``; reversed: axes 4 and 5, the search over joint 6): for a
   fixed ``theta_1``, joints 2 and 3 keep heights along their direction ``h``, which gives two equations in
   ``(theta_4, theta_6)`` (the height of a point of axis 5 and of axis 5's direction): subproblem 6 (up to 4
   roots); ``theta_2 + theta_3`` and ``theta_5`` are then subproblem 1, and the point of axis 3 must lie at its
   distance from axis 2: ``e = |P s| - |P (r_3 - r_2)|`` (``P`` the projection normal to ``h``).
 
-Up to 16 solutions (4 branches, several zeros each). How every zero is found (:func:`_search`): ``e`` is
+They are tried in the order: two pairs meeting, two parallel, two meeting, each in the first reading that fits;
+where two of them fit, both searches run and their solutions are merged (a zero one search misses in a window
+narrower than its grid the other one often has in a wide one). Up to 16 solutions (4 branches, several zeros
+each). How every zero is found (:func:`_search`): ``e`` is
 sampled on a grid of ``GRID`` values over a turn for every target and every branch at once (numpy, batched);
 the four roots of the subproblem are followed from sample to sample (the assignment of the next sample's roots
 to the tracks that moves the joint angles least); a sign change of a track between two samples is a zero,
@@ -58,6 +65,7 @@ K = 16  # slots: a 6R has at most 16 solutions
 CHUNK = 8192  # subproblems evaluated at once (memory bounded)
 FAST = 0.25  # radians a joint moves between two samples on a track, beyond which the cell is sampled again
 BUBBLE = 0.0  # a minimum of the roots' distance from the unit circle at most this is sampled again
+SAME = 1e-6  # radians on every joint within which two candidates are one solution
 SEED = 1e-6  # a minimum of |e| at the deepest level at most this seeds the polish
 PENALTY = 4.0  # the cost of continuing a track with a root that is (not) valid where the last was not (was)
 _PERMS = np.array(list(itertools.permutations(range(4))))  # (24, 4)
@@ -604,7 +612,7 @@ def solve_ideal(d, T) -> np.ndarray:
     L = int(counts.max())
     pad = np.full((N, L, 6), np.nan)
     pad[cs, slot] = ths
-    same = np.all(np.abs(wrap_angle(pad[:, :, None] - pad[:, None, :])) <= 1e-7, -1)  # (N, L, L)
+    same = np.all(np.abs(wrap_angle(pad[:, :, None] - pad[:, None, :])) <= SAME, -1)  # (N, L, L)
     dup = np.any(same & np.tri(L, k=-1, dtype=bool), -1)
     keep = ~dup & ~np.isnan(pad[..., 0])
     rank = np.cumsum(keep, -1) - 1
@@ -625,17 +633,49 @@ def _solver(d, T):
     reading, turned into this one's), merged: this search's zeros first, in their order, then the other's that
     this one missed."""
     out = solve_ideal(d, T)
-    for kind, lines, rev in getattr(d.ideal, "alternate", ()):
+    alternates = getattr(d.ideal, "alternate", ())
+    for kind, lines, rev in alternates:
         flip = rev != d.family.reversed
         other = solve_ideal(SimpleNamespace(kind=kind, ideal=lines), se3.inverse(T, check=False) if flip else T)
         out = _merge(out, other[..., ::-1] if flip else other)
-    return out
+    if alternates:  # every zero ranked by this search's angle, whichever search found it
+        js = SEARCHED[d.kind]
+        key = np.remainder(out[..., js] - _context(d, T).start[:, None], 2 * np.pi)
+        order = np.argsort(np.where(np.isnan(key), np.inf, key), -1)
+        out = np.take_along_axis(out, order[..., None], 1)
+    # every candidate polished on the true chain here (as analytic.solve would: its own check then finds nothing
+    # to do), and one that does not reach its target (a seed near no solution) gives up its slot: the labels
+    # count solutions only, and a zero two searches (or two cells) found is one
+    N = len(T)
+    live = np.flatnonzero(~np.isnan(out[..., 0]).reshape(-1))
+    q = out.reshape(-1, 6)[live]
+    target = T[live // K]
+    if d.family.reversed:
+        q, target = q[:, ::-1], se3.inverse(target, check=False)
+    _, perr, rerr = A.body_error(d.true.fk(q), target)
+    off = max(d.family.angle_off, d.family.distance_off / d.size)
+    reach = max(1e-3, 1e3 * off)
+    tol_p, tol_r = A.TOL * d.size, A.TOL
+    miss = np.flatnonzero(((perr > tol_p) | (rerr > tol_r)) & (perr <= reach * d.size) & (rerr <= reach))
+    if miss.size:
+        qm, perr[miss], rerr[miss], _ = A._polish(d.true, q[miss], target[miss], tol_p, tol_r)
+        q[miss] = wrap_angle(qm)
+    ok = (perr <= tol_p) & (rerr <= tol_r)
+    if d.family.reversed:
+        q = q[:, ::-1]
+    flat = np.full((N * K, 6), np.nan)
+    flat[live[ok]] = q[ok]
+    return _merge(flat.reshape(N, K, 6), np.full((N, 0, 6), np.nan))
+
+
+SEARCHED = {"search-meet": 3, "search-meet-meet": 0, "search-parallel": 0}  # the searched joint, 0-based
 
 
 def _merge(a, b):
-    """The solutions of ``a`` then those of ``b`` not in ``a`` (within 1e-7 rad), ``K`` slots: ``(N, K, 6)``."""
+    """The solutions of ``a`` then those of ``b`` not in ``a`` (within ``SAME`` rad), ``K`` slots:
+    ``(N, K, 6)``."""
     both = np.concatenate([a, b], 1)
-    same = np.all(np.abs(wrap_angle(both[:, :, None] - both[:, None, :])) <= 1e-7, -1)
+    same = np.all(np.abs(wrap_angle(both[:, :, None] - both[:, None, :])) <= SAME, -1)
     keep = ~np.any(same & np.tri(both.shape[1], k=-1, dtype=bool), -1) & ~np.isnan(both[..., 0])
     rank = np.cumsum(keep, -1) - 1
     out = np.full(a.shape, np.nan)
