@@ -137,7 +137,7 @@ def test_ik_geo_finds_nothing_more(name, robots):
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_a_chain_perturbed_by_1e_4_keeps_the_branch(name, tmp_path):
+def test_a_chain_perturbed_by_1e_4_keeps_the_branches(name, robots, tmp_path):
     points, axes, summary, _ = SEARCH_GEOMETRIES[name]
     rng = np.random.default_rng(17)
     P = np.asarray(points, dtype=float) + rng.uniform(-1e-4, 1e-4, (6, 3))
@@ -157,6 +157,9 @@ def test_a_chain_perturbed_by_1e_4_keeps_the_branch(name, tmp_path):
         found += _has(s.q[i][ok], Q[i], 1e-6)
         assert np.allclose(pin_fk(path, chain, s.q[i][ok]), T[i], atol=1e-8), i
     assert found >= len(Q) - 1
+    # every branch: as many solutions as the ideal arm has for the same targets (1e-4 moves each a little)
+    ideal = robots[name][1].ik_all(T, unique=True, limits=False)
+    assert np.sum(s.valid.sum(-1) != ideal.valid.sum(-1)) <= 1
 
 
 def test_auto_answers_one_target_numerically_and_analytic_by_the_search(robots):
