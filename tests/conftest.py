@@ -2,8 +2,16 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
+
+# One BLAS thread in the test process (and the processes it starts), set before numpy or scipy is imported: the
+# oracles' scipy.linalg.expm on stacks of 4x4 matrices otherwise wakes OpenBLAS's thread pool for every small
+# product, and on a loaded 2-core machine the spinning threads made it 10-100x slower (7.3 s instead of 0.05 s for
+# 640 matrices at load 7; tests/test_ik_families6r.py took 75 s instead of 2). Results do not depend on it. A
+# value the caller set is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 def erd_dir() -> Path:

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 import re
 import sys
 from pathlib import Path
@@ -22,6 +23,7 @@ BEGIN, END = "<!-- layout: drawn by tests/test_docs.py -->", "<!-- /layout -->"
 PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
 
 
+@functools.cache  # two tests read every module's
 def _summary(path: Path) -> str:
     """The docstring's first sentence, without reST markup (a period after "sec", "ch", "eq" or "e.g" goes on)."""
     doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""

@@ -174,10 +174,12 @@ def test_csv_names_cannot_start_a_formula(tmp_path):
 
 
 # ---------------------------------------------------------------------------------------------- scan
-def test_scan_singular_lines_paste_as_one_command(tmp_path):
+def test_scan_singular_lines_paste_as_one_command(tmp_path, monkeypatch):
     """The reproducing commands of scan quote the robot, base and tip for a POSIX shell: sh parses each line
     back into exactly the words screw would need, with nothing run (no PWNED file appears)."""
     from screwcli.cli.results import Invocation
+
+    monkeypatch.chdir(tmp_path)  # where the shell runs, so where a PWNED file would appear
 
     for name in NAMES:
         if "\x00" in name or any("\ud800" <= c <= "\udfff" for c in name):
@@ -198,11 +200,14 @@ def _sh_words(line: str) -> list[str]:
     return r.stdout.decode("utf-8", "surrogateescape").split("\0")[:-1]
 
 
-def test_scan_prints_quoted_commands(tmp_path):
+def test_scan_prints_quoted_commands(tmp_path, monkeypatch):
     """The commands as ``scan`` prints them at 80 columns, folded with line continuations, paste into bash as
     the words screw needs, a tip with a line break and quotes in its name included."""
     names = [n for n in xml_names() if "\n" in n or "'" in n][:3]
-    path = tmp_path / "h.urdf"
+    # The file by a short relative name, where the shell runs: a word longer than 80 columns cannot be folded,
+    # and pytest's temporary directory (longer under pytest-xdist: .../popen-gw0/...) is not what is tested.
+    monkeypatch.chdir(tmp_path)
+    path = Path("h.urdf")
     path.write_bytes(urdf(names, robot="r"))
     chain = screwcli.load(str(path))
     assert "\n" in chain.tip or "'" in chain.tip

@@ -28,9 +28,11 @@ LAYERS = {
 
 
 @functools.cache
-def _tree(path: Path) -> ast.Module:
-    """``path`` parsed, once for all the tests that read it."""
-    return ast.parse(path.read_text())
+def _nodes(path: Path) -> tuple[ast.AST, ...]:
+    """The import statements and string constants of ``path`` (what the tests below read), anywhere in it: the
+    file parsed and walked once for all the tests that read it (a walk of every node is most of their time)."""
+    return tuple(node for node in ast.walk(ast.parse(path.read_text()))
+                 if isinstance(node, (ast.Import, ast.ImportFrom, ast.Constant)))
 
 
 def _layer(module: str) -> int:
@@ -42,7 +44,7 @@ def _imports(path: Path) -> set[str]:
     rel = path.relative_to(PACKAGE).with_suffix("")
     here = list(rel.parts[:-1])
     found = set()
-    for node in ast.walk(_tree(path)):
+    for node in _nodes(path):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = here[: len(here) - (node.level - 1)] if node.level > 1 else here
@@ -107,7 +109,7 @@ def _graph() -> dict[str, set[str]]:
     for name, path in MODULES.items():
         package = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
         found = set()
-        for node in ast.walk(_tree(path)):
+        for node in _nodes(path):
             if isinstance(node, ast.ImportFrom):
                 target = node.module or ""
                 if node.level:
@@ -181,7 +183,7 @@ def test_no_module_name_twice():
 def _heavy_imports(path: Path) -> set[str]:
     """yourdfpy or trimesh, imported by ``path``: an import statement, importlib, or a deferred(...) name."""
     found = set()
-    for node in ast.walk(_tree(path)):
+    for node in _nodes(path):
         names = []
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
@@ -204,7 +206,7 @@ def test_no_test_module_imports_another():
     tests = Path(__file__).resolve().parent
     offenders = {}
     for path in sorted(tests.rglob("*.py")):
-        for node in ast.walk(_tree(path)):
+        for node in _nodes(path):
             names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
                      [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level else [])
             bad = [n for n in names if n.split(".")[-1].startswith("test_")]

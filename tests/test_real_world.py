@@ -30,7 +30,8 @@ def _pybullet_files() -> list[Path]:
     root = Path(pybullet_data.getDataPath())
     files = sorted(root.rglob("*.urdf"))
     generated = [p for p in files if "random_urdfs" in p.parts]
-    return [p for p in files if p not in set(generated)] + random.Random(9).sample(generated, min(20, len(generated)))
+    made = set(generated)  # once, not once per file (1,100 files: 1.4 s of collection)
+    return [p for p in files if p not in made] + random.Random(9).sample(generated, min(20, len(generated)))
 
 
 def _package_files() -> list[Path]:
