@@ -269,6 +269,46 @@ class Engine:
             links=None if P is None else P.reshape(batch + P.shape[1:]),
         )
 
+    def pose_hybrid(self, t, J) -> tuple[np.ndarray, np.ndarray]:
+        """The tool pose and the hybrid Jacobian in one sweep, batch-last, for the numeric IK's inner loop.
+
+        ``t`` ``(m, C)`` joint values (contiguous, not checked, one chunk, no threads); fills ``J`` ``(r, m, C)``
+        with the hybrid Jacobian (``r = 6``) or its linear rows (``r = 3``) and returns ``(R^T (3, 3, C), p (3,
+        C))``. The joints' frames are kept, one after another, in one array, so that the current axes and points
+        are its columns 2 and 3 without copies; the linear rows are ``(q_i' - p) x omega_i'``, the velocity of
+        the tool origin (``omega_i'`` for a prismatic joint, whose angular rows are 0).
+        """
+        m, C = t.shape
+        H = np.empty((m + 1, 4, 3, C))
+        H[0] = self._start[:, :, None]
+        if m:
+            cos = np.cos(t)
+            ss = np.empty((2, m, C))  # (sin, -sin): F Rz(theta) is c (x, y) + (s y, -s x)
+            np.sin(t, out=ss[0])
+            np.negative(ss[0], out=ss[1])
+        for i in range(m):
+            F = H[i]
+            if self.revolute[i]:
+                tmp = F[1::-1] * ss[:, i, None]
+                F[:2] *= cos[i]
+                F[:2] += tmp
+            else:
+                F[3] += t[i] * F[2]
+            np.matmul(self._steps_t[i], F.reshape(4, 3 * C), out=H[i + 1].reshape(4, 3 * C))
+        A = H[:m, 2]  # (m, 3, C): the current axes
+        if J.shape[0] == 6:
+            J[3:] = A.transpose(1, 0, 2)
+        D = H[:m, 3] - H[m, 3]  # q_i' - p
+        np.subtract(D[:, 1] * A[:, 2], D[:, 2] * A[:, 1], out=J[0])
+        np.subtract(D[:, 2] * A[:, 0], D[:, 0] * A[:, 2], out=J[1])
+        np.subtract(D[:, 0] * A[:, 1], D[:, 1] * A[:, 0], out=J[2])
+        pri = self._pri_index
+        if pri.size:
+            J[:3, pri] = A[pri].transpose(1, 0, 2)
+            if J.shape[0] == 6:
+                J[3:, pri] = 0.0
+        return H[m, :3], H[m, 3]
+
     # ------------------------------------------------------------------ conveniences over evaluate
     def fk(self, theta) -> np.ndarray:
         """``g_st(theta)``, ``(..., m) -> (..., 4, 4)`` (MLS eq. 3.3)."""

@@ -28,6 +28,7 @@ with ``position_only``); ``q`` ``(..., n)`` in radians and metres.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -122,30 +123,37 @@ class _Problem:
         L = size(chain)
         self.start_lo = np.where(np.isfinite(self.lo), self.lo, np.where(revolute, -np.pi, -L))
         self.start_hi = np.where(np.isfinite(self.hi), self.hi, np.where(revolute, np.pi, L))
+        self.lo_col, self.hi_col = self.lo[:, None], self.hi[:, None]  # for batch-last q (n, N)
+        self.turn_rows, self.wrap_rows = np.flatnonzero(self.turnable), np.flatnonzero(self.wrap)
+        self.lo_turn, self.hi_turn = self.lo_col[self.turn_rows], self.hi_col[self.turn_rows]
+        self.layout = _Layout(chain.n, self.width, position_only)
 
-    def project(self, q):
-        """``(q within the limits, which joints were clipped)`` for ``q`` ``(N, n)``.
+    def project_last(self, q):
+        """``(q within the limits, which joints were clipped)`` for ``q`` ``(n, N)`` (batch-last; changed in place).
 
         A revolute joint past a limit first tries the same angle a whole turn back (the same pose, so the step
         is as good), which lets a joint whose range spans about a turn come round the other way; only where that
         is outside the range too is it clipped. Wrapped joints go to ``(-pi, pi]``.
         """
-        q = np.array(q, dtype=np.float64)
-        turn = 2.0 * np.pi
-        over, under = q > self.hi, q < self.lo
-        if self.turnable.any():
-            t = self.turnable
-            hi, lo = self.hi[t], self.lo[t]
-            x = q[:, t]
+        over, under = q > self.hi_col, q < self.lo_col
+        out = over | under
+        if self.wrap_rows.size:
+            q[self.wrap_rows] = wrap_angle(q[self.wrap_rows])
+        if not np.count_nonzero(out):
+            return q, out
+        t = self.turn_rows
+        if t.size:
+            turn = 2.0 * np.pi
+            hi, lo = self.hi_turn, self.lo_turn
+            x = q.take(t, axis=0)
             down = x - turn * np.ceil((x - hi) / turn)
             up = x + turn * np.ceil((lo - x) / turn)
-            x = np.where(over[:, t] & (down >= lo), down, np.where(under[:, t] & (up <= hi), up, x))
-            q[:, t] = x
-        clipped = (q > self.hi) | (q < self.lo)
-        q = np.clip(q, self.lo, self.hi)
-        if np.any(self.wrap):
-            q[:, self.wrap] = wrap_angle(q[:, self.wrap])
-        return q, clipped
+            q[t] = np.where(over.take(t, axis=0) & (down >= lo), down,
+                            np.where(under.take(t, axis=0) & (up <= hi), up, x))
+            out = (q > self.hi_col) | (q < self.lo_col)
+        np.maximum(q, self.lo_col, out=q)
+        np.minimum(q, self.hi_col, out=q)
+        return q, out
 
     def centre(self) -> np.ndarray:
         """The first start: the middle of each joint's range (0 for a joint without limits)."""
@@ -157,37 +165,28 @@ class _Problem:
         the centre of the ranges that grows from a quarter of each range (k = 1) to all of it (k >= 11). Near
         the centre a start succeeds more often (on the Panda 82% against 50%), far from it it reaches the
         targets near the limits."""
-        rng = np.random.default_rng([seed, k])
         frac = min(1.0, 0.25 + 0.075 * (k - 1))
         mid = 0.5 * (self.start_lo + self.start_hi)
-        return mid + frac * (rng.uniform(self.start_lo, self.start_hi) - mid)
-
-    def evaluate(self, q, target):
-        """``(error twist e (r, N), J (r, n, N), position error (N,), rotation error (N,))`` at ``q`` ``(N, n)``
-        for ``target`` ``(4, 4, N)`` (or ``(3, N)`` with ``position_only``): batch-last, as the engine computes.
-
-        Full pose: ``e = V_b = log(g^-1 g_d)^vee`` and the body Jacobian (MLS eq. 3.55). Position only: the
-        base-frame position error ``p_d - p`` and the linear rows of the hybrid Jacobian.
-        """
-        frame = "hybrid" if self.position_only else "body"
-        chain = self.chain
-        if chain._derived.one_to_one:  # q is finite and within bounds (it is projected): straight to the engine
-            g, J = chain.engine.evaluate(q, frame)[:2]
-        else:
-            g, J = chain.fk_jacobian(q, frame)
-        # the engine fills (4, 4, N) and (6, n, N) and returns batch-first views of them: these are those arrays
-        g, J = np.ascontiguousarray(np.moveaxis(g, 0, -1)), np.ascontiguousarray(np.moveaxis(J, 0, -1))
-        if self.position_only:
-            e = target - g[:3, 3]
-            return e, J[:3], np.sqrt(_sum("in,in->n", *_pad(e, e))[: len(q)]), np.full(len(q), np.nan)
-        e, perr, rerr = body_error(g, target)
-        return e, J, perr, rerr
+        # rng.uniform(lo, hi) is lo + (hi - lo) * rng.random(): the unit draws are kept (seeding a generator
+        # costs ~0.1 ms, a tenth of a small batch's time for its 50 starts)
+        n = len(mid)
+        u = _unit_draws(int(seed), int(k), n) if k < BLOCK else np.random.default_rng([seed, k]).random(n)
+        return mid + frac * ((self.start_lo + (self.start_hi - self.start_lo) * u) - mid)
 
     def done(self, perr, rerr):
         ok = perr <= self.tol_p
         if not self.position_only:
             ok &= rerr <= self.tol_r
         return ok
+
+
+@functools.lru_cache(maxsize=4 * BLOCK)
+def _unit_draws(seed: int, k: int, n: int) -> np.ndarray:
+    """``default_rng([seed, k]).random(n)``, read-only, kept for the first ``BLOCK`` starts (the same for every
+    call; those of many restarts are drawn each time, so the memory does not grow with them)."""
+    u = np.random.default_rng([seed, k]).random(n)
+    u.flags.writeable = False
+    return u
 
 
 def _sum(spec: str, *operands) -> np.ndarray:
@@ -317,102 +316,276 @@ def _cholesky_solve(A, b):
     return x
 
 
+class _Layout:
+    """Where each quantity of a (target, start) pair under descent sits in the packed batch-last array of the pool
+    (one column per pair, so that taking, joining and updating pairs is one numpy call each): the iterate ``q``
+    (n rows), the error twist ``e`` (r), the Jacobian ``J`` (r n, row-major ``(r, n)``), ``cost = |e|^2``, the
+    position and rotation errors (the rows an evaluation writes), then the damping ``lam``, the cost ``mark`` at
+    the last window, the iterations ``it`` spent, and the target (``R_d`` row-major and ``p_d``, or ``p_d``)."""
+
+    def __init__(self, n: int, r: int, position_only: bool):
+        self.q = slice(0, n)
+        self.e = slice(n, n + r)
+        self.J = slice(n + r, n + r + r * n)
+        c = n + r + r * n
+        self.cost, self.perr, self.rerr = c, c + 1, c + 2
+        self.evaluated = c + 3  # rows an evaluation writes
+        self.lam, self.mark, self.it = c + 3, c + 4, c + 5
+        self.target = slice(c + 6, c + 6 + (3 if position_only else 12))
+        self.size = self.target.stop
+
+
 class _Rows:
-    """The (target, start) pairs under descent, one row each, in compact arrays: ``t`` the target, ``k`` the
-    start, ``T`` the target's pose (or position), ``q`` the iterate, ``e``, ``J`` and ``cost`` the error twist,
-    the Jacobian and ``|e|^2`` there, ``lam`` the damping, ``mark`` the cost at the last window, ``it`` the
-    iterations spent, ``perr`` and ``rerr`` the position and rotation errors. ``T``, ``e`` and ``J`` are
-    batch-last (``(4, 4, R)``, ``(r, R)``, ``(r, n, R)``), the others batch-first."""
+    """The (target, start) pairs under descent: ``t`` the target and ``k`` the start of each, and ``X`` their
+    packed state (:class:`_Layout`), one column each."""
 
-    FIELDS = ("t", "k", "T", "q", "e", "J", "cost", "lam", "mark", "it", "perr", "rerr")
-    LAST = frozenset(("T", "e", "J"))
-    __slots__ = FIELDS
-    t: np.ndarray
-    k: np.ndarray
-    T: np.ndarray
-    q: np.ndarray
-    e: np.ndarray
-    J: np.ndarray
-    cost: np.ndarray
-    lam: np.ndarray
-    mark: np.ndarray
-    it: np.ndarray
-    perr: np.ndarray
-    rerr: np.ndarray
+    __slots__ = ("t", "k", "X", "L")
 
-    def __init__(self, *values):
-        for name, value in zip(self.FIELDS, values, strict=True):
-            setattr(self, name, value)
+    def __init__(self, t, k, X, L: _Layout):
+        self.t, self.k, self.X, self.L = t, k, X, L
 
     @classmethod
     def empty(cls, prob: _Problem) -> _Rows:
-        n, r = prob.chain.n, prob.width
-        f, i = np.empty(0), np.empty(0, dtype=np.int64)
-        T = np.empty((3, 0) if prob.position_only else (4, 4, 0))
-        return cls(i, i, T, np.empty((0, n)), np.empty((r, 0)), np.empty((r, n, 0)), f, f, f, i, f, f)
+        i = np.empty(0, dtype=np.int64)
+        return cls(i, i, np.empty((prob.layout.size, 0)), prob.layout)
 
     def __len__(self) -> int:
         return len(self.t)
 
-    def take(self, index) -> _Rows:
-        return _Rows(*(getattr(self, name)[..., index] if name in self.LAST else getattr(self, name)[index]
-                       for name in self.FIELDS))
+    @property
+    def q(self):  # (R, n)
+        return self.X[self.L.q].T
 
-    def join(self, other: _Rows) -> _Rows:
-        if not len(self):
-            return other
-        return _Rows(*(np.concatenate([getattr(self, name), getattr(other, name)], axis=-1 if name in self.LAST else 0)
-                       for name in self.FIELDS))
+    @property
+    def perr(self):
+        return self.X[self.L.perr]
+
+    @property
+    def rerr(self):
+        return self.X[self.L.rerr]
+
+    @property
+    def it(self):
+        return self.X[self.L.it].astype(np.int64)
+
+    def take(self, index) -> _Rows:
+        """The rows at ``index`` (a mask or indices), ``X`` C-contiguous (``X[:, index]`` is not, and the
+        sums of products (einsum) of the kernels below would then sum in another order)."""
+        if index.dtype == bool:
+            return _Rows(self.t.compress(index), self.k.compress(index), self.X.compress(index, axis=1), self.L)
+        return _Rows(self.t.take(index), self.k.take(index), self.X.take(index, axis=1), self.L)
+
+
+def _pad_columns(*arrays):
+    """Batch-last ``arrays`` of one column as two (the same twice): numpy's einsum sums in another order
+    for a batch of one, so every kernel below computes a batch of one as two, and any column the same whatever
+    its batch."""
+    return tuple(np.concatenate([x, x], axis=-1) for x in arrays)
+
+
+def _evaluate(prob: _Problem, Y, target) -> None:
+    """Fill the rows of ``Y`` ``(evaluated, C)`` that an evaluation writes (:class:`_Layout`) at its ``q`` rows,
+    for ``target`` ``(12 or 3, C)``: the error twist and the Jacobian, ``|e|^2`` and the errors.
+
+    Full pose: the body twist error ``V_b = log(g^-1 g_d)^vee`` and the body Jacobian (MLS eq. 3.55), both
+    turned into the base axes, ``(R v_b, R omega_b)`` and ``blockdiag(R, R) J^b``: the hybrid Jacobian and the
+    error :func:`hybrid_error`. ``blockdiag(R, R)`` is orthogonal, so the damped step of :func:`_dls` (and the
+    damping's scale, a trace) is that of the body frame; the sweep gives the hybrid frame for less.
+    Position only: the base-frame position error ``p_d - p`` and the linear rows of the hybrid Jacobian.
+    """
+    C = Y.shape[1]
+    if C == 1:
+        Y2, T2 = _pad_columns(Y, target)
+        _evaluate(prob, Y2, T2)
+        Y[:] = Y2[:, :1]
+        return
+    L = prob.layout
+    n, r = prob.chain.n, prob.width
+    J = Y[L.J].reshape(r, n, C)
+    if prob.chain._derived.one_to_one:  # q is finite and within bounds (it is projected): straight to the engine
+        Rt, p = prob.chain.engine.pose_hybrid(np.ascontiguousarray(Y[L.q]), J)
+    else:
+        g, Jh = prob.chain.fk_jacobian(Y[L.q].T, "hybrid")
+        J[:] = np.moveaxis(Jh, 0, -1)[:r]
+        Rt, p = np.ascontiguousarray(np.moveaxis(g[:, :3, :3], 0, -1).transpose(1, 0, 2)), g[:, :3, 3].T
+    e = Y[L.e]
+    if prob.position_only:
+        np.subtract(target, p, out=e)
+        Y[L.cost] = _dot3(e, e)
+        np.sqrt(Y[L.cost], out=Y[L.perr])
+        Y[L.rerr] = np.nan
+        return
+    Y[L.perr], Y[L.rerr] = hybrid_error(target[:9].reshape(3, 3, C), target[9:], Rt, p, e)
+    Y[L.cost] = np.einsum("in,in->n", e, e)
+
+
+def hybrid_error(Rd, pd, Rt, p, e):
+    """The body twist error ``V_b = log(g^-1 g_d)^vee`` in the base axes, ``(R v_b, R omega_b)``, into ``e``
+    ``(6, N)``, and ``(|p_d - p|, the rotation angle)`` ``(N,)``, for ``g = (R, p)`` given as ``R^T`` ``(3, 3,
+    N)`` and ``p`` ``(3, N)`` and targets ``R_d`` ``(3, 3, N)``, ``p_d`` ``(3, N)`` (batch-last, ``N >= 2``).
+
+    With ``d = p_d - p`` and the rotation vector ``w`` of ``R_d R^T`` (``R`` times that of ``R^T R_d``), it is
+    :func:`body_error`'s ``V_b`` turned by ``R``: ``(d - w x d / 2 + beta w x (w x d), w)``,
+    ``beta = (1 - (theta/2) cot(theta/2)) / theta^2``, and ``w x (w x d) = w (w . d) - theta^2 d``. Written in
+    elementwise calls on rows (numpy's einsum and fancy indexing cost several times a multiplication on the few
+    columns of a pool's tail).
+    """
+    N = e.shape[-1]
+    Rs = Rd[:, 0, None] * Rt[0]  # R_d R^T, one column k of R_d with row k of R^T at a time
+    Rs += Rd[:, 1, None] * Rt[1]
+    Rs += Rd[:, 2, None] * Rt[2]
+    flat = Rs.reshape(9, N)
+    s = flat.take(_SKEW_UP, axis=0)
+    s -= flat.take(_SKEW_DOWN, axis=0)
+    s *= 0.5  # the vee of the skew part: (R32 - R23, R13 - R31, R21 - R12) / 2
+    sin = np.sqrt(_dot3(s, s))
+    cos = 0.5 * (flat[0] + flat[4] + flat[8] - 1.0)
+    theta = np.arctan2(sin, cos)
+    w = e[3:]
+    np.multiply(s, np.divide(theta, sin, out=np.ones(N), where=sin > 0), out=w)  # theta / sin(theta), 1 at 0
+    far = (cos < 0.0).nonzero()[0]
+    if far.size:  # beyond a quarter turn the axis comes from (R + R^T)/2 - cos I = (1 - cos) omega omega^T
+        Rf, cf = Rs[:, :, far], cos[far]
+        B = 0.5 * (Rf + Rf.transpose(1, 0, 2))
+        B[0, 0] -= cf
+        B[1, 1] -= cf
+        B[2, 2] -= cf
+        col = B[:, np.argmax(B[[0, 1, 2], [0, 1, 2]], axis=0), np.arange(far.size)]
+        sf = s[:, far]
+        col, sf = _pad(col, sf)
+        axis = col / np.sqrt(_sum("in,in->n", col, col))
+        axis *= np.where(_sum("in,in->n", axis, sf) < 0.0, -1.0, 1.0)
+        w[:, far] = axis[:, : far.size] * theta[far]
+    t2 = theta * theta
+    half = 0.5 * theta
+    with np.errstate(divide="ignore", invalid="ignore"):  # (the series is taken where theta is small)
+        beta = np.where(theta < 1e-2, (t2 * (1.0 / 30240.0) + 1.0 / 720.0) * t2 + 1.0 / 12.0,
+                        (1.0 - half / np.tan(half)) / t2)
+    d = pd - p
+    wxd = w.take(_NEXT_A, axis=0) * d.take(_AFTER_A, axis=0)
+    wxd -= w.take(_AFTER_A, axis=0) * d.take(_NEXT_A, axis=0)
+    lin = e[:3]
+    np.multiply(w, _dot3(w, d), out=lin)
+    lin -= t2 * d
+    lin *= beta
+    lin -= 0.5 * wxd
+    lin += d
+    return np.sqrt(_dot3(d, d)), theta
+
+
+_NEXT_A, _AFTER_A = np.array(_NEXT), np.array(_AFTER)
+_SKEW_UP, _SKEW_DOWN = np.array([7, 2, 3]), np.array([5, 6, 1])  # (2,1), (0,2), (1,0) and (1,2), (2,0), (0,1)
+
+
+def _dot3(a, b):
+    """``a . b`` over the first axis of ``(3, N)`` arrays, in that order (the same for any ``N``)."""
+    out = a[0] * b[0]
+    out += a[1] * b[1]
+    out += a[2] * b[2]
+    return out
+
+
+def _dls(J, e, lam):
+    """The damped Newton step ``(n, N)`` of :func:`_step`, ``J^T (J J^T + lambda s I)^-1 e`` (``n >= r``) or
+    ``(J^T J + lambda s I)^-1 J^T e``, for ``J`` ``(r, n, N)``, ``e`` ``(r, N)`` (batch-last, C-contiguous: the
+    sums of einsum go in an order set by the layout), solved by :func:`_spd_solve`."""
+    r, n, N = J.shape
+    if N == 1:
+        J2, e2, lam2 = _pad_columns(J, e, lam)
+        return _dls(J2, e2, lam2)[:, :1]
+    k = min(r, n)
+    M = np.empty((k, k + 1, N))
+    if n >= r:
+        M[:, :k] = np.einsum("ikn,jkn->ijn", J, J)
+        M[:, k] = e
+    else:
+        M[:, :k] = np.einsum("kin,kjn->ijn", J, J)
+        M[:, k] = np.einsum("kin,kn->in", J, e)
+    diag = M.reshape(k * (k + 1), N)[:: k + 2]
+    scale = np.add.reduce(diag, axis=0) / k
+    diag += lam * np.where(scale > 0, scale, 1.0)
+    x = _spd_solve(M)
+    dq = np.einsum("kin,kn->in", J, x) if n >= r else x
+    return np.where(np.isfinite(dq), dq, 0.0)
+
+
+def _spd_solve(M):
+    """``x`` ``(k, N)`` with ``A x = b`` for ``M = [A | b]`` ``(k, k + 1, N)``, ``A`` symmetric positive definite,
+    over the whole batch at once (batch-last): Gaussian elimination without pivoting (``A`` is positive definite:
+    backward stable as Cholesky is), each column taken out of the rows below it in one call, ``U`` kept in ``M``,
+    then back substitution a column at a time, with no sums: about 30 numpy calls for a 6 x 6 system, whatever
+    the batch. ``M`` is overwritten."""
+    k = M.shape[0]
+    for j in range(k):
+        row = M[j, j + 1 :]
+        np.divide(row, M[j, j], out=row)  # the rest of row j of U, and its right-hand side
+        if j + 1 < k:
+            M[j + 1 :, j + 1 :] -= M[j + 1 :, j, None] * row
+    x = M[:, k]
+    for c in range(k - 1, 0, -1):  # x_c is known: take it out of the rows above
+        x[:c] -= M[:c, c] * x[c]
+    return x
 
 
 def _iterate(prob: _Problem, rows: _Rows, fresh=None):
     """One damped Newton iteration of every row, and the first evaluation of the ``fresh`` starts ``(t, k, q,
-    T)`` (``T`` batch-last), in one call of the kinematics: ``(rows, finished, success)``, the fresh rows
-    appended.
+    T)`` (``q`` batch-first, ``T`` batch-last), in one call of the kinematics: ``(rows, finished, success)``,
+    the fresh rows appended.
 
     A row is finished when it reaches its target, when no damping makes a step lower its error, when
     ``|V_b|^2`` has not halved over its last ``WINDOW`` iterations (a local minimum, often against a limit: a
     fresh start does better than more iterations), or after ``max_iter`` iterations. Every row is computed
     on its own: what happens to it does not depend on the other rows.
     """
+    L = prob.layout
+    n, r = prob.chain.n, prob.width
     R = len(rows)
-    qn = rows.q
+    X = rows.X
     if R:
-        dq = _step(rows.J, rows.e, rows.lam)
-        qn, clipped = prob.project(rows.q + dq)
-        blocked = clipped & (qn == rows.q)  # pressed against a limit it already sits on
-        again = np.flatnonzero(np.any(blocked, axis=-1))
+        q = X[L.q]
+        J, e, lam = X[L.J].reshape(r, n, R), X[L.e], X[L.lam]
+        qn, clipped = prob.project_last(q + _dls(J, e, lam))
+        blocked = clipped & (qn == q)  # pressed against a limit it already sits on
+        again = np.logical_or.reduce(blocked, axis=0).nonzero()[0]
         if again.size:  # freeze those joints and solve again, so that the others still move
-            dq2 = _step(rows.J[..., again], rows.e[:, again], rows.lam[again], ~blocked[again])
-            qn[again] = prob.project(rows.q[again] + dq2)[0]
-    if fresh is None:
-        q_at, T_at = qn, rows.T
-    else:
-        t, k, q0, T0 = fresh
-        q0 = prob.project(q0)[0]
-        q_at, T_at = (np.concatenate([qn, q0]), np.concatenate([rows.T, T0], axis=-1)) if R else (q0, T0)
-    en, Jn, pn, rn = prob.evaluate(q_at, T_at)
-    cn = _sum("in,in->n", *_pad(en, en))[: len(q_at)]
-    if R:
-        better = cn[:R] < rows.cost
-        rows.q = np.where(better[:, None], qn, rows.q)
-        rows.e = np.where(better, en[:, :R], rows.e)
-        rows.J = np.where(better, Jn[..., :R], rows.J)
-        rows.cost = np.where(better, cn[:R], rows.cost)
-        rows.perr = np.where(better, pn[:R], rows.perr)
-        rows.rerr = np.where(better, rn[:R], rows.rerr)
-        rows.lam = np.where(better, np.maximum(rows.lam * SHRINK, LAMBDA_MIN), rows.lam * GROW)
-        rows.it = rows.it + 1
+            Ja = J.take(again, axis=2)
+            Ja *= ~blocked.take(again, axis=1)
+            dq2 = _dls(Ja, e.take(again, axis=1), lam.take(again))
+            qn[:, again] = prob.project_last(q.take(again, axis=1) + dq2)[0]
     if fresh is not None:
+        t, k, q0, T0 = fresh
         m = len(t)
-        rows = rows.join(_Rows(t, k, T0, q0, en[:, R:], Jn[..., R:], cn[R:], np.full(m, LAMBDA0), cn[R:],
-                               np.zeros(m, dtype=np.int64), pn[R:], rn[R:]))
-    success = prob.done(rows.perr, rows.rerr)
-    window = (rows.it % WINDOW == 0) & (rows.it > 0)
-    stalled = window & ~(rows.cost < 0.5 * rows.mark)
-    rows.mark = np.where(window, rows.cost, rows.mark)
-    finished = success | (rows.lam > LAMBDA_MAX) | stalled | (rows.it >= prob.max_iter)
-    if prob.chain.n == 0:
+        new = np.empty((L.size, m))
+        new[L.target] = T0.reshape(-1, m) if prob.position_only else np.concatenate(
+            [T0[:3, :3].reshape(9, m), T0[:3, 3]])
+        new[L.lam] = LAMBDA0
+        new[L.it] = 0.0
+        new[L.cost] = np.inf  # (replaced below)
+        X = np.concatenate([X, new], axis=1) if R else new
+        rows = _Rows(np.concatenate([rows.t, t]), np.concatenate([rows.k, k]), X, L)
+    C = X.shape[1]
+    Y = np.empty((L.evaluated, C))
+    if R:
+        Y[L.q, :R] = qn
+    if fresh is not None:
+        Y[L.q, R:] = prob.project_last(np.array(q0.T, order="C"))[0]
+    _evaluate(prob, Y, X[L.target])
+    better = np.ones(C, dtype=bool)
+    if R:
+        better[:R] = Y[L.cost, :R] < X[L.cost, :R]
+        lam = X[L.lam, :R]
+        X[L.lam, :R] = np.where(better[:R], np.maximum(lam * SHRINK, LAMBDA_MIN), lam * GROW)
+        X[L.it, :R] += 1.0
+    np.copyto(X[: L.evaluated], Y, where=better)
+    if fresh is not None:
+        X[L.mark, R:] = X[L.cost, R:]
+    cost, it = X[L.cost], X[L.it]
+    success = prob.done(X[L.perr], X[L.rerr])
+    window = (it % WINDOW == 0) & (it > 0)
+    stalled = window & ~(cost < 0.5 * X[L.mark])
+    np.copyto(X[L.mark], cost, where=window)
+    finished = success | (X[L.lam] > LAMBDA_MAX) | stalled | (it >= prob.max_iter)
+    if n == 0:
         finished[:] = True
     return rows, finished, success
 
@@ -430,8 +603,8 @@ def _descend(prob: _Problem, target, q):
         f = np.flatnonzero(finished)
         if f.size:
             t = rows.t[f]
-            out_q[t], out_s[t], out_p[t], out_r[t], out_i[t] = (rows.q[f], success[f], rows.perr[f],
-                                                                  rows.rerr[f], rows.it[f])
+            done = rows.take(f)
+            out_q[t], out_s[t], out_p[t], out_r[t], out_i[t] = done.q, success[f], done.perr, done.rerr, done.it
             rows = rows.take(~finished)
         if not len(rows):
             return out_q, out_s, out_p, out_r, out_i
@@ -493,7 +666,6 @@ class _Schedule:
         self.failed = np.zeros(N, dtype=np.int64)  # starts finished without success
         self.ring = np.full((N, WIDTH), -1, dtype=np.int32)  # iterations of finished starts not charged, at k % WIDTH
         self.iterations = np.zeros(N, dtype=np.int64)
-        self.closed = np.zeros(N, dtype=bool)  # the answer is known
         self.best = np.full(N, np.inf)
         self.best_k = np.full(N, self.none, dtype=np.int64)
         self.q = np.empty((N, n))
@@ -516,8 +688,7 @@ class _Schedule:
             free -= t.size
             parts.append((t, np.zeros(t.size, dtype=np.int64), self.q0[t]))
         if free > 0:
-            open_ = np.flatnonzero(~self.closed[: self.begun] & (self.win[: self.begun] == self.none)
-                                   & (self.next[: self.begun] < self.none))
+            open_ = np.flatnonzero((self.win[: self.begun] == self.none) & (self.next[: self.begun] < self.none))
             if open_.size:
                 wide = np.minimum(2 ** np.minimum(self.failed[open_], 20), WIDTH)
                 wide = np.maximum(wide, min(WIDTH, max(1, FLOOR // open_.size)))
@@ -540,52 +711,60 @@ class _Schedule:
         return t, k, np.concatenate([p[2] for p in parts]), self.target[..., t]
 
     def retire(self, rows: _Rows, finished, success) -> _Rows:
-        """Record the finished rows, close the targets whose answer is known, and return the rows that go on."""
+        """Record the finished rows, charge the targets whose answer is known, and return the rows that go on.
+
+        A (target, start) pair is launched once, so a start that succeeded takes the target when it is the least
+        start that did (``win``); a failure counts while the target has no success, when it is less bad than its
+        best so far, or as bad and an earlier start (``minimum.at`` and ``fmin.at`` over the finished rows: the
+        same answer whatever rows finish together)."""
         f = np.flatnonzero(finished)
-        t, k = rows.t[f], rows.k[f]
-        self.ring[t, k % WIDTH] = rows.it[f]
+        done = rows.take(f)
+        t, k, X, L = done.t, done.k, done.X, done.L
+        self.ring[t, k % WIDTH] = X[L.it]
         np.subtract.at(self.flying, t, 1)
         ok = success[f]
-        s = f[ok]
-        if s.size:  # the first success of each target, if sooner than one before
-            s = self._first_per_target(s, rows.t[s], rows.k[s])
-            ts = rows.t[s]
-            s, ts = s[rows.k[s] < self.win[ts]], ts[rows.k[s] < self.win[ts]]
-            self.win[ts] = rows.k[s]
-            self.q[ts], self.success[ts], self.perr[ts], self.rerr[ts] = rows.q[s], True, rows.perr[s], rows.rerr[s]
-        x = f[~ok]
+        won_any = bool(ok.any())
+        if won_any:  # the least start that succeeded, if less than one before
+            i = np.flatnonzero(ok)
+            ts, ks = t[i], k[i]
+            before = self.win[ts]
+            np.minimum.at(self.win, ts, ks)
+            take = (ks == self.win[ts]) & (ks < before)
+            i, ts = i[take], ts[take]
+            self.q[ts], self.perr[ts], self.rerr[ts] = X[L.q][:, i].T, X[L.perr, i], X[L.rerr, i]
+            self.success[ts] = True
+            x = np.flatnonzero(~ok)
+        else:
+            x = np.arange(len(f))
         if x.size:  # the best failure of each target still without a success, if better than one before
-            np.add.at(self.failed, rows.t[x], 1)
-            x = x[self.win[rows.t[x]] == self.none]
-            b = _badness(self.prob, rows.perr[x], rows.rerr[x])
-            order = np.lexsort((rows.k[x], b, rows.t[x]))
-            x, b = x[order], b[order]
-            first = np.ones(x.size, dtype=bool)
-            first[1:] = rows.t[x][1:] != rows.t[x][:-1]
-            x, b = x[first], b[first]
-            tx, kx = rows.t[x], rows.k[x]
-            better = (b < self.best[tx]) | ((b == self.best[tx]) & (kx < self.best_k[tx]))
-            x, tx = x[better], tx[better]
-            self.best[tx], self.best_k[tx] = b[better], kx[better]
-            self.q[tx], self.perr[tx], self.rerr[tx] = rows.q[x], rows.perr[x], rows.rerr[x]
-        self._charge(np.unique(t))
+            tx = t[x]
+            np.add.at(self.failed, tx, 1)
+            keep = self.win[tx] == self.none
+            x, tx = x[keep], tx[keep]
+            kx = k[x]
+            b = _badness(self.prob, X[L.perr, x], X[L.rerr, x])
+            old_b, old_k = self.best[tx], self.best_k[tx]
+            np.fmin.at(self.best, tx, b)  # (nan: never the best)
+            new_b = self.best[tx]
+            lower = new_b < old_b
+            self.best_k[tx[lower]] = self.none
+            tie = b == new_b
+            np.minimum.at(self.best_k, tx[tie], kx[tie])
+            take = tie & (kx == self.best_k[tx]) & (lower | (kx < old_k))
+            x, tx = x[take], tx[take]
+            self.q[tx], self.perr[tx], self.rerr[tx] = X[L.q][:, x].T, X[L.perr, x], X[L.rerr, x]
+        self._charge(t)
+        if not won_any:  # no target newly solved: every row not finished goes on
+            return rows.take(~finished)
         go_on = ~finished & (rows.k < self.win[rows.t])
         dropped = ~finished & ~go_on  # after a success: never tried when the starts go one by one
         if dropped.any():
             np.subtract.at(self.flying, rows.t[dropped], 1)
         return rows.take(go_on)
 
-    @staticmethod
-    def _first_per_target(i, t, k):
-        order = np.lexsort((k, t))
-        i, t = i[order], t[order]
-        first = np.ones(i.size, dtype=bool)
-        first[1:] = t[1:] != t[:-1]
-        return i[first]
-
     def _charge(self, u):
-        """Charge the iterations of the finished starts of targets ``u`` in order (up to a success), and close
-        the targets whose starts are all charged."""
+        """Charge the iterations of the finished starts of targets ``u`` (repeats allowed) in order, up to a
+        success, and the success's once every start before it is charged."""
         w = u
         while w.size:  # one start of each target at a time: most have one finished start, few have several
             c = self.charged_to[w]
@@ -593,14 +772,16 @@ class _Schedule:
             v = self.ring[w, slot]
             go = (v >= 0) & (c < self.win[w])
             w, c, slot, v = w[go], c[go], slot[go], v[go]
-            self.iterations[w] += v
+            self.iterations[w] += v  # (a target repeated in w: the same c, v, added once)
             self.ring[w, slot] = -1
             self.charged_to[w] = c + 1
-        solved = (self.win[u] < self.none) & (self.charged_to[u] == self.win[u])
-        us = u[solved]
-        self.iterations[us] += self.ring[us, self.win[us] % WIDTH]
-        self.closed[us] = True
-        self.closed[u[(self.win[u] == self.none) & (self.charged_to[u] == self.none)]] = True
+        win = self.win[u]
+        solved = (win < self.none) & (self.charged_to[u] == win)
+        if solved.any():
+            us = u[solved]
+            self.iterations[us] += self.ring[us, win[solved] % WIDTH]
+            self.ring[us, win[solved] % WIDTH] = -1
+            self.charged_to[us] += 1  # past the success: charged once
 
     def result(self) -> IKResult:
         return IKResult(self.q, self.success, self.perr, self.rerr, self.iterations)
@@ -610,12 +791,15 @@ def _solve_chunk(prob: _Problem, target, q0, seed: int, restarts: int) -> IKResu
     """Start 0 (``q0``) for every target, then starts ``1, 2, ...`` for those not solved yet (:class:`_Schedule`)."""
     plan = _Schedule(prob, target, q0, seed, restarts)
     rows = _Rows.empty(prob)
+    changed = True
     while True:
-        fresh = plan.launch(len(rows))
+        # what launch decides changes when rows finish (or while targets wait for their first start)
+        fresh = plan.launch(len(rows)) if changed or plan.begun < plan.N else None
         if fresh is None and not len(rows):
             return plan.result()
         rows, finished, success = _iterate(prob, rows, fresh)
-        if finished.any():
+        changed = bool(finished.any())
+        if changed:
             rows = plan.retire(rows, finished, success)
 
 

@@ -40,14 +40,19 @@ from screwcli.kinematics import ik  # noqa: E402
 
 
 class Row:
-    def __init__(self, what, n, seconds, success, perr, rerr):
-        self.what, self.n, self.seconds = what, n, seconds
+    def __init__(self, what, n, seconds, success, perr, rerr, cpu=None):
+        self.what, self.n, self.seconds, self.cpu = what, n, seconds, cpu
         self.success = np.asarray(success, dtype=bool)
         self.perr, self.rerr = np.asarray(perr, dtype=float), np.asarray(rerr, dtype=float)
 
     @property
     def rate(self) -> float:
         return self.n / self.seconds
+
+    @property
+    def cpu_us(self) -> float:
+        """CPU microseconds per target (this process's, which a shared machine's other jobs do not add to)."""
+        return 1e6 * self.cpu / self.n if self.cpu is not None else float("nan")
 
 
 def pinocchio_loop(path, chain, T, tol, restarts, seed):
@@ -208,34 +213,34 @@ def main(argv=None) -> int:
     threads = _parallel.workers()
     rows = []
 
-    def timed(targets):  # the fastest of --repeat calls (the answers are the same each time)
-        best = float("inf")
+    def timed(targets, method="numeric"):  # the fastest of --repeat calls (the answers are the same each time)
+        best, cpu = float("inf"), float("inf")
         for _ in range(args.repeat):
-            t = time.perf_counter()
-            r = chain.ik(targets, seed=args.seed)
-            best = min(best, time.perf_counter() - t)
-        return r, best
+            t, c = time.perf_counter(), time.process_time()
+            r = chain.ik(targets, seed=args.seed, method=method)
+            best, cpu = min(best, time.perf_counter() - t), min(cpu, time.process_time() - c)
+        return r, best, cpu
 
-    r, seconds = timed(T)
-    rows.append(Row(f"screw  chain.ik(T), {args.n:,} targets in one call", args.n, seconds, r.success,
-                    r.position_error, r.rotation_error))
+    r, seconds, cpu_s = timed(T)
+    rows.append(Row(f"screw  chain.ik(T, method='numeric'), {args.n:,} targets", args.n, seconds, r.success,
+                    r.position_error, r.rotation_error, cpu_s))
     big = rows[-1]
     s = min(args.small, args.n)
-    small_r, seconds = timed(T[:s])
-    rows.append(Row(f"screw  chain.ik(T[:{s:,}]), {s:,} targets in one call", s, seconds, small_r.success,
-                    small_r.position_error, small_r.rotation_error))
+    small_r, seconds, cpu_s = timed(T[:s])
+    rows.append(Row(f"screw  chain.ik(T[:{s:,}], method='numeric'), {s:,} targets", s, seconds, small_r.success,
+                    small_r.position_error, small_r.rotation_error, cpu_s))
     small = rows[-1]
     same_small = np.array_equal(small_r.q, r.q[:s])
     iterations = r.iterations
     os.environ["SCREW_THREADS"] = "1"
-    r1 = chain.ik(T[: args.n // 2], seed=args.seed)  # half the batch, one thread: the same answers
+    r1 = chain.ik(T[: args.n // 2], seed=args.seed, method="numeric")  # half the batch, 1 thread: the same answers
     same = np.array_equal(r.q[: args.n // 2], r1.q)
     os.environ.pop("SCREW_THREADS")
     m = min(args.pin_n, args.n)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     pin_row = Row(f"pinocchio loop: the same damped Newton, per target ({m:,})", m, 0.0,
                   *pinocchio_loop(path, chain, T[:m], tol, ik.RESTARTS, args.seed))
-    pin_row.seconds = time.perf_counter() - t
+    pin_row.seconds, pin_row.cpu = time.perf_counter() - t, time.process_time() - c
     rows.append(pin_row)
     d = min(args.doc_n, args.n)
     if d:
@@ -250,22 +255,24 @@ def main(argv=None) -> int:
         print("roboticstoolbox-python is not installed here: its ik_LM is not measured")
 
     tracemalloc.start()
-    chain.ik(T[:2000], seed=args.seed)
+    chain.ik(T[:2000], seed=args.seed, method="numeric")
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
 
     print(f"Panda (tip panda_hand, 7 joints), {args.n:,} reachable targets (FK of random q within limits); "
-          f"{cpu()}")
+          f"{cpu()}; load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"success: position error <= {tol[0]:.3g} m and rotation error <= {tol[1]:.3g} rad, within the limits")
     print(f"{'what':<66} {'success':>8} {'median m':>9} {'worst m':>9} {'worst rad':>9} {'solves/s':>9} "
-          f"{'us each':>8} {'vs pin':>7}")
+          f"{'us each':>8} {'vs pin':>7} {'CPU us':>8} {'vs pin':>7}")
     base = pin_row.rate
     for row in rows:
         ok = row.success
         print(f"{row.what:<66} {100 * ok.mean():7.2f}% {np.median(row.perr):9.1e} {np.max(row.perr):9.1e} "
-              f"{np.max(row.rerr):9.1e} {row.rate:9,.0f} {1e6 / row.rate:8.1f} {row.rate / base:6.2f}x")
-    print(f"chain.ik per target, {small.n:,} targets against {big.n:,}: {big.rate / small.rate:.2f}x (goal <= about "
-          f"1.5x); the same answers for the first {small.n:,} in both calls: {same_small}")
+              f"{np.max(row.rerr):9.1e} {row.rate:9,.0f} {1e6 / row.rate:8.1f} {row.rate / base:6.2f}x "
+              f"{row.cpu_us:8.1f} {pin_row.cpu_us / row.cpu_us:6.2f}x")
+    print(f"chain.ik per target, {small.n:,} targets against {big.n:,}: {big.rate / small.rate:.2f}x by wall time, "
+          f"{small.cpu_us / big.cpu_us:.2f}x by CPU time (goal <= about 1.5x); the same answers for the first "
+          f"{small.n:,} in both calls: {same_small}")
     print(f"chain.ik: iterations per target median {np.median(iterations):.0f}, mean {np.mean(iterations):.1f}, "
           f"max {np.max(iterations)}; the same answers for half the batch on 1 thread: {same}")
     print(f"peak traced memory of chain.ik on 2,000 targets: {peak / 1e6:.1f} MB (a pool of at most {ik.CHUNK:,} "
