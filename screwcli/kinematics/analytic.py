@@ -522,7 +522,11 @@ def _spherical_wrist(d: Decomposition, T):
     N = len(T)
     R, y = _targets(T, g0, r[3])
     th = np.empty((6, 4, 2, N))
-    p = _position_3r(d.kind, w, r, r[3], y)  # (3, 4, N)
+    position = families6r.POSITIONS.get(d.kind)  # the position stages of subproblem 5 and of axes 1 || 2
+    if position is None:
+        p = _position_3r(d.kind, w, r, r[3], y)  # (3, 4, N)
+    else:
+        p = np.ascontiguousarray(np.transpose(position(d, T), (2, 1, 0)))
     th[:3] = p[:, :, None]
     # the wrist's rotation M = R4 R5 R6 = (R1 R2 R3)^T R_T R0^T; subproblem 2 for M w6, then 1 for M v
     R0 = g0[:3, :3]
@@ -583,7 +587,8 @@ def _perpendicular(w) -> np.ndarray:
 # (N, 4, 4) -> (m, K, N), preferred where a kind has one
 _SOLVERS: dict = dict(families6r.SOLVERS)
 _SOLVERS_LAST = {"wrist-parallel": _spherical_wrist, "wrist-shoulder": _spherical_wrist,
-                 "wrist-elbow": _spherical_wrist, "three-parallel": _three_parallel}
+                 "wrist-elbow": _spherical_wrist, "three-parallel": _three_parallel,
+                 "wrist-first-parallel": _spherical_wrist, "wrist-three-circles": _spherical_wrist}
 
 
 def _ideal_last(d: Decomposition, T) -> np.ndarray:

@@ -50,7 +50,7 @@ from .subproblems import (
     wrap_angle,
 )
 
-__all__ = ["SOLVERS", "Found", "classify"]
+__all__ = ["POSITIONS", "SOLVERS", "Found", "classify"]
 
 
 def _sign_labels(names) -> tuple[str, ...]:
@@ -221,6 +221,11 @@ def _by_root(t1, w1, r1, y):
 
 def _wrist_first_parallel(d, T):
     """Spherical wrist with axes 1 and 2 parallel: ``theta (N, 8, 6)``."""
+    return _wrist(d.ideal.w, _position_first_parallel(d, T), T, d.ideal.home)
+
+
+def _position_first_parallel(d, T):
+    """``theta_1..3 (N, 4, 3)`` that put the wrist centre where ``T`` puts it, axes 1 and 2 parallel."""
     w, r, g0 = d.ideal.w, d.ideal.r, d.ideal.home
     N = len(T)
     h = w[0]
@@ -232,8 +237,7 @@ def _wrist_first_parallel(d, T):
     t2 = _subproblem3(w[1], c3 - r[1], r[0] - r[1], delta, SUB_TOL).theta  # (N, 2, 2)
     c23 = _turn(w[1], r[1], t2, c3[:, :, None, :])  # (N, 2, 2, 3)
     t1 = _angle(h, c23 - r[0], y[:, None, None, :] - r[0])
-    th = np.stack([t1, t2, np.broadcast_to(t3[:, :, None], t2.shape)], -1).reshape(N, 4, 3)
-    return _wrist(w, th, T, g0)
+    return np.stack([t1, t2, np.broadcast_to(t3[:, :, None], t2.shape)], -1).reshape(N, 4, 3)
 
 
 def _parallel_first_three(d, T):
@@ -308,16 +312,23 @@ def _parallel_four_circles(d, T):
 
 def _wrist_three_circles(d, T):
     """Spherical wrist with a general 3R position (subproblem 5): ``theta (N, 8, 6)``."""
+    return _wrist(d.ideal.w, _position_three_circles(d, T), T, d.ideal.home)
+
+
+def _position_three_circles(d, T):
+    """``theta_1..3 (N, 4, 3)`` that put the wrist centre where ``T`` puts it (subproblem 5), by root."""
     w, r, g0 = d.ideal.w, d.ideal.r, d.ideal.home
     N = len(T)
     c = r[3]
     y = _apply(T @ se3.inverse(g0), c)  # exp(-xi1 t1) y = exp(xi2 t2) exp(xi3 t3) c
     s5 = _subproblem5(w[0], r[0], w[1], r[1], w[2], r[2], y, np.broadcast_to(c, (N, 3)), SUB_TOL)
     order = _by_root(-s5.theta1, w[0], r[0], y)
-    th = np.stack([-np.take_along_axis(s5.theta1, order, -1), np.take_along_axis(s5.theta2, order, -1),
-                   np.take_along_axis(s5.theta3, order, -1)], -1)  # (N, 4, 3)
-    return _wrist(w, th, T, g0)
+    return np.stack([-np.take_along_axis(s5.theta1, order, -1), np.take_along_axis(s5.theta2, order, -1),
+                     np.take_along_axis(s5.theta3, order, -1)], -1)  # (N, 4, 3)
 
 
+POSITIONS = {"wrist-first-parallel": _position_first_parallel, "wrist-three-circles": _position_three_circles}
+"""The spherical wrists' position stages alone, ``(N, 4, 4) -> theta_1..3 (N, 4, 3)``: analytic solves the wrist
+after them batch-last (as its own spherical wrists), the same subproblems as :func:`_wrist`."""
 SOLVERS = {"wrist-first-parallel": _wrist_first_parallel, "parallel-first-three": _parallel_first_three,
            "parallel-four-circles": _parallel_four_circles, "wrist-three-circles": _wrist_three_circles}
