@@ -412,19 +412,82 @@ def _quartic_pair(F, E, b):
     # which sends those two roots far off the unit circle and leaves the others where they are
     lead = coef[..., 0]
     coef[..., 0] = np.where(np.abs(lead) < 1e-13, 1e-13, lead)
-    comp = np.zeros(coef.shape[:-1] + (4, 4), dtype=complex)
-    comp[..., 0, :] = -coef[..., 1:] / coef[..., :1]
-    comp[..., 1, 0] = comp[..., 2, 1] = comp[..., 3, 2] = 1.0
+    monic = coef[..., 1:] / coef[..., :1]
     # a degenerate problem (axes parallel to 1e-38, points at 1e-121) can make the coefficients nan: its slots
     # get the roots of z^4 (angle 0), finite angles that the caller's check of the equations rejects
-    broken = ~np.all(np.isfinite(comp), axis=(-1, -2))
-    comp = np.where(broken[..., None, None], np.eye(4, k=-1), comp)
-    x = np.angle(np.linalg.eigvals(comp))
+    broken = ~np.all(np.isfinite(monic), axis=-1)
+    x = np.angle(_quartic_roots(np.where(broken[..., None], 0.0, monic)))
     s = np.stack([np.cos(x), np.sin(x)], -1)  # (..., 4, 2)
     rhs = np.einsum("...ij,...kj->...ki", adj, b[..., None, :] - np.einsum("...ij,...kj->...ki", F, s))
     # det(E) t = rhs: for D < 0 the angle of t is that of -rhs
     y = np.where(D[..., None] >= 0, np.arctan2(rhs[..., 1], rhs[..., 0]), np.arctan2(-rhs[..., 1], -rhs[..., 0]))
     return x, np.where(np.isfinite(y), y, 0.0)
+
+
+def _quartic_roots(monic):
+    """The roots ``(..., 4)`` of ``z^4 + a z^3 + b z^2 + c z + d`` for complex ``monic = (a, b, c, d) (..., 4)``.
+
+    Ferrari's formulas over the batch (the resolvent cubic by Cardano's, its root of largest modulus, each
+    quadratic's roots the larger by the formula and the smaller from their product), kept where the four roots
+    reproduce the coefficients (the elementary symmetric functions to ``1e-11`` of the same sums of moduli: a
+    backward error as small as an eigenvalue solver's on these problems); elsewhere (a leading coefficient
+    nearly 0, roots huge; or cancellation) the eigenvalues of the companion matrix, as LAPACK gives them. The
+    formulas cost a few dozen numpy calls for the whole batch instead of an eigenvalue problem per target."""
+    m = np.asarray(monic, dtype=complex)
+    a, b, c, d = m[..., 0], m[..., 1], m[..., 2], m[..., 3]
+    with np.errstate(all="ignore"):
+        z = _ferrari(a, b, c, d)
+        z0, z1, z2, z3 = z[..., 0], z[..., 1], z[..., 2], z[..., 3]
+        p01, p23, s01, s23 = z0 * z1, z2 * z3, z0 + z1, z2 + z3
+        r = np.abs(z)
+        r0, r1, r2, r3 = r[..., 0], r[..., 1], r[..., 2], r[..., 3]
+        q01, q23, t01, t23 = r0 * r1, r2 * r3, r0 + r1, r2 + r3
+        tol = 1e-11
+        sure = np.abs(s01 + s23 + a) <= tol * (t01 + t23)
+        sure &= np.abs(p01 + p23 + s01 * s23 - b) <= tol * (q01 + q23 + t01 * t23)
+        sure &= np.abs(p01 * s23 + p23 * s01 + c) <= tol * (q01 * t23 + q23 * t01)
+        sure &= np.abs(p01 * p23 - d) <= tol * (q01 * q23)
+        sure &= np.all(np.isfinite(z), axis=-1)
+    rest = np.flatnonzero(~sure)
+    if rest.size:
+        flat = z.reshape(-1, 4)
+        comp = np.zeros((rest.size, 4, 4), dtype=complex)
+        comp[:, 0, :] = -m.reshape(-1, 4)[rest]
+        comp[:, 1, 0] = comp[:, 2, 1] = comp[:, 3, 2] = 1.0
+        flat[rest] = np.linalg.eigvals(comp)
+    return z
+
+
+def _ferrari(a, b, c, d):
+    """Ferrari's roots ``(..., 4)`` of the monic quartic with coefficients ``a, b, c, d`` (unchecked)."""
+    a4 = 0.25 * a
+    aa = a * a
+    p = b - 0.375 * aa  # the depressed quartic y^4 + p y^2 + q y + r, z = y - a / 4
+    q = c - 0.5 * a * b + 0.125 * aa * a
+    r = d - 0.25 * a * c + aa * b / 16.0 - 3.0 * aa * aa / 256.0
+    # the resolvent cubic m^3 + p m^2 + (p^2 / 4 - r) m - q^2 / 8, depressed (m = x - p / 3): x^3 + P x + Q
+    C = 0.25 * p * p - r
+    P = C - p * p / 3.0
+    Q = 2.0 * p ** 3 / 27.0 - p * C / 3.0 - 0.125 * q * q
+    disc = np.sqrt(0.25 * Q * Q + P ** 3 / 27.0)
+    u1, u2 = -0.5 * Q + disc, -0.5 * Q - disc
+    U = np.where(np.abs(u1) >= np.abs(u2), u1, u2) ** (1.0 / 3.0)
+    nz = np.abs(U) > 0
+    V = np.where(nz, -P / (3.0 * np.where(nz, U, 1.0)), 0.0)
+    om = np.exp(2j * np.pi / 3.0)
+    ms = np.stack([U + V, om * U + V / om, om * om * U + V / (om * om)], -1) - (p / 3.0)[..., None]
+    mm = np.take_along_axis(ms, np.argmax(np.abs(ms), axis=-1)[..., None], -1)[..., 0]
+    s = np.sqrt(2.0 * mm)
+    t = q / (2.0 * np.where(np.abs(s) > 0, s, 1.0))
+    roots = []
+    for sign in (1.0, -1.0):  # y^2 - sign s y + (p / 2 + m + sign q / (2 s)) = 0
+        k = 0.5 * p + mm + sign * t
+        root = np.sqrt(s * s - 4.0 * k)
+        y1, y2 = 0.5 * (sign * s + root), 0.5 * (sign * s - root)
+        big = np.where(np.abs(y1) >= np.abs(y2), y1, y2)
+        nzb = np.abs(big) > 0
+        roots += [big, np.where(nzb, k / np.where(nzb, big, 1.0), 0.0)]
+    return np.stack(roots, -1) - a4[..., None]
 
 
 def _cos_sin(alpha, beta, gamma):
