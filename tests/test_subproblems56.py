@@ -230,3 +230,25 @@ def test_subproblem5_on_a_degenerate_problem_gives_finite_angles_not_an_error():
             left = apply(motion(xi1, s.theta1[k]), p)
             right = apply(motion(xi2, s.theta2[k]) @ motion(xi3, s.theta3[k]), q)
             assert np.linalg.norm(left - right) <= 1e-9
+
+
+def test_quartic_roots_are_numpys():
+    """The quartic's roots (Ferrari's formulas where they reproduce the coefficients, the companion matrix's
+    eigenvalues elsewhere) against np.roots: random complex quartics, some with huge roots (a leading
+    coefficient nearly 0, as subproblems 5 and 6 nudge it), some with a double root, and z^4."""
+    from screwcli.kinematics.subproblems import _quartic_roots
+
+    rng = np.random.default_rng(11)
+    monic = rng.standard_normal((400, 4)) + 1j * rng.standard_normal((400, 4))
+    monic[:40] *= 1e13  # roots near 1e13 beside ordinary ones
+    double = rng.standard_normal((40, 3)) + 1j * rng.standard_normal((40, 3))
+    for i, (u, v, w) in enumerate(double):
+        monic[40 + i] = np.poly([u, u, v, w])[1:]
+    monic[-1] = 0.0
+    got = _quartic_roots(monic)
+    for m, z in zip(monic, got, strict=True):
+        ref = np.roots(np.r_[1.0, m])
+        scale = np.maximum(1.0, np.abs(ref))
+        # each root of numpy's near one of ours and back (a double root to the square root of the rounding)
+        assert np.all(np.min(np.abs(ref[:, None] - z[None]), axis=1) <= 1e-6 * scale)
+        assert np.all(np.min(np.abs(z[:, None] - ref[None]), axis=1) <= 1e-6 * np.maximum(1.0, np.abs(z)))
