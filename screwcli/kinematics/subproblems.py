@@ -393,7 +393,7 @@ class Subproblem6(NamedTuple):
 def _quartic_pair(F, E, b):
     """``(x, y) (..., 4)``: the angles of ``s`` and ``t`` with ``F s + E t = b``, ``E`` eliminated (a quartic in
     ``exp(i x)``)."""
-    D = np.linalg.det(E)
+    D = E[..., 0, 0] * E[..., 1, 1] - E[..., 0, 1] * E[..., 1, 0]
     adj = np.stack([np.stack([E[..., 1, 1], -E[..., 0, 1]], -1), np.stack([-E[..., 1, 0], E[..., 0, 0]], -1)], -2)
     G = adj @ F
     g = np.einsum("...ij,...j->...i", adj, b)
@@ -531,7 +531,8 @@ def _unit_pair(A, b):
     A1, A2 = A[..., :2], A[..., 2:]
 
     def quality(M):
-        return np.abs(np.linalg.det(M)) / np.maximum(np.sum(M * M, axis=(-1, -2)), 1e-300)
+        det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] * M[..., 1, 0]
+        return np.abs(det) / np.maximum(np.sum(M * M, axis=(-1, -2)), 1e-300)
 
     q1, q2 = quality(A1), quality(A2)
     swap = q1 > q2  # eliminate A1 (solve the quartic in t's angle) where it is better
@@ -552,13 +553,17 @@ def _unit_pair(A, b):
     th_t = np.where(swap[..., None], x, y)
     # Newton on the two equations in both angles: a root of the quartic shared by two solutions (a double root
     # though each solution is regular) is found only to the square root of the rounding; this restores it
-    Ak, bk = A[..., None, :, :], b[..., None, :]
+    # (entry by entry over the batch and the four slots: A's entries broadcast against the slots)
+    (a00, a01, a02, a03), (a10, a11, a12, a13) = ([A[..., i, j][..., None] for j in range(4)] for i in range(2))
+    b0, b1 = b[..., 0, None], b[..., 1, None]
 
-    def residual(u, v):
-        return np.einsum("...ij,...j->...i", Ak, np.stack([np.cos(u), np.sin(u), np.cos(v), np.sin(v)], -1)) - bk
+    def residual(u, v):  # both equations' residuals, and the cosines and sines they took
+        cu, su, cv, sv = np.cos(u), np.sin(u), np.cos(v), np.sin(v)
+        return a00 * cu + a01 * su + a02 * cv + a03 * sv - b0, a10 * cu + a11 * su + a12 * cv + a13 * sv - b1, \
+            (cu, su, cv, sv)
 
-    res = residual(th_s, th_t)
-    err = np.max(np.abs(res), axis=-1)
+    r0, r1, trig = residual(th_s, th_t)
+    err = np.maximum(np.abs(r0), np.abs(r1))
     # ... but a slot stays within REACH of where the quartic put it (a rank-one solve's rougher roots excepted):
     # a pair of roots off the unit circle then keeps the angle it has there, which moves continuously with the
     # problem, instead of wandering to wherever Newton lowers the residual (the slots' order is the callers'
@@ -566,18 +571,19 @@ def _unit_pair(A, b):
     s0, t0 = th_s, th_t
     reach = np.where(flat, np.inf, REACH)[..., None] if np.any(flat) else REACH
     for _ in range(6):
-        J = np.stack([Ak[..., 0] * -np.sin(th_s)[..., None] + Ak[..., 1] * np.cos(th_s)[..., None],
-                      Ak[..., 2] * -np.sin(th_t)[..., None] + Ak[..., 3] * np.cos(th_t)[..., None]], -1)
-        det = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+        cu, su, cv, sv = trig
+        j00, j01 = a01 * cu - a00 * su, a03 * cv - a02 * sv
+        j10, j11 = a11 * cu - a10 * su, a13 * cv - a12 * sv
+        det = j00 * j11 - j01 * j10
         safe = np.where(np.abs(det) > 1e-300, det, np.inf)
-        du = (J[..., 1, 1] * res[..., 0] - J[..., 0, 1] * res[..., 1]) / safe
-        dv = (J[..., 0, 0] * res[..., 1] - J[..., 1, 0] * res[..., 0]) / safe
-        un, vn = th_s - du, th_t - dv
-        rn = residual(un, vn)
-        en = np.max(np.abs(rn), axis=-1)
+        un = th_s - (j11 * r0 - j01 * r1) / safe
+        vn = th_t - (j00 * r1 - j10 * r0) / safe
+        n0, n1, ntrig = residual(un, vn)
+        en = np.maximum(np.abs(n0), np.abs(n1))
         better = (en < err) & (np.abs(un - s0) <= reach) & (np.abs(vn - t0) <= reach)
         th_s, th_t = np.where(better, un, th_s), np.where(better, vn, th_t)
-        res, err = np.where(better[..., None], rn, res), np.where(better, en, err)
+        r0, r1, err = np.where(better, n0, r0), np.where(better, n1, r1), np.where(better, en, err)
+        trig = tuple(np.where(better, x, y) for x, y in zip(ntrig, trig, strict=True))
     th_s, th_t = wrap_angle(th_s), wrap_angle(th_t)
     # by theta_s, and equal ones (two solutions sharing it) by theta_t
     order = np.argsort(np.round(th_s, 8) + (th_t + np.pi) * 1e-10, axis=-1)
