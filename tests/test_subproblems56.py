@@ -252,3 +252,22 @@ def test_quartic_roots_are_numpys():
         # each root of numpy's near one of ours and back (a double root to the square root of the rounding)
         assert np.all(np.min(np.abs(ref[:, None] - z[None]), axis=1) <= 1e-6 * scale)
         assert np.all(np.min(np.abs(z[:, None] - ref[None]), axis=1) <= 1e-6 * np.maximum(1.0, np.abs(z)))
+
+
+def test_subproblem6_keeps_the_slot_that_reached_a_solution():
+    """A case hypothesis found: two slots stop 4e-9 short of a regular solution (a pair of the quartic's roots
+    off the unit circle, moved towards it by Newton's steps) and sort before the slot that reaches it; the slot
+    that meets the equations is the one kept, so the solution that made the target is found and valid."""
+    h = np.array([[-0.6963106238227914, 0.6963106238227914, 0.17407765595569785],
+                  [0.0, -0.7071067811865475, 0.7071067811865475], [1.0, 0.0, 0.0],
+                  [0.2508588982356259, 0.8780061438246908, -0.40764570963289215]])
+    k = np.array([[0.0, -1.0, 0.0], [-0.9486832980505138, 0.31622776601683794, 0.0], [0.0, 1.0, 0.0],
+                  [0.0, -1.0, 0.0]])
+    p = np.array([[1.9375, 0.0, -2.0], [2.1875, -1.46875, -2.0], [2.0, 0.0, -1.5], [0.0, 0.0, 2.0]])
+    t1, t2 = np.array(5.734375), np.array(2.546875)
+    d = sp6_sides(h, k, p, t1, t2)
+    s = subproblem6(h, k, p, d)
+    miss = np.abs(sp6_sides(h[None], k[None], p[None], s.theta1, s.theta2) - d).max(-1)
+    assert np.all(miss[s.valid] <= 1e-9 * 2.5)
+    assert np.any(same(s.theta1, t1, 1e-6) & same(s.theta2, t2, 1e-6) & s.valid)
+    assert_distinct(np.stack([s.theta1, s.theta2], -1), s.valid)

@@ -524,9 +524,9 @@ def _unit_pair(A, b):
     ``E``'s angle (two each). Either way every solution is then refined by Newton steps on the two equations in
     both angles. Every root gives a slot: those off the circle (no solution there) give finite angles that the
     caller's check rejects. Returns ``(theta_s (..., 4), theta_t (..., 4), distinct (..., 4))``, the angles in
-    ``(-pi, pi]`` sorted by ``theta_s`` (then ``theta_t``), ``distinct`` False for a slot equal to an earlier one
-    (a double root; or the angle of a pair of roots off the unit circle, which Newton took to a solution another
-    root gives): one solution fills one slot.
+    ``(-pi, pi]`` sorted by ``theta_s`` (then ``theta_t``), ``distinct`` False for a slot equal (within 1e-8) to
+    one that meets the equations better, or as well and earlier (a double root; or the angle of a pair of roots
+    off the unit circle, which Newton took towards a solution another root gives): one solution fills one slot.
     """
     A1, A2 = A[..., :2], A[..., 2:]
 
@@ -588,11 +588,16 @@ def _unit_pair(A, b):
     # by theta_s, and equal ones (two solutions sharing it) by theta_t
     order = np.argsort(np.round(th_s, 8) + (th_t + np.pi) * 1e-10, axis=-1)
     th_s, th_t = np.take_along_axis(th_s, order, -1), np.take_along_axis(th_t, order, -1)
-    # a slot that ends where an earlier one does (a double root, or a pair of roots off the unit circle whose
-    # angle Newton took to a solution another root already gave) is not a solution of its own
+    err = np.take_along_axis(err, order, -1)
+    # a slot that ends where another does (a double root, or a pair of roots off the unit circle whose angle
+    # Newton took towards a solution another root gives) is not a solution of its own: of such slots the one
+    # that meets the equations best is kept (the first of equally good ones), so that a slot Newton left short
+    # of the solution does not hide the one that reached it
     same = (np.abs(wrap_angle(th_s[..., :, None] - th_s[..., None, :])) <= 1e-8) & (
         np.abs(wrap_angle(th_t[..., :, None] - th_t[..., None, :])) <= 1e-8)
-    distinct = ~np.any(same & np.tri(4, k=-1, dtype=bool), axis=-1)
+    ei, ej = err[..., :, None], err[..., None, :]
+    better = (ej < ei) | ((ej == ei) & np.tri(4, k=-1, dtype=bool))  # slot j over slot i
+    distinct = ~np.any(same & better, axis=-1)
     return th_s, th_t, distinct
 
 
