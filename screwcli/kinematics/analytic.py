@@ -578,6 +578,42 @@ def _three_parallel(d: Decomposition, T):
     return th.reshape(6, 8, N)
 
 
+def _parallel_first_three(d: Decomposition, T):
+    """``theta (6, 8, N)`` on the ideal chain with axes 1, 2, 3 parallel and 5, 6 meeting (families6r's family,
+    batch-last: the same subproblems in the same order, branches ``wrist flip elbow``)."""
+    L = d.ideal
+    w, r, g0 = L.w, L.r, L.home
+    h = w[0]
+    x = r[4]  # where axes 5 and 6 meet
+    R, y = _targets(T, g0, x)  # y = e1 e2 e3 e4 x; its height along h is set by theta_4 alone
+    t4 = _sp4(w[3], r[3], h, x - r[3], np.tensordot(h, y, 1), 0)  # (2, N)
+    c4, s4 = np.cos(t4), np.sin(t4)
+    R0 = g0[:3, :3]
+    Rth = np.tensordot(R0, np.tensordot(h, R, (0, 0)), 1)  # (R_T R0^T)^T h = R6^T R5^T R4^T h, (3, N)
+    R4th = _rotate(w[3], c4, -s4, h)  # R4^T h, (3, 2, N)
+    # w5 . R6 (R^T h) = w5 . R4^T h: subproblem 4 on the direction R^T h about axis 6
+    t6 = _sp4(w[5], np.zeros(3), w[4], Rth, np.tensordot(w[4], R4th, 1), 1)  # (2, 2, N)
+    c6, s6 = np.cos(t6), np.sin(t6)
+    v6 = _rotate(w[5], c6, s6, Rth[:, None, None])  # R6 R^T h
+    t5 = _angle(w[4], v6, R4th[:, :, None])  # R5 v6 = R4^T h
+    c5, s5 = np.cos(t5), np.sin(t5)
+    v = _perpendicular(h)  # R(h, t123) = R R6^T R5^T R4^T: turn v
+    Bv = _rotate(w[5], c6, -s6, _rotate(w[4], c5, -s5, _rotate(w[3], c4, -s4, v)[:, :, None]))
+    Bv = _times(R, np.tensordot(R0.T, Bv, 1))  # (3, 2, 2, N)
+    t123 = np.arctan2(np.tensordot(np.cross(h, v), Bv, 1), np.tensordot(v, Bv, 1))
+    x4 = _turn(w[3], r[3], t4, x)  # (3, 2, N)
+    z = y[:, None, None] - _rotate(h, np.cos(t123), np.sin(t123), (x4 - r[2][:, None, None])[:, :, None])  # e1 e2 r3
+    zr = z - r[0][:, None, None, None]
+    t2 = _sp3(w[1], r[2] - r[1], r[0] - r[1], _norm(zr), 2)  # (2, 2, 2, N)
+    e2 = _turn(w[1], r[1], t2, r[2]) - r[0][:, None, None, None, None]
+    t1 = _angle(h, e2, zr[:, :, :, None])
+    th = np.empty((6, 2, 2, 2, t4.shape[-1]))
+    th[0], th[1], th[2] = t1, t2, t123[:, :, None] - t1 - t2
+    th[3] = t4[:, None, None]
+    th[4], th[5] = t5[:, :, None], t6[:, :, None]
+    return th.reshape(6, 8, -1)
+
+
 def _perpendicular(w) -> np.ndarray:
     a = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     return _unit(np.cross(w, a))
@@ -588,7 +624,8 @@ def _perpendicular(w) -> np.ndarray:
 _SOLVERS: dict = dict(families6r.SOLVERS)
 _SOLVERS_LAST = {"wrist-parallel": _spherical_wrist, "wrist-shoulder": _spherical_wrist,
                  "wrist-elbow": _spherical_wrist, "three-parallel": _three_parallel,
-                 "wrist-first-parallel": _spherical_wrist, "wrist-three-circles": _spherical_wrist}
+                 "wrist-first-parallel": _spherical_wrist, "wrist-three-circles": _spherical_wrist,
+                 "parallel-first-three": _parallel_first_three}
 
 
 def _ideal_last(d: Decomposition, T) -> np.ndarray:
