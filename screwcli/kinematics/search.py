@@ -53,7 +53,7 @@ import numpy as np
 
 from ..lie import se3
 from . import analytic as A
-from .subproblems import _angle, _rotate, _subproblem2, _subproblem3, _unit_pair, wrap_angle
+from .subproblems import _subproblem2, _subproblem3, _unit_pair, wrap_angle
 
 __all__ = ["GRID", "SUB", "Found", "classify", "solve_ideal"]
 
@@ -175,6 +175,38 @@ def _parallel_23(lines, make_test, snap_parallel, snap_meet, rev):
 # ---------------------------------------------------------------------------------------------- the residuals
 def _dot(a, b):
     return np.sum(a * b, axis=-1)
+
+
+def _rotate(w, theta, x):
+    """``exp(hat(omega) theta) x`` (Rodrigues) for the chain's axis ``omega (3,)``, angles ``theta (...)`` and
+    vectors ``x (..., 3)`` or ``(3,)`` broadcasting against them: as :func:`subproblems._rotate`, with the cross
+    product as a matrix product."""
+    c = np.cos(theta)
+    s = np.sin(theta)
+    x = np.asarray(x)
+    x0, x1, x2 = x[..., 0], x[..., 1], x[..., 2]
+    a, b, d = (float(v) for v in w)
+    along = (a * x0 + b * x1 + d * x2) * (1.0 - c)
+    out = np.empty(np.broadcast_shapes(x0.shape, c.shape) + (3,))
+    out[..., 0] = x0 * c + (b * x2 - d * x1) * s + a * along
+    out[..., 1] = x1 * c + (d * x0 - a * x2) * s + b * along
+    out[..., 2] = x2 * c + (a * x1 - b * x0) * s + d * along
+    return out
+
+
+def _angle(w, u, v):
+    """The angle about the chain's axis ``omega (3,)`` from ``u`` to ``v`` (both projected on its plane), as
+    :func:`subproblems._angle`: from their coordinates in that plane."""
+    e1 = _perp(w)
+    e2 = np.cross(w, e1)
+    u, v = np.asarray(u), np.asarray(v)
+
+    def coords(x):
+        x0, x1, x2 = x[..., 0], x[..., 1], x[..., 2]
+        return e1[0] * x0 + e1[1] * x1 + e1[2] * x2, e2[0] * x0 + e2[1] * x1 + e2[2] * x2
+
+    (a1, a2), (b1, b2) = coords(u), coords(v)
+    return np.arctan2(a1 * b2 - a2 * b1, a1 * b1 + a2 * b2)
 
 
 def _perp(w):
