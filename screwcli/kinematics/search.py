@@ -453,10 +453,15 @@ def _parallel(ctx: _Context, idx, q1):
 
 
 # ---------------------------------------------------------------------------------------------- the search
+def _circ(d):
+    """``|d|`` modulo ``2 pi``: the distance on the circle, in ``[0, pi]``."""
+    return np.abs(np.remainder(d + np.pi, 2.0 * np.pi) - np.pi)
+
+
 def _match(th0, ok0, th1, ok1):
     """``(M, 4)``: the slot of the next sample that continues each track (the assignment that moves the joint
     angles least, valid roots continued by valid ones where they can)."""
-    dist = np.abs(wrap_angle(th0[:, :, None, :] - th1[:, None, :, :])).sum(-1)  # (M, 4, 4)
+    dist = _circ(th0[:, :, None, :] - th1[:, None, :, :]).sum(-1)  # (M, 4, 4)
     both = ok0[:, :, None] & ok1[:, None, :]
     one = ok0[:, :, None] ^ ok1[:, None, :]
     cost = np.where(both, dist, np.where(one, PENALTY, 0.1 * dist))
@@ -520,7 +525,7 @@ def _events(q, th, e, ok, gmin):
         ((2 * e1 - e0) * e1 <= 0) | (np.abs(e1) < 0.2 * np.abs(e0)))
     ce, je, _ = np.nonzero(first | last)
     # roots that move fast (near two of them meeting): the grid is too coarse there
-    step = np.abs(wrap_angle(th[:, 1:] - th[:, :-1])).max(-1)  # (C, S, 4)
+    step = _circ(th[:, 1:] - th[:, :-1]).max(-1)  # (C, S, 4)
     cv, jv = np.nonzero(np.any(ok2 & (step > FAST), -1))
     g0, g1, g2 = gmin[:, :-2], gmin[:, 1:-1], gmin[:, 2:]
     cb, jb = np.nonzero((g1 < g0) & (g1 <= g2) & (g1 <= BUBBLE))
@@ -564,35 +569,40 @@ def _seeds(ctx, idx, q, th, e, ok, gmin):
 
 def _refine(ctx, idx, qa, qb, ea, eb, tha, thb):
     """Regula falsi (Illinois) on brackets ``[qa, qb]`` of a track: ``(q, theta (B, 6), |e|)``; at each step the
-    root nearest the track (the joint values interpolated between the ends) continues it."""
+    root nearest the track (the joint values interpolated between the ends) continues it. A bracket stops once
+    its residual is below ``1e-14`` or it is narrower than ``1e-13`` rad (the polish on the true chain finishes)."""
     qa, qb, ea, eb, tha, thb = (np.array(x, dtype=float) for x in (qa, qb, ea, eb, tha, thb))
     side = np.zeros(len(qa), dtype=int)
     best_q = np.where(np.abs(ea) <= np.abs(eb), qa, qb)
     best_th = np.where((np.abs(ea) <= np.abs(eb))[:, None], tha, thb)
     best_e = np.minimum(np.abs(ea), np.abs(eb))
+    live = np.arange(len(qa))
     for _ in range(REFINE):
-        den = eb - ea
-        f = np.where(den != 0, -ea / np.where(den != 0, den, 1.0), 0.5)
-        f = np.clip(f, 0.0, 1.0)
-        qm = qa + f * (qb - qa)
-        guess = tha + f[:, None] * wrap_angle(thb - tha)
-        th, e, ok, _ = _evaluate(ctx, idx, qm)
-        dist = np.abs(wrap_angle(th - guess[:, None])).sum(-1) + np.where(ok, 0.0, PENALTY)
+        live = live[(best_e[live] > 1e-14) & (np.abs(qb[live] - qa[live]) > 1e-13)]
+        if not live.size:
+            break
+        a_q, b_q, a_e, b_e = qa[live], qb[live], ea[live], eb[live]
+        den = b_e - a_e
+        f = np.clip(np.where(den != 0, -a_e / np.where(den != 0, den, 1.0), 0.5), 0.0, 1.0)
+        qm = a_q + f * (b_q - a_q)
+        guess = tha[live] + f[:, None] * wrap_angle(thb[live] - tha[live])
+        th, e, ok, _ = _evaluate(ctx, idx[live], qm)
+        dist = _circ(th - guess[:, None]).sum(-1) + np.where(ok, 0.0, PENALTY)
         k = np.argmin(dist, -1)
         r = np.arange(len(qm))
-        em, thm = e[r, k], th[r, k]
-        use = ok[r, k]
-        better = use & (np.abs(em) < best_e)
-        best_q, best_e = np.where(better, qm, best_q), np.where(better, np.abs(em), best_e)
-        best_th = np.where(better[:, None], thm, best_th)
-        left = use & (em * ea > 0)  # the zero lies in [qm, qb]
+        em, thm, use = e[r, k], th[r, k], ok[r, k]
+        better = use & (np.abs(em) < best_e[live])
+        up = live[better]
+        best_q[up], best_e[up], best_th[up] = qm[better], np.abs(em[better]), thm[better]
+        left = use & (em * a_e > 0)  # the zero lies in [qm, qb]
         right = use & ~left
         # Illinois: an end kept twice has its residual halved
-        eb = np.where(left & (side == 1), 0.5 * eb, eb)
-        ea = np.where(right & (side == -1), 0.5 * ea, ea)
-        qa, ea, tha = np.where(left, qm, qa), np.where(left, em, ea), np.where(left[:, None], thm, tha)
-        qb, eb, thb = np.where(right, qm, qb), np.where(right, em, eb), np.where(right[:, None], thm, thb)
-        side = np.where(left, 1, np.where(right, -1, side))
+        eb[live] = np.where(left & (side[live] == 1), 0.5 * b_e, b_e)
+        ea[live] = np.where(right & (side[live] == -1), 0.5 * a_e, a_e)
+        L, R = live[left], live[right]
+        qa[L], ea[L], tha[L] = qm[left], em[left], thm[left]
+        qb[R], eb[R], thb[R] = qm[right], em[right], thm[right]
+        side[L], side[R] = 1, -1
     return best_q, best_th, best_e
 
 
