@@ -19,6 +19,9 @@ import importlib
 import importlib.machinery
 import sys
 
+# importlib.abc.Loader is this class; importlib.abc itself would import importlib.resources (~20 ms) for nothing
+from importlib._abc import Loader
+
 from .errors import ScrewError
 
 __version__ = "0.1.0"  # the one place: pyproject.toml reads it (dynamic version), screw --version shows it
@@ -104,7 +107,7 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(__all__))
 
 
-class _MathAlias:
+class _MathAlias(Loader):
     """``import screwcli.so3`` imports ``screwcli.lie.so3`` and names the same module object ``screwcli.so3``.
 
     A finder on :data:`sys.meta_path` for the six names of :data:`_MATH` only (nothing else is looked up), so the

@@ -83,7 +83,7 @@ def large_allocations():
     """
     env = os.environ.get("MALLOC_TRIM_THRESHOLD_")
     libc = _glibc() if env is not None else None
-    if libc is None:
+    if env is None or libc is None:
         yield
         return
     with _LOCK:

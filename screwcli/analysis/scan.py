@@ -764,15 +764,16 @@ def _side_by_side(jobs, progress) -> list[_Tally]:
         nonlocal done
         chain, spec, n = job
 
+        last = 0  # this job's own count when it last reported
+
         def step(k, _n):
-            nonlocal done
+            nonlocal done, last
             with lock:
-                done += k - step.last
-                step.last = k
+                done += k - last
+                last = k
                 if progress is not None:
                     progress(done, total)
 
-        step.last = 0
         return _local(chain, spec, n, step)
 
     threads = min(workers(), len(jobs))

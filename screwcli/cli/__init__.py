@@ -38,7 +38,7 @@ def _debugging(args) -> bool:
     return "--debug" in (args[: args.index("--")] if "--" in args else args)
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 

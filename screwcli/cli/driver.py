@@ -333,7 +333,7 @@ def description(chain):
     return (_description(chain),), False
 
 
-def cluster_for(input_file, dask_address, dask_chunk, unordered):
+def cluster_for(input_file, dask_address, dask_chunk, unordered) -> tuple[str, int | None, bool] | None:
     """``(address, bytes per range, ordered)`` when ``--dask`` (else ``SCREW_DASK``) runs the ``--input`` file on a
     cluster, else None. ``SCREW_DASK`` is a default: it leaves to this machine what a cluster cannot take (a
     configuration on the command line, standard input, a pipe); ``--dask`` asks for the cluster, and says why not.

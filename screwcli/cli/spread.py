@@ -25,7 +25,7 @@ import stat
 import sys
 import uuid
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal, cast
 
 import click
 
@@ -105,7 +105,9 @@ class Look:
             return None
         from rich.console import Console
 
-        return Console(file=out, width=self.width, color_system=self.color_system, no_color=self.no_color,
+        # the name rich's own Console.color_system gave (one of these, typed str there)
+        system = cast(Literal["standard", "256", "truecolor", "windows"] | None, self.color_system)
+        return Console(file=out, width=self.width, color_system=system, no_color=self.no_color,
                        force_terminal=self.terminal, force_jupyter=False, force_interactive=False, highlight=False,
                        soft_wrap=False, markup=False, emoji=False)
 
@@ -117,8 +119,10 @@ class Text(io.StringIO):
         super().__init__()
         self._encoding = encoding
 
+    # typeshed declares TextIOBase.encoding a plain (writable) attribute; on io.StringIO it is a read-only
+    # property, as here
     @property
-    def encoding(self):
+    def encoding(self):  # type: ignore[override]
         return self._encoding
 
 

@@ -191,6 +191,7 @@ def _try_split(lines, prism, letters, k, j, angle_tol, dist_tol, reasons):
         c = r[m - 1] + w[m - 1] * np.dot(w[m - 1], p0 - r[m - 1])
     else:
         c = p0.copy()
+    names: tuple[str, ...]  # the position stage's solution labels, none until a family is found
     kind, names, joints = "", (), set(range(k, m)) if j >= 2 else set()
     head = "".join("P" if x else "R" for x in prism[:k])
     if k == 1:

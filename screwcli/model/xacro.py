@@ -180,7 +180,7 @@ def _builder_class(run: _Run, label: str):
     class LineBuilder(expatbuilder.ExpatBuilderNS):
         def start_element_handler(self, name, attributes):
             super().start_element_handler(name, attributes)
-            run.note(self.curNode, (label, self._parser.CurrentLineNumber))
+            run.note(self.curNode, (label, self.getParser().CurrentLineNumber))
 
     return LineBuilder
 

@@ -41,6 +41,7 @@ def info(robot, base, tip, deg, dot, as_json, as_csv, precision):
         if as_json or as_csv:
             raise click.UsageError("--dot prints the tree as DOT: leave out --json and --csv")
         return _tree_dot(robot, base, tip)
+    result: results.InfoResult | results.TreeResult
     try:
         result = results.info(load_chain(robot, base, tip))
     except URDFError as e:

@@ -230,9 +230,12 @@ def _summary(robots, samples, seed, tol, chosen, threshold, vary, assignments, d
         else:  # --set with --deg, a joint revolute in one robot and prismatic in another: one robot at a time
             reports, done = [], 0
             for chain, _, f in jobs:
+                def progress(d, _n, done: int = done) -> None:  # this robot's samples after the ones before
+                    bar(done + d)
+
                 reports += library.scan_many([chain], samples, seed=seed, tol=tol, measure=chosen,
                                              threshold=threshold, vary=names, fixed=f, batch=batch, worst=0,
-                                             client=client, progress=lambda d, _n, done=done: bar(done + d))
+                                             client=client, progress=progress)
                 done += samples
     for report in reports:
         _finite(report)

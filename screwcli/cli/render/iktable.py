@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from rich.console import Group
 from rich.text import Text
@@ -10,6 +12,9 @@ from ...lie import euler, quaternion
 from ..results import Solved
 from .ik_data import Common
 from .table import TableRenderer
+
+if TYPE_CHECKING:
+    from rich.table import Table
 
 
 class IkTable(Common, TableRenderer):
@@ -91,7 +96,8 @@ class IkTable(Common, TableRenderer):
                 t.add_row(row[0], row[1], *(row[2 + i] for i in cols))
             return t
 
-        n, tables, start = len(r.q), [], 0
+        n, start = len(r.q), 0
+        tables: list[Table | Text] = []
         while start < n:
             k = n - start
             while k > 1 and self._width_of(build(range(start, start + k))) > self.console.width:

@@ -69,7 +69,8 @@ def _chain(x) -> str:
     return f"{_safe(x.robot)}: {_safe(x.base)} → {_safe(x.tip)}"
 
 
-_TEXT = {"text.parse_math": False}  # every string is plain text: a '$' in a joint name is a dollar sign
+# every string is plain text: a '$' in a joint name is a dollar sign
+_TEXT: dict[RcKeyType, Any] = {"text.parse_math": False}
 
 
 def _plain_text(make):
