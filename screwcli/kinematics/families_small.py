@@ -583,11 +583,11 @@ def _recover(engine, th0, polished, T, tol, rows, reach, revolute):
         return np.max(np.abs(_diff(a, b, revolute)), axis=-1)
 
     dup = np.zeros_like(ok)
-    for k in range(1, K):
-        for j in range(k):
-            both = ok[:, j] & ok[:, k] & ~dup[:, j]
+    for later in range(1, K):  # (not k: the slots found below are an array)
+        for earlier in range(later):
+            both = ok[:, earlier] & ok[:, later] & ~dup[:, earlier]
             if both.any():
-                dup[:, k] |= both & (apart(q[:, k], q[:, j]) <= SAME)
+                dup[:, later] |= both & (apart(q[:, later], q[:, earlier]) <= SAME)
     ok &= ~dup
     twin = apart(th0[:, :, None], th0[:, None, :]) <= NEAR  # (N, K, K): starts of a near-double root
     twin &= ~np.eye(K, dtype=bool)
