@@ -41,10 +41,11 @@ test: lint
 
 # What a contributor runs while working: the suite without the slow tests and the wheel build (markers in
 # pyproject.toml; docs/design.md says what they leave out), the property tests on 10 examples each instead of
-# 60, and the docstring examples of the library as pytest collects them (conftest.py's namespace).
+# 60, and the docstring examples of the library as pytest collects them (conftest.py's namespace), in one run
+# on every core (pytest-xdist: a worker per core).
 test-fast: $(TESTING)
-	SCREW_HYPOTHESIS_EXAMPLES=10 $(BIN)/python -m pytest -q -m "not slow and not wheel"
-	$(BIN)/python -m pytest -q --doctest-modules screwcli
+	SCREW_HYPOTHESIS_EXAMPLES=10 $(BIN)/python -m pytest -q -n auto --dist worksteal -m "not slow and not wheel" \
+		--doctest-modules tests screwcli
 
 bench: $(TESTING)
 	$(BIN)/python tests/benchmarks/bench_kinematics.py

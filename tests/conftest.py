@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -32,3 +33,28 @@ BUNDLED = REPO / "robots"
 def erd(rel: str) -> str:
     """Path of an example-robot-data URDF, e.g. ``erd("panda_description/urdf/panda.urdf")``."""
     return str(ERD / rel)
+
+
+# A module whose every test is marked slow (or wheel) by its ``pytestmark`` is not even imported when ``-m`` leaves
+# those tests out (``make test-fast``): importing the fourteen such modules (Dask, matplotlib, the sweeps'
+# parametrizations) was 1.7 s of CPU in each pytest-xdist worker, for tests that are then deselected.
+_WHOLE_MODULE_MARK = re.compile(r"^pytestmark = \[?pytest\.mark\.(slow|wheel)\b", re.M)
+
+
+def _left_out(markexpr: str) -> set[str]:
+    """The markers a ``-m`` expression leaves out whatever else a test has: the ``not NAME`` terms of a plain
+    conjunction (``not slow and not wheel``); none for anything else (``or``, parentheses)."""
+    if not markexpr or "(" in markexpr or " or " in f" {markexpr} ":
+        return set()
+    terms = [" ".join(t.split()) for t in markexpr.split(" and ")]
+    return {t.removeprefix("not ") for t in terms if t.startswith("not ")}
+
+
+def pytest_ignore_collect(collection_path, config):
+    if collection_path.suffix != ".py" or not collection_path.name.startswith("test_"):
+        return None
+    left_out = _left_out(config.getoption("markexpr", ""))
+    if not left_out:
+        return None
+    m = _WHOLE_MODULE_MARK.search(collection_path.read_text(encoding="utf-8"))
+    return True if m and m.group(1) in left_out else None

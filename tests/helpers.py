@@ -91,6 +91,36 @@ def pin_fk(path, chain, Q):
     return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))
 
 
+def first_fast(values):
+    """``values`` for ``pytest.mark.parametrize``, all but the first marked slow: ``make test-fast`` runs the test
+    on the first, the whole suite on every one (for a test whose every case is a long search)."""
+    import pytest
+
+    return [v if i == 0 else pytest.param(v, marks=pytest.mark.slow) for i, v in enumerate(values)]
+
+
+def same_q(a, b, atol):
+    """Whether the joint vectors ``a`` and ``b`` (the last axis, broadcast) agree within ``atol``, whole turns
+    apart counting as the same: how the closed-form IK tests compare solution sets."""
+    import numpy as np
+
+    from screwcli.kinematics.subproblems import wrap_angle
+
+    return np.all(np.abs(wrap_angle(a - b)) <= atol, axis=-1)
+
+
+def eaik_robot(chain):
+    """EAIK's robot of the chain's axes (H) and the offsets between its points (P), the last to the tool's
+    origin; its tool frame has the base's orientation at home. Skips the test where EAIK is not installed."""
+    import numpy as np
+    import pytest
+
+    eaik_hp = pytest.importorskip("eaik.IK_HP")
+    H = np.array([j.axis for j in chain.joints])
+    pts = np.array([j.point for j in chain.joints])
+    return eaik_hp.HPRobot(H, np.vstack([pts[0], np.diff(pts, axis=0), chain.home[:3, 3] - pts[-1]]))
+
+
 GITHUB = re.compile(r"^::(error|warning|notice)(?: ([^:]*))?::(.*)$")
 
 

@@ -30,6 +30,12 @@ SETTINGS = settings(
     suppress_health_check=[HealthCheck.too_slow],
 )
 
+
+def examples(n: int) -> int:
+    """A test's own number of examples, ``n`` where the others draw the default 60, scaled as
+    ``SCREW_HYPOTHESIS_EXAMPLES`` scales those (``make test-fast``'s 10: a sixth; 2000 by hand: 33 times)."""
+    return max(1, n * SETTINGS.max_examples // 60)
+
 PI = math.pi
 _NEAR = 1e-9
 

@@ -230,6 +230,7 @@ def test_an_error_mid_run_leaves_the_report_as_it_was(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["q.txt", "r.xml"]  # no temporary file left
 
 
+@pytest.mark.slow  # a real process and its SIGINT
 @pytest.mark.skipif(not SCREW.exists(), reason="console script not installed")
 def test_ctrl_c_leaves_no_report(tmp_path):
     """SIGINT while ``singular --input -`` waits for more lines: exit 130, no report, no temporary file."""

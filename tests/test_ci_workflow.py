@@ -94,6 +94,7 @@ def pull_request(tmp_path):
     return repo, env, joint, text[:start].count("\n") + 1
 
 
+@pytest.mark.slow  # the workflow's steps in a shell, real processes
 def test_the_workflow_steps_run(pull_request):
     junitparser = pytest.importorskip("junitparser")
     repo, env, joint, line = pull_request

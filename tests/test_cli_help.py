@@ -77,6 +77,7 @@ print("HEAVY", heavy)
     assert r.stdout.strip().splitlines()[-1] == "HEAVY []"
 
 
+@pytest.mark.slow  # a real process
 def test_a_command_imports_only_its_own_module():
     code = """
 import sys
@@ -130,6 +131,7 @@ def test_completion_of_robot_names_and_links():
     assert complete_link(sub, None, "") == []
 
 
+@pytest.mark.slow  # real processes: click's completion as a shell asks for it
 def test_completion_through_clicks_mechanism():
     screw = Path(sys.executable).parent / "screw"
     if not screw.exists():

@@ -15,6 +15,7 @@ import pytest
 from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from strategies import examples
 
 from screwcli.cli import cli
 
@@ -97,7 +98,7 @@ def test_a_count_may_be_written_with_an_exponent():
     assert r.exit_code == 0 and json.loads(r.stdout)["samples"] == 100
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(st.integers(101, 3999), st.integers(101, 3999))
 def test_sizes_in_range_are_accepted_up_to_the_picture(w, h):
     from screwcli.cli.values import Size
@@ -210,6 +211,7 @@ def test_ik_all_on_a_chain_without_variables(tmp_path):
     assert r.exit_code == 1 and "Traceback" not in r.output
 
 
+@pytest.mark.slow  # a picture drawn with matplotlib
 def test_draw_at_the_bound_draws_without_warnings(tmp_path):
     big = SLIDES.replace('<axis xyz="1 0 0"/>', '<origin xyz="1e100 0 0"/><axis xyz="1 0 0"/>')
     path = tmp_path / "big.urdf"

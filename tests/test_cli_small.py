@@ -47,6 +47,7 @@ def test_a_file_that_hides_a_robot_name_is_announced(tmp_path, monkeypatch):
     assert err.startswith("screw: warning: 'panda' is the file ") and "not the robot name panda" in err
 
 
+@pytest.mark.slow  # a real process writing to /dev/full
 def test_output_that_cannot_be_written_is_one_line_and_exit_2():
     if not os.path.exists("/dev/full"):
         pytest.skip("no /dev/full here")
@@ -90,6 +91,7 @@ def test_errors_are_red_at_a_terminal_and_plain_with_no_color_or_piped():
     assert r.returncode == 2 and "\x1b[" not in r.stderr and r.stderr.startswith("screw: error: ")
 
 
+@pytest.mark.slow  # a real process on a pseudo-terminal
 def test_a_urdf_awaited_from_a_terminal_is_announced():
     code, seen = _at_a_terminal(["info", "-"], dict(ENV, NO_COLOR="1"), stdin_too=True)
     assert code == 2

@@ -31,6 +31,7 @@ def run(*args, stdin=None):
 
 
 # ---------------------------------------------------------------------------------------------- units
+@pytest.mark.slow  # a real process
 def test_a_degree_sign_in_q_is_not_an_option_and_needs_deg():
     # as a user meets it: a real process, the shell's arguments
     p = subprocess.run([sys.executable, "-m", "screwcli", "fk", "ur5", "0", "-90°", "0", "0", "0", "0"],
@@ -331,6 +332,7 @@ def _elbow_target():
     return screwcli.load("elbow").fk(np.array([0.3, -0.5, 1.1, 0.4, 0.8, -0.6]))
 
 
+@pytest.mark.slow  # a picture drawn with matplotlib
 def test_the_maps_legend_is_outside_the_data():
     import screwcli
     from screwcli.analysis.gridmap import grid_map

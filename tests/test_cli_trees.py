@@ -62,6 +62,7 @@ def test_jacobian_between_two_feet_is_pinocchio_s(frame):
     np.testing.assert_allclose(pose["pose"], g, atol=1e-12, rtol=0)
 
 
+@pytest.mark.slow  # four commands, a picture among them
 def test_the_other_commands_work_on_a_reversed_chain(tmp_path):
     feet = ["solo12", "--base", "FL_FOOT", "--tip", "HR_FOOT"]
     r = run("ik", *feet, "--position", "-0.5", "-0.26", "0", "--rpy", "0.1", "0.7", "0.1", "--json")

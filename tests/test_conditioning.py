@@ -144,6 +144,7 @@ def test_clustered_and_graded_spectra_against_svdvals(kind, shape):
     check(J, LAPACK if kind == "graded" else CLUSTERED, exact=20)
 
 
+@pytest.mark.slow  # 600 spectra against LAPACK
 def test_nearly_isotropic_jacobians_the_issue_named():
     # all six singular values within 1e-8 .. 1e-10 of each other: sigma_min came back wrong by ~1e-8 relative
     for width in (1e-8, 1e-9, 1e-10):

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import ast
 import functools
+import io
 import re
 import sys
+import tokenize
 from pathlib import Path
 
 import click
@@ -23,10 +25,28 @@ BEGIN, END = "<!-- layout: drawn by tests/test_docs.py -->", "<!-- /layout -->"
 PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
 
 
+def _docstring(text: str) -> str:
+    """The module docstring of the source ``text``, as ``ast.get_docstring`` reads it, without parsing the whole
+    module when the file opens with a string alone on its logical line (what every module does; parsing all of
+    them was most of this file's time)."""
+    tokens = (t for t in tokenize.generate_tokens(io.StringIO(text).readline)
+              if t.type not in (tokenize.COMMENT, tokenize.NL, tokenize.ENCODING))
+    first, after = next(tokens, None), next(tokens, None)
+    if first is None or first.type != tokenize.STRING or after is None or after.type != tokenize.NEWLINE:
+        return ast.get_docstring(ast.parse(text)) or ""  # anything else: the whole module, to be sure
+    return ast.get_docstring(ast.parse(first.string)) or ""
+
+
+def test_the_docstring_reader_is_asts():
+    for text in ('"""One.\n\n    Two."""\nx = 1\n', '# c\n\n"a" "b"\n', 'x = 1\n"not a docstring"\n', "",
+                 "'Lone.'", 'f"no {1}"\n', '"""A."""; x = 1\n', '(\n"p")\n', 'b"bytes"\n'):
+        assert _docstring(text) == (ast.get_docstring(ast.parse(text)) or ""), text
+
+
 @functools.cache  # two tests read every module's
 def _summary(path: Path) -> str:
     """The docstring's first sentence, without reST markup (a period after "sec", "ch", "eq" or "e.g" goes on)."""
-    doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
+    doc = _docstring(path.read_text(encoding="utf-8"))
     first = " ".join(doc.split("\n\n", 1)[0].split())
     m = re.search(r"(?<!\bsec)(?<!\bch)(?<!\beq)(?<!e\.g)(?<!i\.e)\.(\s|$)", first)
     first = first[: m.start()] if m else first

@@ -67,6 +67,7 @@ def test_py_string_round_trips_as_printable_ascii(name):
         assert lit.encode("ascii").decode(encoding) == lit
 
 
+@pytest.mark.slow  # a real process
 def test_every_hostile_name_in_generated_python_is_a_constant(tmp_path):
     """All names at once, NUL and lone surrogates included (a file name's), as robot, base, tip and joints."""
     for robot in NAMES[:4] + ["\udcff\x00"]:
@@ -128,6 +129,7 @@ def test_dot_carries_hostile_names_as_labels(tmp_path):
 
 
 # ---------------------------------------------------------------------------------------------- SVG
+@pytest.mark.slow  # a picture drawn with matplotlib
 def test_svg_of_hostile_names_is_well_formed_xml(tmp_path):
     names = [n for n in xml_names() if len(n) < 100][:12]
     path = tmp_path / "h.urdf"

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg
+from helpers import eaik_robot, first_fast, pin_fk, same_q
 from scipy.spatial.transform import Rotation, Slerp
 from sixr import GEOMETRIES, six_joint_urdf
 
@@ -30,21 +31,6 @@ def robots(tmp_path_factory):
         path.write_text(six_joint_urdf(points, axes))
         out[name] = (str(path), screwcli.load(str(path)))
     return out
-
-
-def pin_fk(path, chain, Q):
-    model = pin.buildModelFromUrdf(path)
-    data = model.createData()
-    fid = model.getFrameId(chain.tip)
-    out = []
-    for q in np.reshape(Q, (-1, chain.n)):
-        pin.framesForwardKinematics(model, data, np.asarray(q, dtype=float))
-        out.append(data.oMf[fid].homogeneous.copy())
-    return np.array(out).reshape(np.shape(Q)[:-1] + (4, 4))
-
-
-def same_q(a, b, atol):
-    return np.all(np.abs(wrap_angle(a - b)) <= atol, axis=-1)
 
 
 NAMES = list(GEOMETRIES)
@@ -85,11 +71,8 @@ def test_the_solution_sets_equal_eaiks(name, robots):
     ``is_LS`` flag is not used: EAIK 1.2.2 flags every solution of its subproblem-5 family, and some exact ones
     of its subproblem-6 family, as least squares). Ours contains it always, and equals it but for the rare
     target where EAIK's subproblem 6 loses a pair of roots (2 of 200 here; ours are checked by Pinocchio above)."""
-    eaik_hp = pytest.importorskip("eaik.IK_HP")
     _, chain = robots[name]
-    H = np.array([j.axis for j in chain.joints])
-    pts = np.array([j.point for j in chain.joints])
-    bot = eaik_hp.HPRobot(H, np.vstack([pts[0], np.diff(pts, axis=0), chain.home[:3, 3] - pts[-1]]))
+    bot = eaik_robot(chain)
     assert bot.getKinematicFamily() == GEOMETRIES[name][3]
     rng = np.random.default_rng(12)
     q = rng.uniform(-np.pi, np.pi, (40, 6))
@@ -205,7 +188,7 @@ def straight_path(chain, rng, n=100, length=0.5, turn=1.0):
     return T
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", first_fast(NAMES))  # test-fast: the first arm
 def test_solution_k_of_neighbouring_poses_on_a_path_is_the_same_branch(name, robots):
     """Along straight-line paths of 100 poses (half a metre and a radian each), wherever solution ``k`` is
     regular (smallest singular value of the body Jacobian above 2e-2) and apart from the other slots (no other

@@ -94,6 +94,7 @@ def test_a_target_alone_gets_its_answer_in_any_batch(panda):
     np.testing.assert_array_equal(shuffled.q, whole.q[::-1])
 
 
+@pytest.mark.slow  # a long search: 740 restarts
 def test_memory_does_not_grow_with_the_restarts(panda):
     far = np.eye(4)
     far[:3, 3] = [2.0, 0.0, 0.4]

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import pin_fk, run
+from helpers import first_fast, pin_fk, run
 from sixr import SEARCH_GEOMETRIES, six_joint_urdf
 
 import screwcli
@@ -59,7 +59,7 @@ def test_the_family_is_found_and_named(name, robots):
     assert r.reversed and "1-D search" in r.summary
 
 
-@pytest.mark.parametrize("name", NAMES + [n + "_reversed" for n in NAMES])
+@pytest.mark.parametrize("name", first_fast(NAMES) + first_fast([n + "_reversed" for n in NAMES]))
 def test_every_solution_reaches_the_target_and_the_truth_is_among_them(name, robots):
     path, chain = robots[name]
     Q = _configs(chain, 16, 7)
@@ -83,7 +83,7 @@ def test_every_solution_reaches_the_target_and_the_truth_is_among_them(name, rob
     assert s.branch == tuple(f"zero{k + 1}" for k in range(16))
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", first_fast(NAMES))  # test-fast: the first arm
 def test_the_numeric_solver_from_many_starts_finds_nothing_more(name, robots):
     _, chain = robots[name]
     Q = _configs(chain, 3, 11)
@@ -99,7 +99,7 @@ def test_the_numeric_solver_from_many_starts_finds_nothing_more(name, robots):
             assert _has(ours, q, 1e-5), (i, q)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", first_fast(NAMES))  # test-fast: the first arm
 def test_ik_geo_finds_nothing_more(name, robots):
     """IK-Geo's own search (the Rust crate's Python bindings, PyPI ik-geo): its solutions reach the pose only to
     about 1e-4 (sampled, not refined), so each one that reaches it within 1e-3 is taken to the solution it is near
@@ -136,7 +136,7 @@ def test_ik_geo_finds_nothing_more(name, robots):
     assert theirs_total >= 10
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", first_fast(NAMES))  # test-fast: the first arm
 def test_a_chain_perturbed_by_1e_4_keeps_the_branches(name, robots, tmp_path):
     points, axes, summary, _ = SEARCH_GEOMETRIES[name]
     rng = np.random.default_rng(17)
@@ -233,7 +233,7 @@ def test_a_redundant_arm_with_a_joint_locked_the_panda_with_joint_1():
     assert np.all(s.q[..., 0] == 0.3)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", first_fast(NAMES))  # test-fast: the first arm
 def test_labels_along_a_straight_path(name, robots):
     """Along 100 poses (6 cm, the orientation kept), while no zero appears or vanishes (the count of solutions
     stays), solution k of one pose is the continuation of solution k of the last (it moves a little): the label
@@ -252,6 +252,7 @@ def test_labels_along_a_straight_path(name, robots):
     assert np.sum(np.any(both & (jump >= 0.1), -1)) <= steady.sum() // 50
 
 
+@pytest.mark.slow  # a long search: labels along a path, as test_labels_along_a_straight_path
 def test_a_turn_of_the_target_about_axis_1_keeps_the_labels_of_the_search_over_joint_1(robots):
     _, chain = robots["parallel_23"]
     q = _configs(chain, 6, 31)

@@ -64,6 +64,7 @@ def test_bad_sweeps_are_refused(panda):
         panda.ik(T, method="numeric", sweep=J7)
 
 
+@pytest.mark.slow  # a long search: 33 closed forms, every solution
 def test_screw_ik_sweep_lists_every_value_and_says_it_in_json(panda):
     q = np.array([0.1, 0.2, 0.0, -1.5, 0.0, 1.6, 0.0])
     numbers = [repr(float(x)) for x in panda.fk(q).ravel()]

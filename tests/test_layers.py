@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import functools
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -200,12 +201,29 @@ def test_only_the_visual_layer_imports_yourdfpy_or_trimesh():
     assert importers and all(p.startswith("visual/") for p in importers), importers
 
 
+# Where an import of a module named test_* could be: the keyword and the name on one logical line (only a
+# backslash continues an import's module names); a file without one is not parsed (they all were: 1 s).
+_MAYBE_TEST_IMPORT = re.compile(r"\b(?:import|from)\b(?:[^\n\\]|\\.|\\\n)*?\btest_")
+
+
+def test_the_prefilter_sees_every_way_to_import_a_test_module():
+    for code in ("import test_a", "import os, tests.test_a as t", "from test_a import b",
+                 "from tests.test_a import (\n b)", "if x: import test_a", "x = 1; import test_a",
+                 "import os, \\\n    test_a", "from \\\n test_a import b"):
+        assert _MAYBE_TEST_IMPORT.search(code), code
+        tree = ast.parse(code)
+        assert any(isinstance(n, (ast.Import, ast.ImportFrom)) for n in ast.walk(tree)), code
+    assert not _MAYBE_TEST_IMPORT.search("import os\ndef test_a():\n    from screwcli import so3")
+
+
 def test_no_test_module_imports_another():
     """Shared test code lives in conftest.py and the helper modules beside it (helpers, tree_oracle, ...), never
     in a test module: a test module is collected for its tests, and importing one runs (and couples) them."""
     tests = Path(__file__).resolve().parent
     offenders = {}
     for path in sorted(tests.rglob("*.py")):
+        if not _MAYBE_TEST_IMPORT.search(path.read_text()):
+            continue
         for node in _nodes(path):
             names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
                      [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level else [])

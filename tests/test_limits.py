@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from strategies import examples
 
 import screwcli
 from screwcli import ScrewError
@@ -38,7 +39,7 @@ def slides(tmp_path_factory):
 big = st.floats(min_value=-MAX_MAGNITUDE, max_value=MAX_MAGNITUDE, allow_nan=False)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(st.tuples(big, big, big))
 def test_within_the_bounds_every_answer_is_finite(slides, q):
     with np.errstate(over="raise", invalid="raise", divide="raise"):  # no overflow, even one hidden later
@@ -48,7 +49,7 @@ def test_within_the_bounds_every_answer_is_finite(slides, q):
     np.testing.assert_allclose(g[:3, 3], [2e100 + q[0], q[1], 1e100], rtol=1e-12, atol=1e88)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(st.integers(0, 2), st.one_of(st.floats(min_value=1.0000001e100, max_value=1.7e308),
                                     st.sampled_from([math.inf, -math.inf, math.nan, -1e101, 1e300])))
 def test_beyond_the_bounds_the_joint_and_value_are_named(slides, j, x):
@@ -87,7 +88,7 @@ scales = st.integers(-307, 307).map(lambda k: 10.0**k)
 unit = st.tuples(*[st.floats(-1, 1, allow_nan=False)] * 4).filter(lambda v: np.linalg.norm(v) > 1e-3)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(unit, scales)
 def test_a_quaternion_of_any_scale_is_its_rotation(v, scale):
     """Scaled before squaring: 1e300 and 1e-300 give the rotation of the unit quaternion (scipy's, as x y z w)."""

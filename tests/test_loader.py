@@ -276,6 +276,7 @@ def test_a_chain_round_trips_through_json_exactly():
     assert chain.joints == a.joints
 
 
+@pytest.mark.slow  # a real process
 def test_no_load_imports_yourdfpy():
     code = f"import sys, screwcli; screwcli.load({UR5!r}, tip='tool0'); print('yourdfpy' in sys.modules)"
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

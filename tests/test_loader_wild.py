@@ -392,6 +392,7 @@ def test_info_without_tip_shows_the_tree_and_the_candidates(tmp_path):
 
 
 # ---------------------------------------------------------------------------------------------- large files
+@pytest.mark.slow  # files of 600 to 2,000 joints
 def test_large_structures_resolve_right(tmp_path):
     """The linear-time paths give the right answers (tests/benchmarks/bench_loader.py times them)."""
     import synthetic

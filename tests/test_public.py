@@ -20,6 +20,7 @@ def _fresh(code: str) -> str:
     return subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
 
 
+@pytest.mark.slow  # a real process
 def test_import_is_cheap_and_every_name_resolves():
     out = _fresh(
         "import sys, screwcli\n"
@@ -30,6 +31,7 @@ def test_import_is_cheap_and_every_name_resolves():
     assert out.split() == ["[]", "[]"]
 
 
+@pytest.mark.slow  # a real process
 def test_a_load_imports_only_lxml_of_the_deferred_modules():
     """load() parses with lxml and needs neither yourdfpy nor urllib nor a thread pool (screwcli/_deferred.py)."""
     heavy = ("lxml", "yourdfpy", "urllib.request", "importlib.resources", "concurrent.futures")
@@ -59,6 +61,7 @@ def test_the_functions_are_the_library_s():
     assert screwcli.Chain is chain.Chain and screwcli.MultiChain is multichain.MultiChain
 
 
+@pytest.mark.slow  # real processes
 def test_scan_is_the_function_whatever_was_imported_first():
     """``screwcli.scan`` stays the function after ``import screwcli.analysis.scan`` (the module is set on
     ``screwcli.analysis``, never on ``screwcli``), so ``screwcli.scan(chain, samples)`` always works."""

@@ -226,6 +226,7 @@ def _svg_groups(data: bytes, prefix: str) -> dict[str, np.ndarray]:
     return out
 
 
+@pytest.mark.slow  # a picture drawn with matplotlib
 def test_draw_visual_puts_every_mesh_vertex_where_yourdfpy_does(tmp_path):
     """The SVG's triangles are the meshes yourdfpy places (its own scene: link poses, <origin>, scale), projected
     by the drawn axes' camera; a missing mesh is left out with a warning."""
