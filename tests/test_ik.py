@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import textbook
 from conftest import BUNDLED, erd
+from helpers import pin_fk
 
 import screwcli
 from screwcli import ScrewError
@@ -18,25 +19,6 @@ pin = pytest.importorskip("pinocchio")
 
 PANDA = erd("panda_description/urdf/panda.urdf")
 UR5 = erd("ur_description/urdf/ur5_robot.urdf")
-
-
-def pin_fk(path: str, chain, Q) -> np.ndarray:
-    """Pinocchio's pose of the chain's tip for each row of ``Q`` (our variables, by joint name)."""
-    model = pin.buildModelFromUrdf(path)
-    data = model.createData()
-    fid = model.getFrameId(chain.tip)
-    out = []
-    for q in np.atleast_2d(Q):
-        qp = pin.neutral(model)
-        for name, value in zip(chain.joint_names, q, strict=True):
-            jm = model.joints[model.getJointId(name)]
-            if jm.nq == 1:
-                qp[jm.idx_q] = value
-            else:  # continuous: (cos, sin)
-                qp[jm.idx_q : jm.idx_q + 2] = np.cos(value), np.sin(value)
-        pin.framesForwardKinematics(model, data, qp)
-        out.append(data.oMf[fid].homogeneous.copy())
-    return np.array(out)
 
 
 def rotation_angle(R) -> np.ndarray:
@@ -202,6 +184,7 @@ def test_continuous_mimic_and_prismatic_joints(tmp_path):
         np.testing.assert_allclose(data.oMf[model.getFrameId("tool")].homogeneous, t, atol=1e-8)
 
 
+@pytest.mark.slow  # the numeric solver four ways
 def test_the_answer_does_not_depend_on_batch_size_or_threads(monkeypatch, ur5):
     """The numeric solver (the UR5 has a closed form, which chain.ik would use by default)."""
     chain = ur5

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 import textbook
-from helpers import pin_fk
+from helpers import eaik_robot, pin_fk, same_q
 from industrial import kr6_urdf
 
 import screwcli
@@ -38,10 +38,6 @@ def random_q(chain, N, seed):
     lo = np.where(np.isfinite(chain.lower), chain.lower, -np.pi)
     hi = np.where(np.isfinite(chain.upper), chain.upper, np.pi)
     return rng.uniform(lo, hi, (N, chain.n))
-
-
-def same_q(a, b, atol):
-    return np.all(np.abs(wrap_angle(a - b)) <= atol, axis=-1)
 
 
 def urdf_path(name, kr6_path) -> str:
@@ -92,15 +88,6 @@ def test_every_solution_reaches_the_target_and_the_truth_is_among_them(name, loc
     np.testing.assert_allclose(g[:, :3, :3], Tv[:, :3, :3], rtol=0, atol=1e-8)
     # and our own residual says so too
     assert np.all(s.position_error[s.valid] <= 1e-9 * 2) and np.all(s.rotation_error[s.valid] <= 1e-9)
-
-
-def eaik_robot(chain):
-    """EAIK's robot from the same axes (H) and offsets (P); its tool frame is the base's orientation at home."""
-    eaik_hp = pytest.importorskip("eaik.IK_HP")
-    H = np.array([j.axis for j in chain.joints])
-    pts = np.array([j.point for j in chain.joints])
-    P = np.vstack([pts[0], np.diff(pts, axis=0), chain.home[:3, 3] - pts[-1]])
-    return eaik_hp.HPRobot(H, P)
 
 
 @pytest.mark.parametrize("name", ["ur5", "ur10", "elbow", "kr6"])

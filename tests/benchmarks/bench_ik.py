@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 import tracemalloc
@@ -33,7 +32,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from common import erd_path, pinocchio_panda  # noqa: E402
+from common import cpu, erd_path, pinocchio_panda  # noqa: E402
 
 import screwcli  # noqa: E402
 from screwcli.kinematics import ik  # noqa: E402
@@ -178,17 +177,6 @@ def robotics_toolbox(n, seed):
         rerr.append(np.arccos(c))
     return Row(f"roboticstoolbox {rtb.__version__} ik_LM on its ETS Panda (per target)", n, seconds, success, perr,
                rerr)
-
-
-def cpu() -> str:
-    """The CPU's model name (as lscpu shows it), else what platform knows."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def main(argv=None) -> int:

@@ -25,6 +25,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import cpu  # noqa: E402
 
 from screwcli.model import robots  # noqa: E402
 
@@ -32,16 +35,6 @@ BIN = Path(sys.executable).parent
 SCREW = str(BIN / "screw")
 Q = ["0", "-1.57", "1.2", "0", "0", "0"]
 PEER = 1
-
-
-def cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def wall(cmd, env) -> float:

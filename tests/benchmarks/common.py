@@ -1,7 +1,8 @@
-"""What the benchmark programs share: finding example-robot-data's URDFs, and best-of-N timing."""
+"""What the benchmark programs share: finding example-robot-data's URDFs, best-of-N timing, naming the CPU."""
 
 from __future__ import annotations
 
+import platform
 import sys
 import time
 from pathlib import Path
@@ -16,14 +17,30 @@ def erd_path(rel: str) -> str:
     raise SystemExit("example-robot-data is not installed")
 
 
-def best_of(fn, repeat: int) -> float:
-    """The shortest of ``repeat`` wall times of ``fn()``, in seconds."""
-    best = float("inf")
+def fastest(fn, repeat: int):
+    """``(what fn() returned the last time, the shortest of repeat wall times of fn() in seconds)``."""
+    best, result = float("inf"), None
     for _ in range(repeat):
         t = time.perf_counter()
-        fn()
+        result = fn()
         best = min(best, time.perf_counter() - t)
-    return best
+    return result, best
+
+
+def best_of(fn, repeat: int) -> float:
+    """The shortest of ``repeat`` wall times of ``fn()``, in seconds."""
+    return fastest(fn, repeat)[1]
+
+
+def cpu() -> str:
+    """The CPU's model name (what ``lscpu`` shows as Model name), else what ``platform`` knows."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def pinocchio_panda(path: str, Q):
