@@ -194,6 +194,7 @@ def _xarm6():
     return path, screwcli.load(str(path))
 
 
+@pytest.mark.slow  # a long search on a real arm
 def test_a_real_arm_the_xarm6_falls_to_the_search():
     path, chain = _xarm6()
     # two searches fit (axes 1 and 2 and axes 4 and 5 meeting; axes 2 and 3 parallel): both run, merged
@@ -213,6 +214,7 @@ def test_a_real_arm_the_xarm6_falls_to_the_search():
     assert found == len(Q)  # docs/ik.md: 1 of 300 random poses missed
 
 
+@pytest.mark.slow  # a long search on a real arm
 def test_a_redundant_arm_with_a_joint_locked_the_panda_with_joint_1():
     """The Panda with joint 1 locked: axes 1 and 2 (its joints 2, 3) meet and so do 4 and 5 (its 5, 6): the search
     over joint 6 (its 7) with subproblems 3 and 2, merged with the search of subproblem 5."""

@@ -13,7 +13,6 @@ import tracemalloc
 import numpy as np
 import pytest
 import scipy.linalg
-import scipy.stats
 from conftest import BUNDLED, erd
 
 import screwcli
@@ -71,6 +70,8 @@ LIMITLESS = (
 
 # ---------------------------------------------------------------------------------------------- conditioning
 def with_singular_values(s, r, n):
+    import scipy.stats  # here, not at the top: its import is a second of each collection
+
     U = scipy.stats.ortho_group.rvs(r, random_state=RNG)
     V = scipy.stats.ortho_group.rvs(n, random_state=RNG)
     M = np.zeros((r, n))

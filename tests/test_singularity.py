@@ -13,7 +13,6 @@ import json
 import numpy as np
 import pytest
 import scipy.linalg
-import scipy.stats
 from conftest import BUNDLED, erd
 
 import screwcli
@@ -71,6 +70,8 @@ def random_jacobian(shape):
 
 def with_singular_values(s, n):
     """A 6 x n matrix with the given singular values (random orthogonal factors)."""
+    import scipy.stats  # here, not at the top: its import is a second of each collection
+
     U = scipy.stats.ortho_group.rvs(6, random_state=RNG)
     V = scipy.stats.ortho_group.rvs(n, random_state=RNG)
     S = np.zeros((6, n))
