@@ -131,6 +131,27 @@ SYNTHETIC = {  # name: (axes, points, kinds, tool point, what the family matches
                                   "the position", 4),
     "PPPRRR gantry": ([X, Y, Z, Z, Y, X], [[0, 0, 0]] * 3 + [[0.5, 0.5, 0.5]] * 3, [P] * 3 + [R] * 3,
                       [0.5, 0.5, 0.7], "the pose", 2),
+    "RPP cylindrical": ([Z, Z, X], [[0, 0, 0], [0, 0, 0], [0, 0, 0.3]], [R, P, P], [0.4, 0.1, 0.3], "the position",
+                        2),
+    "RPPRRR cylindrical, spherical wrist": ([Z, Z, X, X, Y, X], [[0, 0, 0]] * 3 + [[0.5, 0.1, 0.8]] * 3,
+                                            [R, P, P, R, R, R], [0.6, 0.1, 0.8], "the pose", 4),
+    "RPP, oblique prismatic axes": ([Z, [0, 0.6, 0.8], [0.8, 0, 0.6]], [[0, 0, 0], [0.1, 0, 0], [0, 0.2, 0.3]],
+                                    [R, P, P], [0.4, 0.1, 0.3], "the position", 2),
+    "PPR gantry and turntable": ([X, Z, Z], [[0, 0, 0], [0, 0, 0], [0.2, 0.1, 0]], [P, P, R], [0.5, 0.1, 0.3],
+                                 "the position", 2),
+    "PPRRRR, spherical wrist": ([X, Z, Z, X, Y, X], [[0, 0, 0], [0, 0, 0], [0.2, 0.1, 0]] + [[0.5, 0.1, 0.8]] * 3,
+                                [P, P, R, R, R, R], [0.6, 0.1, 0.8], "the pose", 4),
+    "PRP lift, turn, reach": ([Z, Z, X], [[0, 0, 0], [0.1, 0, 0], [0, 0.05, 0.3]], [P, R, P], [0.4, 0.05, 0.3],
+                              "the position", 2),
+    "PRP rail, turn, lift": ([X, Z, Z], [[0, 0, 0], [0.1, 0.2, 0], [0, 0, 0]], [P, R, P], [0.5, 0.2, 0.3],
+                             "the position", 2),
+    "PRPRRR, spherical wrist": ([Z, Z, X, X, Y, X], [[0, 0, 0], [0.1, 0, 0], [0, 0.05, 0.3]] + [[0.6, 0.05, 0.3]] * 3,
+                                [P, R, P, R, R, R], [0.7, 0.05, 0.3], "the pose", 4),
+    "PRR rail, axes 2 and 3 meeting": ([X, Z, Y], [[0, 0, 0], [0.1, 0, 0.2], [0.1, 0, 0.5]], [P, R, R],
+                                       [0.4, 0.1, 0.6], "the position", 4),
+    "PRRRRR rail, shoulder, spherical wrist": ([X, Z, Y, X, Y, X], [[0, 0, 0], [0.1, 0, 0.2], [0.1, 0, 0.5]]
+                                               + [[0.6, 0.1, 0.8]] * 3, [P] + [R] * 5, [0.7, 0.1, 0.8], "the pose",
+                                               8),
 }
 
 
@@ -279,6 +300,103 @@ def test_a_prismatic_joint_beyond_its_limits_and_a_tilted_scara_target_are_not_r
     T[:, :3, :3] = T[:, :3, :3] @ Rotation.from_rotvec([0.1, 0, 0]).as_matrix()  # a tilt no SCARA makes
     s = scara.ik_all(T, limits=False)
     assert not s.valid.any() and np.all(s.position_error.min(axis=-1) < 1e-9)
+
+
+# ------------------------------------------------------------------------------------- 6-DOF arms with prismatic joints
+def prismatic_urdf(kinds, points, axes, tool) -> str:
+    """A serial chain of ``kinds`` (``"revolute"`` within +-pi, ``"prismatic"`` within [-0.3, 0.5] m) through
+    ``points`` about or along ``axes`` (base frame at home), the tool link at ``tool`` turned by rpy (0.3, -0.2,
+    0.5)."""
+    links = ['<link name="base"/>', '<link name="tool"/>'] + [f'<link name="l{i}"/>' for i in range(1, len(kinds) + 1)]
+    joints, prev = [], np.zeros(3)
+    for i, (kind, p, a) in enumerate(zip(kinds, points, axes, strict=True), start=1):
+        off = np.asarray(p, dtype=float) - prev
+        prev = np.asarray(p, dtype=float)
+        lo, hi = (-0.3, 0.5) if kind == P else (-np.pi, np.pi)
+        joints.append(
+            f'<joint name="j{i}" type="{kind}"><parent link="{"base" if i == 1 else f"l{i - 1}"}"/>'
+            f'<child link="l{i}"/><origin xyz="{" ".join(repr(float(v)) for v in off)}"/>'
+            f'<axis xyz="{" ".join(repr(float(v)) for v in a)}"/>'
+            f'<limit lower="{lo!r}" upper="{hi!r}" effort="1" velocity="1"/></joint>')
+    off = np.asarray(tool, dtype=float) - prev
+    joints.append(f'<joint name="flange" type="fixed"><parent link="l{len(kinds)}"/><child link="tool"/>'
+                  f'<origin xyz="{" ".join(repr(float(v)) for v in off)}" rpy="0.3 -0.2 0.5"/></joint>')
+    return '<robot name="prismatic">' + "".join(links) + "".join(joints) + "</robot>"
+
+
+WRIST = [[0.5, 0.1, 0.8]] * 3
+PRISMATIC_ARMS = {  # name: (kinds, points, axes, tool, the summary, solutions)
+    "cylindrical": ([R, P, P, R, R, R], [[0, 0, 0.1], [0, 0, 0.1], [0, 0, 0.4]] + WRIST, [Z, Z, X, X, Y, X],
+                    [0.6, 0.1, 0.8], "IK: RPPRRR, spherical wrist (joints 4-6), prismatic 2 and 3 after revolute 1, "
+                    "closed-form IK of the pose: up to 4 solutions", 4),
+    "gantry and turntable": ([P, P, R, R, R, R], [[0, 0, 0], [0, 0, 0], [0.2, 0.1, 0]] + WRIST, [X, Z, Z, X, Y, X],
+                             [0.6, 0.1, 0.8], "IK: PPRRRR, spherical wrist (joints 4-6), prismatic 1 and 2 before "
+                             "revolute 3, closed-form IK of the pose: up to 4 solutions", 4),
+    "lift, turn, reach": ([P, R, P, R, R, R], [[0, 0, 0], [0.1, 0, 0], [0, 0.05, 0.3]] + [[0.6, 0.05, 0.3]] * 3,
+                          [Z, Z, X, X, Y, X], [0.7, 0.05, 0.3], "IK: PRPRRR, spherical wrist (joints 4-6), prismatic "
+                          "1 and 3 about revolute 2, closed-form IK of the pose: up to 4 solutions", 4),
+    "rail and arm": ([P, R, R, R, R, R], [[0, 0, 0], [0.1, 0, 0.2], [0.1, 0, 0.5]] + [[0.6, 0.1, 0.8]] * 3,
+                     [X, Z, Y, X, Y, X], [0.7, 0.1, 0.8], "IK: PRRRRR, spherical wrist (joints 4-6), prismatic 1, "
+                     "axes 2 and 3 meeting, closed-form IK of the pose: up to 8 solutions", 8),
+}
+
+
+@pytest.mark.parametrize("name", list(PRISMATIC_ARMS))
+def test_six_joint_arms_with_prismatic_joints_every_solution_within_the_limits(name, tmp_path):
+    kinds, points, axes, tool, summary, K = PRISMATIC_ARMS[name]
+    path = tmp_path / "arm.urdf"
+    path.write_text(prismatic_urdf(kinds, points, axes, tool))
+    chain = screwcli.load(str(path), tip="tool")
+    assert chain.ik_family().solutions == K
+    r = run("info", str(path))
+    assert r.exit_code == 0 and summary in " ".join(r.stdout.split()), r.stdout
+    q = random_q(chain, 40, seed=len(name))
+    T = pin_fk(str(path), chain, q)  # the targets from Pinocchio, not from screw
+    s = chain.ik_all(T)
+    prismatic = np.array(kinds) == P
+    assert s.q.shape[1:] == (K, 6) and np.all(np.isfinite(s.q))
+    found = np.any(close(s.q, q[:, None, :], prismatic, 1e-6) & s.valid, axis=-1)
+    assert found.all()
+    g = pin_fk(str(path), chain, s.q[s.valid])
+    Tv = np.broadcast_to(T[:, None], s.q.shape[:2] + (4, 4))[s.valid]
+    np.testing.assert_allclose(g[:, :3, 3], Tv[:, :3, 3], rtol=0, atol=2e-9)
+    np.testing.assert_allclose(g[:, :3, :3], Tv[:, :3, :3], rtol=0, atol=1e-8)
+    lengths = s.q[..., prismatic][s.valid]  # prismatic limits are hard: a length beyond them is not valid
+    assert np.all((lengths >= -0.3 - 1e-12) & (lengths <= 0.5 + 1e-12))
+    free = chain.ik_all(T, limits=False)
+    beyond = free.valid & np.any((free.q[..., prismatic] < -0.3) | (free.q[..., prismatic] > 0.5), axis=-1)
+    assert free.valid.sum() == s.valid.sum() + beyond.sum() and beyond.any()
+    g = pin_fk(str(path), chain, free.q[beyond])  # ... though the pose is reached there
+    np.testing.assert_allclose(g[:, :3, 3], np.broadcast_to(T[:, None], free.q.shape[:2] + (4, 4))[beyond][:, :3, 3],
+                               rtol=0, atol=2e-9)
+
+
+@pytest.mark.parametrize("name", ["cylindrical", "lift, turn, reach", "rail and arm"])
+def test_a_prismatic_arm_off_by_1e_4_keeps_its_branches(name):
+    kinds, points, axes, tool, _, _ = PRISMATIC_ARMS[name]
+    w = np.array(axes, dtype=float)
+    r = np.array(points, dtype=float)
+    home = np.eye(4)
+    home[:3, 3] = tool
+    ideal = analytic.decompose(w, r, kinds, home)
+    rng = np.random.default_rng(15)
+    wp = w + 1e-4 * rng.normal(size=w.shape) / np.sqrt(3)
+    wp /= np.linalg.norm(wp, axis=-1, keepdims=True)
+    rp = r + 1e-4 * rng.normal(size=r.shape) / np.sqrt(3)
+    d = analytic.decompose(wp, rp, kinds, home)
+    assert d.plan.position == ideal.plan.position and 3e-5 < max(d.family.angle_off, d.family.distance_off) < 1e-3
+    prismatic = np.array(kinds) == P
+    q = np.where(prismatic, rng.uniform(-0.3, 0.3, (40, 6)), rng.uniform(-np.pi, np.pi, (40, 6)))
+    T = expm_fk(wp, rp, kinds, home, q)
+    s = analytic.solve(d, T)
+    exact = analytic.solve(ideal, expm_fk(w, r, kinds, home, q))
+    J = np.array(ideal.true.fk_jacobian(exact.theta.reshape(-1, 6), "body")[1]).reshape(40, -1, 6, 6)
+    regular = np.linalg.svd(J, compute_uv=False).min(axis=(-1, -2)) > 1e-2
+    assert regular.sum() >= 10  # targets whose every solution is at least 1e-2 from a singularity
+    assert np.all(s.valid.sum(-1)[regular] == exact.valid.sum(-1)[regular])
+    assert np.any(close(s.theta, q[:, None, :], prismatic, 1e-6) & s.valid, axis=-1)[regular].all()
+    g = expm_fk(wp, rp, kinds, home, s.theta[s.valid])
+    np.testing.assert_allclose(g, np.broadcast_to(T[:, None], s.theta.shape[:2] + (4, 4))[s.valid], rtol=0, atol=2e-9)
 
 
 # ---------------------------------------------------------------------------------------------- mimic joints

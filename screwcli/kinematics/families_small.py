@@ -56,7 +56,8 @@ class Plan:
     """How a small chain is solved: ``k`` position joints of ``position`` kind placing ``c``, then the rest."""
 
     k: int
-    position: str  # "", "1R", "1P", "2R-skew", "2R-parallel", the 3R kinds, "RRP-shoulder", "PPP", "planar"
+    position: str  # "", "1R", "1P", "2R-skew", "2R-parallel", the 3R kinds, "RRP-shoulder", "RPP", "PPR", "PRP",
+    # "PRR-meeting", "PPP", "planar"
     c: np.ndarray = field(default_factory=lambda: np.zeros(3))
     v: np.ndarray = field(default_factory=lambda: np.zeros(3))  # the tool direction of a 2-joint orientation stage
     prismatic: tuple[bool, ...] = ()
@@ -243,8 +244,37 @@ def _try_split(lines, prism, letters, k, j, angle_tol, dist_tol, reasons):
                 reasons.append("the three prismatic axes lie in one plane")
                 return None
             kind = "PPP"
+        elif head in ("RPP", "PPR"):  # a circle meets the plane the two prismatic joints move in
+            pp, rr = ((1, 2), 0) if head == "RPP" else ((0, 1), 2)
+            n = np.cross(w[pp[0]], w[pp[1]])
+            if np.linalg.norm(n) <= 10 * angle_tol:
+                reasons.append(f"prismatic axes {_names(pp)} are parallel")
+                return None
+            if _parallel(n / np.linalg.norm(n), w[rr]) <= 10 * angle_tol:
+                reasons.append(f"prismatic axes {_names(pp)} move in a plane normal to axis "
+                               f"{rr + 1} (it turns the plane in itself)")
+                return None
+            if _dist_to_axis(w[rr], r[rr], c) <= dist_tol and head == "PPR":
+                reasons.append("the point joints 1-3 must move lies on axis 3")
+                return None
+            kind, names, joints = head, (("shoulder",) if head == "RPP" else ("elbow",)), joints | {0, 1, 2}
+        elif head == "PRP":  # heights along axis 2 (linear) and the distance from it (a quadratic)
+            if max(abs(np.dot(w[1], w[0])), abs(np.dot(w[1], w[2]))) <= 10 * angle_tol:
+                reasons.append("prismatic axes 1 and 3 are both normal to axis 2")
+                return None
+            kind, names, joints = "PRP", ("reach",), joints | {0, 1, 2}
+        elif head == "PRR":
+            if not t.meet(1, 2):
+                reasons.append(t.failures[-1] + " (PRR: a prismatic joint before two axes meeting)")
+                return None
+            A._snap_meet(w, r, (1, 2))
+            if np.linalg.norm(c - r[1]) <= dist_tol:
+                reasons.append("the point joints 1-3 must move is where axes 2 and 3 meet")
+                return None
+            kind, names, joints = "PRR-meeting", ("reach", "elbow"), joints | {0, 1, 2}
         else:
-            reasons.append(f"position joints {head}: only RRR, RRP (1 and 2 meeting) and PPP are solved")
+            reasons.append(f"position joints {head}: only RRR, RRP (1 and 2 meeting), RPP, PPR, PRP, PRR (2 and 3 "
+                           "meeting) and PPP are solved")
             return None
     v, vname = np.zeros(3), ""
     if j == 2:
@@ -277,11 +307,14 @@ def _try_split(lines, prism, letters, k, j, angle_tol, dist_tol, reasons):
     if kind in ("2R-parallel", "wrist-parallel", "base-parallel"):
         pair = {"2R-parallel": (0, 1), "wrist-parallel": (1, 2), "base-parallel": (0, 1)}[kind]
         parts.append(f"axes {_names(pair)} parallel")
-    elif kind in ("wrist-shoulder", "wrist-elbow", "RRP-shoulder"):
-        pair = {"wrist-shoulder": (0, 1), "wrist-elbow": (1, 2), "RRP-shoulder": (0, 1)}[kind]
+    elif kind in ("wrist-shoulder", "wrist-elbow", "RRP-shoulder", "PRR-meeting"):
+        pair = {"wrist-shoulder": (0, 1), "wrist-elbow": (1, 2), "RRP-shoulder": (0, 1), "PRR-meeting": (1, 2)}[kind]
         parts.append(f"axes {_names(pair)} meeting")
     if kind == "RRP-shoulder":
         parts.append("prismatic 3")
+    elif kind in ("RPP", "PPR", "PRP", "PRR-meeting"):
+        parts.insert(0, {"RPP": "prismatic 2 and 3 after revolute 1", "PPR": "prismatic 1 and 2 before revolute 3",
+                         "PRP": "prismatic 1 and 3 about revolute 2", "PRR-meeting": "prismatic 1"}[kind])
     if j == 3:
         parts.insert(0, f"spherical wrist (joints {k + 1}-{m})" if k else "axes 1-3 meeting")
     elif j == 2:
@@ -408,9 +441,70 @@ def _position(plan: Plan, w, r, y):
         s2 = _subproblem2(w[0], w[1], x - s, (y - s)[:, None, :], SUB_TOL)  # (N, 2, 2)
         th = np.stack(np.broadcast_arrays(s2.theta1, s2.theta2, t3[:, :, None]), -1)
         return th.reshape(N, 4, 3)
+    if kind in ("RPP", "PPR"):  # n . x = n . (the plane's point): subproblem 4, then the two lengths
+        pp, rr = ((1, 2), 0) if kind == "RPP" else ((0, 1), 2)
+        n = A._unit(np.cross(w[pp[0]], w[pp[1]]))
+        D = np.linalg.pinv(np.stack([w[pp[0]], w[pp[1]]], -1))  # (2, 3): the lengths of a vector in the plane
+        if kind == "RPP":  # exp(xi1 t1) (c + t2 d2 + t3 d3) = y: n . exp(-xi1 t1) y = n . c
+            t = -_subproblem4(w[0], r[0], n, y - r[0], np.dot(n, c), SUB_TOL).theta  # (N, 2)
+            lengths = (_turn(w[0], r[0], -t, y[:, None, :]) - c) @ D.T  # (N, 2, 2)
+            return np.stack([t, lengths[..., 0], lengths[..., 1]], -1)
+        t = _subproblem4(w[2], r[2], n, c - r[2], y @ n, SUB_TOL).theta  # t1 d1 + t2 d2 + exp(xi3 t3) c = y
+        lengths = (y[:, None, :] - _turn(w[2], r[2], t, c)) @ D.T
+        return np.stack([lengths[..., 0], lengths[..., 1], t], -1)
+    if kind == "PRP":  # t1 d1 + exp(xi2 t2) (c + t3 d3) = y
+        return _position_prp(w, r, c, y)
+    if kind == "PRR-meeting":  # |y - t1 d1 - s| = |c - s|, then subproblem 2 about the meeting point s
+        s, d1 = r[1], w[0]
+        b = (y - s) @ d1
+        disc = b * b - np.sum((y - s) ** 2, axis=-1) + float(np.dot(c - s, c - s))
+        root = np.sqrt(np.maximum(disc, 0.0))
+        t1 = np.stack([b + root, b - root], -1)  # (N, 2)
+        x = y[:, None, :] - t1[..., None] * d1
+        s2 = _subproblem2(w[1], w[2], c - s, x - s, SUB_TOL)  # (N, 2, 2)
+        th = np.stack(np.broadcast_arrays(t1[:, :, None], s2.theta1, s2.theta2), -1)
+        return th.reshape(N, 4, 3)
     if kind == "PPP":
         return np.linalg.solve(w[:3].T, (y - c).T).T[:, None, :]
     raise AssertionError(kind)
+
+
+def _position_prp(w, r, c, y):
+    """``theta (N, 2, 3)`` with ``t1 d1 + exp(xi2 t2) (c + t3 d3) = y``: the height along axis 2 is linear in the
+    two lengths (``a1 t1 + a3 t3 = e``), the distance from axis 2 the same on both sides (a quadratic once the
+    better-conditioned length is eliminated), then ``t2`` is subproblem 1."""
+    d1, w2, r2, d3 = w[0], w[1], r[1], w[2]
+    P = np.eye(3) - np.outer(w2, w2)
+    a1, a3 = float(np.dot(w2, d1)), float(np.dot(w2, d3))
+    e = (y - c) @ w2  # (N,)
+    u, p1, p3, v = P @ (c - r2), P @ d1, P @ d3, (y - r2) @ P  # v (N, 3)
+    if abs(a1) >= abs(a3):  # t1 = (e - a3 t3) / a1: |u + t3 p3|^2 = |V + t3 Q|^2
+        V = v - (e / a1)[:, None] * p1
+        Q = (a3 / a1) * p1
+        alpha = float(p3 @ p3 - Q @ Q)
+        beta = u @ p3 - V @ Q
+        gamma = float(u @ u) - np.sum(V * V, axis=-1)
+    else:  # t3 = (e - a1 t1) / a3: |U + t1 S|^2 = |v - t1 p1|^2
+        U = u + (e / a3)[:, None] * p3
+        S = -(a1 / a3) * p3
+        alpha = float(S @ S - p1 @ p1)
+        beta = U @ S + v @ p1
+        gamma = np.sum(U * U, axis=-1) - np.sum(v * v, axis=-1)
+    if abs(alpha) > 1e-12:  # alpha t^2 + 2 beta t + gamma = 0
+        root = np.sqrt(np.maximum(beta * beta - alpha * gamma, 0.0))
+        t = np.stack([(-beta + root) / alpha, (-beta - root) / alpha], -1)
+    else:  # a linear equation: one solution, in both slots
+        t = np.repeat((-gamma / np.where(beta != 0, 2.0 * beta, 1.0))[:, None], 2, axis=-1)
+    if abs(a1) >= abs(a3):
+        t3 = t
+        t1 = (e[:, None] - a3 * t3) / a1
+    else:
+        t1 = t
+        t3 = (e[:, None] - a1 * t1) / a3
+    src = c + t3[..., None] * d3 - r2  # (N, 2, 3)
+    dst = y[:, None, :] - t1[..., None] * d1 - r2
+    t2 = _angle(w2, src, dst)
+    return np.stack([t1, t2, t3], -1)
 
 
 def _orientation(plan: Plan, w, M):
