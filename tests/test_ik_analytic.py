@@ -286,7 +286,8 @@ def test_ik_refuses_what_it_cannot_do():
         chain.ik_all(T, lock={"shoulder_pan_joint": 0.0})
     with pytest.raises(analytic.NoClosedForm, match="redundant"):
         screwcli.load("panda").ik_all(np.eye(4))
-    with pytest.raises(analytic.NoClosedForm, match="position joints PRR"):  # a prismatic joint first: not solved
+    # a prismatic joint first, axes 2 and 3 not meeting: not solved, and the reason says what would have to meet
+    with pytest.raises(analytic.NoClosedForm, match=r"PRR: no closed form: .*axes 2 and 3 pass 0.2 m apart \(PRR"):
         analytic.decompose([[1, 0, 0], [0, 0, 1], [0, 1, 0]], [[0, 0, 0], [0, 0, 0.3], [0.2, 0, 0.3]],
                            ["prismatic", "revolute", "revolute"], np.eye(4))
 
