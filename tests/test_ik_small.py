@@ -14,7 +14,7 @@ import pytest
 import scipy.linalg
 import textbook
 from helpers import pin_fk, run
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 import screwcli
 from screwcli import se3
@@ -369,6 +369,45 @@ def test_six_joint_arms_with_prismatic_joints_every_solution_within_the_limits(n
     g = pin_fk(str(path), chain, free.q[beyond])  # ... though the pose is reached there
     np.testing.assert_allclose(g[:, :3, 3], np.broadcast_to(T[:, None], free.q.shape[:2] + (4, 4))[beyond][:, :3, 3],
                                rtol=0, atol=2e-9)
+
+
+@pytest.mark.parametrize("name", list(PRISMATIC_ARMS))
+def test_a_prismatic_arm_keeps_its_branch_labels_along_a_straight_path(name, tmp_path):
+    """100 poses on a straight line (0.2 m, the orientation turned 0.5 rad about a random axis, slerp): wherever
+    solution ``k`` is regular (the body Jacobian's smallest singular value above 2e-2) and apart from the other
+    valid ones (0.3 on every joint), the solution of the next pose nearest it is solution ``k`` again."""
+    kinds, points, axes, tool, _, _ = PRISMATIC_ARMS[name]
+    path = tmp_path / "arm.urdf"
+    path.write_text(prismatic_urdf(kinds, points, axes, tool))
+    chain = screwcli.load(str(path), tip="tool")
+    prismatic = np.array(kinds) == P
+    rng = np.random.default_rng(23)
+    followed = 0
+    for _ in range(6):
+        g0 = chain.fk(random_q(chain, 1, seed=int(rng.integers(1 << 30)))[0])
+        R0 = Rotation.from_matrix(g0[:3, :3])
+        axis = rng.normal(size=3)
+        turn = Rotation.from_rotvec(0.5 * axis / np.linalg.norm(axis))
+        u = np.linspace(0.0, 1.0, 100)
+        T = np.tile(np.eye(4), (100, 1, 1))
+        T[:, :3, :3] = Slerp([0, 1], Rotation.concatenate([R0, R0 * turn]))(u).as_matrix()
+        T[:, :3, 3] = g0[:3, 3] + u[:, None] * 0.2 * rng.normal(size=3) / np.sqrt(3)
+        s = chain.ik_all(T, limits=False)
+        q, v = s.q, s.valid
+        K = q.shape[1]
+
+        def apart(a, b):
+            d = a - b
+            return np.max(np.abs(np.where(prismatic, d, wrap_angle(d))), axis=-1)
+
+        J = chain.jacobian(q.reshape(-1, 6), frame="body").reshape(q.shape[:2] + (6, 6))
+        regular = v & (np.linalg.svd(J, compute_uv=False)[..., -1] > 2e-2)
+        alone = ~np.any(v[:, None, :] & ~np.eye(K, dtype=bool) & (apart(q[:, :, None], q[:, None, :]) < 0.3), -1)
+        step = np.where(v[1:, None, :], apart(q[1:, None, :], q[:-1, :, None]), np.inf)  # (99, K now, K next)
+        on = regular[:-1] & alone[:-1] & (step.min(axis=-1) < 0.15)
+        assert np.all(np.argmin(step, axis=-1)[on] == np.broadcast_to(np.arange(K), on.shape)[on])
+        followed += on.sum()
+    assert followed >= 300
 
 
 @pytest.mark.parametrize("name", ["cylindrical", "lift, turn, reach", "rail and arm"])
