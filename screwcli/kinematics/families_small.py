@@ -663,7 +663,8 @@ def _recover(engine, th0, polished, T, tol, rows, reach, revolute):
     holding an earlier slot's solution) is started again from the mirror image of each solution found near its
     start (``2 start - found``) and from steps of :data:`SPLIT` either way along the null direction of its
     Jacobian, all polished together; it takes the converged one nearest its closed-form start that no slot of
-    its target holds yet.
+    its target holds yet. (A slot stuck with more rows matched than joints, a 5R given a pose, is left: a
+    least-squares answer there is a target the chain cannot fully reach, not a fold.)
 
     Args: ``th0 (N, K, m)`` the closed-form starts; ``polished``: ``(q, perr, rerr, J, ok, near)`` of the
     polish, flat over ``N K`` (``near``: the slots within ``reach`` at the start); ``T (N, 4, 4)``; ``tol``
@@ -674,7 +675,9 @@ def _recover(engine, th0, polished, T, tol, rows, reach, revolute):
     tol_p, tol_r = tol
 
     def apart(a, b):  # the largest joint difference, turns of revolute joints ignored
-        return np.max(np.abs(_diff(a, b, revolute)), axis=-1)
+        d = np.abs(a - b)
+        turned = np.remainder(d, 2.0 * np.pi)
+        return np.max(np.where(revolute, np.minimum(turned, 2.0 * np.pi - turned), d), axis=-1)
 
     dup = np.zeros_like(ok)
     for later in range(1, K):  # (not k: the slots found below are an array)
@@ -683,9 +686,13 @@ def _recover(engine, th0, polished, T, tol, rows, reach, revolute):
             if both.any():
                 dup[:, later] |= both & (apart(q[:, later], q[:, earlier]) <= SAME)
     ok &= ~dup
-    twin = apart(th0[:, :, None], th0[:, None, :]) <= NEAR  # (N, K, K): starts of a near-double root
-    twin &= ~np.eye(K, dtype=bool)
-    i, k = np.nonzero(((~ok & near) | dup) & twin.any(axis=-1))
+    # a slot stuck (not valid though polished) is a fold only where the Jacobian's rows are as many as the joints:
+    # there a stationary residual means a singular Jacobian; with more rows than joints (a 5R given a pose) it is
+    # the target's part the chain cannot reach, and no restart finds a solution
+    stuck = ~ok & near if len(rows) == m else np.zeros_like(ok)
+    i, k = np.nonzero(stuck | dup)
+    twin = (apart(th0[i, k][:, None], th0[i]) <= NEAR) & (np.arange(K) != k[:, None])  # a near-double root's
+    i, k = i[twin.any(axis=-1)], k[twin.any(axis=-1)]  # starts: another slot's within NEAR
     if not i.size:
         return (q.reshape(N * K, m), perr.reshape(-1), rerr.reshape(-1), J.reshape((N * K,) + J.shape[2:]),
                 ok.reshape(-1))
