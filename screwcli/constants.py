@@ -22,3 +22,12 @@ MAX_MAGNITUDE = 1e100
 #: makes for many configurations and per batch of a scan: large enough to amortise numpy's call overhead,
 #: small enough that the work arrays stay in the cache.
 CHUNK = 8192
+
+#: The defaults of the inverse kinematics, here so that ``Chain.ik``'s signature shows them without importing the
+#: solvers (a warm ``screw fk`` imports neither): random starts after the first for targets not yet solved and
+#: damped Newton iterations per start (:mod:`screwcli.kinematics.ik`), and how far from ideal the axes of a
+#: closed-form family may be, radians for directions and times the chain's size, metres, for distances
+#: (:mod:`screwcli.kinematics.analytic`).
+IK_RESTARTS = 50
+IK_MAX_ITER = 50
+DECOMPOSITION_TOL = 1e-2

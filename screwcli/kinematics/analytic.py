@@ -41,25 +41,25 @@ from typing import NamedTuple
 import numpy as np
 
 from .._array import as_array
+from ..constants import DECOMPOSITION_TOL  # radians for directions; times the chain's size, metres, for distances
 from ..errors import ScrewError
 from ..lie import se3
 from . import families6r
 from .engine import Engine
 from .ik import _step as ik_step
 from .ik import body_error as ik_body_error
+from .registry import (
+    SEARCHES,  # IK-Geo's 1-D searches, for 6R chains no closed form fits (search.py's classify)
+    SMALL_CHAINS,  # the decompose of small and prismatic chains (families_small's)
+)
 from .subproblems import wrap_angle
 
 __all__ = ["DECOMPOSITION_TOL", "Decomposition", "Family", "NoClosedForm", "Solutions", "chain_size", "decompose",
            "ideal", "representatives", "solve"]
 
-DECOMPOSITION_TOL = 1e-2  # radians for directions; times the chain's size, metres, for distances
 POLISH_ITER = 30  # damped Newton steps on the true chain at most (one or two, away from singularities)
 TOL = 1e-9  # as the numeric solver: metres times max(1, size), radians
 SINGULAR = 1e-8  # |det J_b| / size^3 below this: a singular configuration
-# The decompose of chains of fewer than six joints or with prismatic joints: families_small, which imports this
-# module, puts its own here when the package imports it (so this module need not import it back).
-SMALL_CHAINS: list = []
-SEARCHES: list = []  # IK-Geo's 1-D searches, for 6R chains no closed form fits: search.py puts its classify here
 
 
 class NoClosedForm(ScrewError):

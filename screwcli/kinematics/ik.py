@@ -34,13 +34,13 @@ from typing import NamedTuple
 import numpy as np
 
 from .._array import as_array
+from ..constants import IK_MAX_ITER as MAX_ITER  # damped Newton iterations per start
+from ..constants import IK_RESTARTS as RESTARTS  # random starts after the first, for targets not yet solved
 from ..constants import MAX_MAGNITUDE
 from ..errors import ScrewError
 from ..lie import euler, quaternion, se3
 from .subproblems import wrap_angle
 
-RESTARTS = 50  # random starts after the first, for targets not yet solved
-MAX_ITER = 50  # damped Newton iterations per start
 TOL = 1e-9  # position tolerance in metres times max(1, chain size); rotation tolerance in radians
 CHUNK = 8192  # (target, start) pairs descended together at most: the working memory is bounded by it
 TARGETS = 2 * CHUNK  # targets scheduled together at most (their bookkeeping is O(targets))

@@ -16,19 +16,23 @@ Two index spaces appear here:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from .._array import as_array, read_only
-from ..constants import MAX_MAGNITUDE
+from ..constants import DECOMPOSITION_TOL, MAX_MAGNITUDE
+from ..constants import IK_MAX_ITER as MAX_ITER
+from ..constants import IK_RESTARTS as RESTARTS
 from ..errors import ScrewError, did_you_mean
-from ..kinematics import analytic, families_small
-from ..kinematics.analytic import body_error
 from ..kinematics.engine import Engine, Kinematics, asked, resolved_rates
-from ..kinematics.ik import MAX_ITER, RESTARTS, IKResult, check_targets, tolerances
-from ..kinematics.ik import solve as solve_ik
-from ..kinematics.subproblems import wrap_angle
+
+if TYPE_CHECKING:
+    from ..kinematics import analytic
+    from ..kinematics.ik import IKResult
+
+# The inverse kinematics (kinematics.analytic, families_small, ik, subproblems: ~60 ms of imports) is imported by
+# the methods that solve it, on their first call: forward kinematics and Jacobians never pay for it.
 
 METHODS = ("auto", "analytic", "numeric")
 SWEEP = 32  # values of a swept joint, by default
@@ -37,6 +41,8 @@ MAX_SWEEP = 100_000  # the most a sweep may ask for (each value a closed-form so
 
 def _reads_position_only(d) -> bool:
     """The closed form of ``d`` reads the target's position alone (a chain of position joints only)."""
+    from ..kinematics import families_small
+
     return isinstance(d, families_small.SmallDecomposition) and d.plan.position_only
 
 
@@ -355,7 +361,7 @@ class Chain:
         return resolved_rates(self.jacobian(q, frame), V, threshold=threshold, damping=damping)
 
     def ik(self, target, q0=None, *, method: str = "auto", lock=None, sweep=None,
-           decomposition_tol: float = analytic.DECOMPOSITION_TOL, seed: int = 0, restarts: int = RESTARTS, tol=None,
+           decomposition_tol: float = DECOMPOSITION_TOL, seed: int = 0, restarts: int = RESTARTS, tol=None,
            max_iter: int = MAX_ITER, position_only: bool = False, limits: bool = True) -> IKResult:
         """Inverse kinematics: one answer per target, ``(..., 4, 4) -> IKResult`` with ``q (..., n)``.
 
@@ -367,14 +373,21 @@ class Chain:
         only, see :meth:`ik_all`) samples one more joint over its range and answers with the nearest solution
         over all its values.
         """
+        from ..kinematics.ik import IKResult
+
         options = dict(seed=seed, restarts=restarts, tol=tol, max_iter=max_iter, position_only=position_only,
                        limits=limits)
         return IKResult(*self.ik_detailed(target, q0, method=method, lock=lock, sweep=sweep,
                                           decomposition_tol=decomposition_tol, **options)[:5])
 
     def ik_detailed(self, target, q0=None, *, method: str = "auto", lock=None, sweep=None,
-                    decomposition_tol: float = analytic.DECOMPOSITION_TOL, **options) -> IKAnswer:
+                    decomposition_tol: float = DECOMPOSITION_TOL, **options) -> IKAnswer:
         """:meth:`ik`, and for each target the method that answered it, its branch and whether it is singular."""
+        from ..kinematics import analytic
+        from ..kinematics.ik import check_targets, tolerances
+        from ..kinematics.ik import solve as solve_ik
+        from ..kinematics.subproblems import wrap_angle
+
         if method not in METHODS:
             raise ScrewError(f"unknown IK method {method!r}: choose one of {', '.join(METHODS)}", param="method")
         closed = None
@@ -431,7 +444,7 @@ class Chain:
         if options.get("limits", True):
             q = np.clip(q, self.lower, self.upper)
         flat_q, flat_t = q.reshape(-1, n), _poses(t, position_only).reshape(-1, 4, 4)
-        _, perr, rerr = body_error(self.fk(flat_q).reshape(-1, 4, 4), flat_t)
+        _, perr, rerr = analytic.body_error(self.fk(flat_q).reshape(-1, 4, 4), flat_t)
         perr, rerr = perr.reshape(batch), rerr.reshape(batch)
         if position_only:
             rerr = np.full(batch, np.nan)
@@ -534,9 +547,11 @@ class Chain:
         name, values = self.sweep_values(sweep, lock)
         return {**dict(lock or {}), name: float(values[0])}
 
-    def decomposition(self, lock=None, *, tol: float = analytic.DECOMPOSITION_TOL) -> analytic.Decomposition:
+    def decomposition(self, lock=None, *, tol: float = DECOMPOSITION_TOL) -> analytic.Decomposition:
         """The chain's closed-form family (with ``lock``: of the chain left when those joints are held), as
         :func:`screwcli.kinematics.analytic.decompose`; raises ``NoClosedForm`` (a ScrewError) saying why not."""
+        from ..kinematics import analytic
+
         held = self._lock(lock)
         key = (tuple(sorted(held.items())), float(tol))
         cache = self._derived.closed_forms
@@ -570,12 +585,12 @@ class Chain:
         cache[key] = found
         return found
 
-    def ik_family(self, lock=None, *, tol: float = analytic.DECOMPOSITION_TOL) -> analytic.Family:
+    def ik_family(self, lock=None, *, tol: float = DECOMPOSITION_TOL) -> analytic.Family:
         """The closed-form family of the chain (raises ``NoClosedForm`` with the reason where there is none)."""
         return self.decomposition(lock, tol=tol).family
 
     def ik_all(self, target, lock=None, *, sweep=None, unique: bool = False, limits: bool = True, tol=None,
-               decomposition_tol: float = analytic.DECOMPOSITION_TOL, position_only: bool = False) -> IKSolutions:
+               decomposition_tol: float = DECOMPOSITION_TOL, position_only: bool = False) -> IKSolutions:
         """Every closed-form solution of each target: ``(..., 4, 4) -> IKSolutions`` with ``q (..., K, n)``.
 
         Args:
@@ -597,6 +612,9 @@ class Chain:
         Raises:
             NoClosedForm (a ScrewError): the chain fits no closed-form family; ScrewError: bad targets or lock.
         """
+        from ..kinematics import analytic, families_small
+        from ..kinematics.ik import check_targets, tolerances
+
         if sweep is not None:
             name, values = self.sweep_values(sweep, lock)
             parts = [self.ik_all(target, {**dict(lock or {}), name: float(v)}, unique=unique, limits=limits, tol=tol,
