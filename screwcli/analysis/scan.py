@@ -48,9 +48,8 @@ from ..errors import ScrewError
 from ..kinematics.conditioning import conditioning
 from . import singularity
 from .cases import ANGLE_TOL, CASES, LENGTH_TOL, chain_cases, count_cases
+from .measure import MEASURES, ROWS, Measure  # noqa: F401  (part of this module's API)
 
-MEASURES = ("inverse_condition", "sigma_min", "yoshikawa")
-ROWS = ("all", "linear", "angular")
 THRESHOLD = 1e-2  # near-singular: measure < 0.01 (a condition number above 100 for inverse_condition)
 BATCH = CHUNK  # configurations per batch
 RESERVOIR = 65536  # configurations kept for the percentiles
@@ -62,38 +61,6 @@ _BLOCK = 1024  # samples per block of the exact sums
 TASK = 1 << 14  # the fewest samples per task of a cluster scan (~0.1 s of a core), and the most (~30 s): between
 TASK_MOST = 1 << 22  # them 1/16 of a thread's share, and at least PER_THREAD per thread of the cluster (_span)
 PER_THREAD = 1 << 12  # ~15 ms of a core per thread: the scheduler (~1 ms a task) busy < 1/10 (docs/scale.md)
-
-
-# ---------------------------------------------------------------------------------------------- what to measure
-@dataclass(frozen=True)
-class Measure:
-    """A manipulability measure of some rows of the hybrid Jacobian: ``yoshikawa:linear`` and the like.
-
-    ``rows`` ``"linear"`` (``vx vy vz``, m per unit of q) or ``"angular"`` (``wx wy wz``, rad per unit of q)
-    keep one unit; ``"all"`` mixes metres and radians (see :func:`screwcli.kinematics.conditioning.manipulability`).
-    """
-
-    name: str = "inverse_condition"
-    rows: str = "all"
-
-    def __post_init__(self):
-        if self.name not in MEASURES:
-            raise ScrewError(f"unknown measure {self.name!r}: choose one of {', '.join(MEASURES)}, optionally "
-                             f"with :linear or :angular (e.g. yoshikawa:linear)")
-        if self.rows not in ROWS:
-            raise ScrewError(f"unknown rows {self.rows!r} in measure {self.name}:{self.rows}: choose :linear or "
-                             f":angular (or nothing, for all six rows)")
-
-    @classmethod
-    def parse(cls, text) -> Measure:
-        """``"inverse_condition"``, ``"sigma_min:angular"``, ... (a Measure is returned as is)."""
-        if isinstance(text, Measure):
-            return text
-        name, sep, rows = str(text).strip().partition(":")
-        return cls(name.strip(), rows.strip() if sep else "all")
-
-    def __str__(self) -> str:
-        return self.name if self.rows == "all" else f"{self.name}:{self.rows}"
 
 
 # ---------------------------------------------------------------------------------------------- sampling

@@ -5,6 +5,9 @@ for a cluster, and without it says how to install it (exit 2). ``ADDRESS`` is a 
 (``tcp://host:8786``, ``host:8786``); ``local:N`` starts a ``LocalCluster`` of ``N`` worker processes of one
 thread each on this machine, listening on loopback only, for the length of the command; ``off`` (or an empty
 ``SCREW_DASK``) runs here, as without the option.
+
+The options themselves (:func:`cluster_options`) and the base of the jobs a cluster runs (:class:`Job`) are here
+too, so that a command that runs here imports nothing of :mod:`.spread`, which runs a file on a cluster.
 """
 
 from __future__ import annotations
@@ -27,6 +30,52 @@ def dask_option(f, help: str | None = None):
         "--dask", "dask_address", metavar="ADDRESS|local:N",
         help=(help or "Run on a Dask cluster: a scheduler's address, or local:N for N worker processes here "
                       f"(default ${ENV}; 'off' runs here). The same answer as without it.") + " Needs screw[dask].")(f)
+
+
+UNITS = {"": 1, "k": 1024, "m": 1024**2, "g": 1024**3}
+
+
+def chunk_bytes(text: str | None) -> int | None:
+    """``--dask-chunk BYTES``: a whole number of bytes >= 1, or with k, M or G (1024, 1024^2, 1024^3); None
+    (the default, :func:`.spread.default_chunk`) without it."""
+    if text is None:
+        return None
+    t = text.strip().lower().removesuffix("b").removesuffix("i")
+    unit = t[-1:] if t[-1:] in UNITS else ""
+    try:
+        n = int(t[: len(t) - len(unit)]) * UNITS[unit]
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise ScrewError(f"--dask-chunk {text}: expected a number of bytes >= 1, e.g. 4194304 or 4M")
+    return n
+
+
+def cluster_options(f):
+    """``--dask``, ``--dask-chunk`` and ``--unordered`` of the ``--input`` commands."""
+    f = click.option("--unordered", is_flag=True,
+                     help="With --dask: write each range of the file as it is done, not in input order.")(f)
+    f = click.option("--dask-chunk", metavar="BYTES",
+                     help="With --dask: bytes of the --input file per task (k, M, G allowed; default: from the "
+                          "file's size and the cluster's threads, 1M to 16M).")(f)
+    return dask_option(f, "Run an --input file on a Dask cluster, in ranges of the file: a scheduler's address, or "
+                          "local:N for N worker processes here (default $SCREW_DASK; 'off' runs here). The file "
+                          "must be at the same path on every worker. The same output as without it.")
+
+
+class Job:
+    """A command's work on lines of an ``--input`` file, the same in a task as in a local run (subclasses:
+    :class:`screwcli.cli.driver.Evaluation`, :class:`screwcli.cli.commands.ik.Solving`)."""
+
+    head_rows: int = 1  # rows the head answers: what the command's output decides from its first chunk
+
+    def answer(self, stream, out, look, part, *, label: str, first_line: int, reading, state, head: bool) -> None:
+        """Answer the lines of ``stream`` (of the file ``label``; ``first_line``: the number of the line before its
+        first) onto ``out``, as ``look`` (a :class:`.spread.Look`) shows, after the first chunk's ``state`` (the
+        renderer's) and ``reading`` (the first row's ``(separator, order)``, None where the stream holds that row);
+        filling in ``part`` (a :class:`.spread.Part`) as it goes (also when it raises). ``head``: the first chunk
+        only (:attr:`head_rows` rows)."""
+        raise NotImplementedError
 
 
 def address(option: str | None) -> str | None:

@@ -23,7 +23,7 @@ from ..constants import CHUNK
 from ..errors import ScrewError
 from ..model.multichain import MultiChain
 from ..model.source import cannot_read
-from . import cluster, configs, render, results, spread
+from . import cluster, configs, render, results
 from .messages import warn
 from .options import output_format
 from .progress import Progress
@@ -279,7 +279,7 @@ class Answers:
 
 
 @dataclass(frozen=True)
-class Evaluation(spread.Job):
+class Evaluation(cluster.Job):
     """fk, jacobian and singular on ranges of an ``--input`` file (``--dask``): the chain as its description
     (a tuple of them for several tips), ``build``, the tally's type and the output's options."""
 
@@ -338,7 +338,7 @@ def cluster_for(input_file, dask_address, dask_chunk, unordered) -> tuple[str, i
     cluster, else None. ``SCREW_DASK`` is a default: it leaves to this machine what a cluster cannot take (a
     configuration on the command line, standard input, a pipe); ``--dask`` asks for the cluster, and says why not.
     ``--dask-chunk`` and ``--unordered`` say how to run on a cluster, and change nothing without one."""
-    chunk = spread.chunk_bytes(dask_chunk)
+    chunk = cluster.chunk_bytes(dask_chunk)
     where = cluster.address(dask_address)
     if where is None:
         return None
@@ -370,6 +370,8 @@ def in_cluster(job, input_file: str, r, tally, where: str, chunk: int | None, or
     """Run ``job`` on ``input_file`` on the cluster at ``where``; say what each range would have said (``said``:
     :meth:`Limits.say`) and merge its tallies into ``tally`` (or hand the range to ``on_part``), range after range
     as they are written."""
+    from . import spread
+
     with cluster.client(where) as client, Progress(input_file, None) as bar:
         if on_part is None:
             def on_part(part):

@@ -13,7 +13,6 @@ from click.shell_completion import CompletionItem
 from .. import load
 from ..model.loader import read_source, read_tree
 from ..model.parse import is_expression
-from ..model.robots import entries, lookup
 from .messages import note, warn
 from .values import Count, Real
 
@@ -71,6 +70,8 @@ class ScrewCommand(click.Command):
 # ---------------------------------------------------------------------------------------------- completion
 def complete_robot(ctx, param, incomplete):
     """Robot names from ``screw robots``, and files (the shell completes paths)."""
+    from ..model.robots import entries
+
     try:
         items = [CompletionItem(e.name, help=e.description) for e in entries() if e.name.startswith(incomplete)]
     except Exception:  # completion must never fail loudly
@@ -127,13 +128,33 @@ def announce_robot(ctx, param, value):
     terminal (the command waits for it), or a file in the working directory that hides a robot name."""
     if value == "-" and sys.stdin is not None and sys.stdin.isatty():
         note("reading a URDF from standard input (end it with Ctrl-D)")
-    elif value and value != "-" and os.path.isfile(value) and lookup(value) is not None:
+    elif value and value != "-" and _bare(value) and os.path.isfile(value) and _is_name(value):
         warn(f"{value!r} is the file {os.path.abspath(value)}, not the robot name {value}: move or rename the file "
              "to use the name")
     return value
 
 
+def _bare(value: str) -> bool:
+    """A word without a directory, as a robot name is: only such a file can be taken for a name (a path such as
+    ``./ur5`` or ``/tmp/ur5.urdf`` says it is a file, and reads no names table)."""
+    return os.sep not in value and (os.altsep is None or os.altsep not in value)
+
+
+def _is_name(value: str) -> bool:
+    from ..model.robots import lookup
+
+    return lookup(value) is not None
+
+
+def _untouched(values) -> bool:
+    """No --xacro-arg (or --package) given, and no xacro settings made before in this process: nothing to set,
+    and xacro.py (~5 ms) need not be imported for a URDF that holds no xacro."""
+    return not values and "screwcli.model.xacro" not in sys.modules
+
+
 def _xacro_args(ctx, param, values):
+    if _untouched(values):
+        return ()
     from ..model import xacro
 
     pairs = tuple(xacro.parse_arg(v) for v in values)
@@ -150,6 +171,8 @@ def _set_xacro(ctx, settings) -> None:
 
 
 def _packages(ctx, param, values):
+    if _untouched(values):
+        return ()
     from ..model import xacro
     from ..model.packages import parse_package_option
 

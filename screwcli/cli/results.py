@@ -17,7 +17,6 @@ import numpy as np
 from ..errors import ScrewError
 from ..lie import euler, quaternion, screws
 from ..model import loader
-from ..model.robots import entries
 from .messages import flag_words
 
 
@@ -388,6 +387,8 @@ def _label(description: str) -> str:
 def robots() -> RobotsResult:
     """Every robot name, with its default chain as computed (parsed without yourdfpy): variables, joint types,
     or why the name has no default chain."""
+    from ..model.robots import entries  # the names table: `screw robots` reads it, a path needs none
+
     rows = []
     for e in entries():
         label = _label(e.description)

@@ -27,11 +27,12 @@ import uuid
 from dataclasses import dataclass, field
 from typing import Any, Literal, cast
 
-import click
-
 from .._parallel import large_allocations, serial
 from ..errors import ScrewError
 from ..model.source import cannot_read
+from .cluster import Job as Job  # noqa: F401  (the base of the commands' jobs; with the option, in cluster.py)
+from .cluster import chunk_bytes as chunk_bytes
+from .cluster import cluster_options as cluster_options
 from .messages import note
 
 # Bytes per range by default: an eighth of each thread's share of the file, so the last ranges end close together,
@@ -41,38 +42,6 @@ CHUNK_LEAST = 1024 * 1024
 CHUNK_MOST = 16 * 1024 * 1024
 COUNT_BYTES = 256 * 1024 * 1024  # bytes whose line ends one counting task counts (at ~1 GB/s: a quarter second)
 _READ = 1024 * 1024
-
-UNITS = {"": 1, "k": 1024, "m": 1024**2, "g": 1024**3}
-
-
-def chunk_bytes(text: str | None) -> int | None:
-    """``--dask-chunk BYTES``: a whole number of bytes >= 1, or with k, M or G (1024, 1024^2, 1024^3); None
-    (the default, :func:`default_chunk`) without it."""
-    if text is None:
-        return None
-    t = text.strip().lower().removesuffix("b").removesuffix("i")
-    unit = t[-1:] if t[-1:] in UNITS else ""
-    try:
-        n = int(t[: len(t) - len(unit)]) * UNITS[unit]
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise ScrewError(f"--dask-chunk {text}: expected a number of bytes >= 1, e.g. 4194304 or 4M")
-    return n
-
-
-def cluster_options(f):
-    """``--dask``, ``--dask-chunk`` and ``--unordered`` of the ``--input`` commands."""
-    from .cluster import dask_option
-
-    f = click.option("--unordered", is_flag=True,
-                     help="With --dask: write each range of the file as it is done, not in input order.")(f)
-    f = click.option("--dask-chunk", metavar="BYTES",
-                     help="With --dask: bytes of the --input file per task (k, M, G allowed; default: from the "
-                          "file's size and the cluster's threads, 1M to 16M).")(f)
-    return dask_option(f, "Run an --input file on a Dask cluster, in ranges of the file: a scheduler's address, or "
-                          "local:N for N worker processes here (default $SCREW_DASK; 'off' runs here). The file "
-                          "must be at the same path on every worker. The same output as without it.")
 
 
 def default_chunk(size: int, threads: int) -> int:
@@ -142,21 +111,6 @@ class Part:
     heading: str = ""  # (head)
     reading: tuple | None = None  # (separator, header order, offset of the first row) (head)
     size: int = 0  # the file's size (head)
-
-
-class Job:
-    """A command's work on lines of an ``--input`` file, the same in a task as in a local run (subclasses:
-    :class:`screwcli.cli.driver.Evaluation`, :class:`screwcli.cli.commands.ik.Solving`)."""
-
-    head_rows: int = 1  # rows the head answers: what the command's output decides from its first chunk
-
-    def answer(self, stream, out, look: Look, part: Part, *, label: str, first_line: int, reading, state,
-               head: bool) -> None:
-        """Answer the lines of ``stream`` (of the file ``label``; ``first_line``: the number of the line before its
-        first) onto ``out``, as :meth:`Look.console` shows, after the first chunk's ``state`` (the renderer's) and
-        ``reading`` (the first row's ``(separator, order)``, None where the stream holds that row); filling in
-        ``part`` as it goes (also when it raises). ``head``: the first chunk only (:attr:`head_rows` rows)."""
-        raise NotImplementedError
 
 
 # ---------------------------------------------------------------------------------------------- in the tasks

@@ -1,5 +1,7 @@
-"""Where :func:`screwcli.kinematics.analytic.decompose` finds the closed forms of chains of fewer than six joints
-or with prismatic joints (:mod:`.families_small`, which imports analytic, so analytic cannot import it back).
+"""Where :func:`screwcli.kinematics.analytic.decompose` finds the closed forms of small and prismatic chains.
+
+Those of chains of fewer than six joints or with prismatic joints are :mod:`.families_small`'s, which imports
+analytic, so analytic cannot import it back.
 
 The package puts a stand-in here that imports families_small on its first call (families_small then puts its own
 ``decompose`` in its place), so that every use of analytic finds the small chains' families and a process that

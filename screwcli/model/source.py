@@ -174,6 +174,8 @@ def read_source(robot) -> Source:
 
 def _expanded(src: Source) -> Source:
     """``src`` expanded with xacro when it is a ``.xacro`` file or holds xacro (screwcli/model/xacro.py)."""
+    if b"xacro:" not in src.data and not (src.path and src.path.lower().endswith(".xacro")):
+        return src  # no xacro directive can be in it (xacro.wanted): a plain URDF never imports xacro.py
     from . import xacro
 
     if not xacro.wanted(src.data, src.path):

@@ -5,9 +5,9 @@ from __future__ import annotations
 import click
 
 from .. import results
+from ..cluster import cluster_options
 from ..driver import run
 from ..options import ScrewCommand, debug_option, output_options, q_options, robot_argument, tips_options
-from ..spread import cluster_options
 
 
 @click.command(cls=ScrewCommand)

@@ -8,9 +8,9 @@ import click
 
 from ...constants import FRAMES
 from .. import results
+from ..cluster import cluster_options
 from ..driver import run
 from ..options import ScrewCommand, debug_option, output_options, q_options, robot_argument, tips_options
-from ..spread import cluster_options
 
 
 @click.command(cls=ScrewCommand)

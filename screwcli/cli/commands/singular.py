@@ -7,8 +7,9 @@ import functools
 import click
 import numpy as np
 
-from ...analysis.scan import Measure
+from ...analysis.measure import Measure
 from .. import results
+from ..cluster import cluster_options
 from ..driver import reporter, run
 from ..messages import note
 from ..options import (
@@ -23,7 +24,6 @@ from ..options import (
     tips_options,
     tol_option,
 )
-from ..spread import cluster_options
 
 
 class _Tally:

@@ -1,5 +1,8 @@
 """Tables for people, with rich: colour on a terminal, plain text when piped or with ``NO_COLOR``.
 
+rich is imported only where it prints: a single configuration of ``fk``, ``jacobian`` or ``singular`` whose output
+takes no escapes is written by :mod:`.plain` as rich would print it (the start-up of a command, #19).
+
 A single configuration is shown in full; the rows of an ``--input`` file make one table, one row per
 configuration, printed chunk by chunk as they are computed (:class:`StreamTable`). Angles and revolute
 values are shown in degrees with ``--deg``; numbers have ``precision`` digits after the point (significant
@@ -11,16 +14,15 @@ from __future__ import annotations
 import math
 import os
 import textwrap
-
-from rich import box
-from rich.console import Console, Group
-from rich.table import Table
-from rich.text import Text
-from rich.tree import Tree
+from typing import TYPE_CHECKING
 
 from ...constants import JACOBIAN_ROWS as ROWS
 from .base import Renderer
-from .scan_table import ScanTable
+from .plain import Block, lay_out, plain_width
+
+if TYPE_CHECKING:
+    from rich.console import Console
+    from rich.table import Table
 
 
 class StreamTable:
@@ -54,6 +56,8 @@ class StreamTable:
         if not style or not self.console.color_system or self.console.no_color:
             return text
         if style not in self._codes:
+            from rich.text import Text
+
             with self.console.capture() as cap:
                 self.console.print(Text("\0", style=style), end="")
             pre, _, post = cap.get().partition("\0")
@@ -144,17 +148,31 @@ def _without_source(message: str, source: str) -> str:
 class TableRenderer(Renderer):
     def __init__(self, out=None, *, precision: int = 4, deg: bool = False, console: Console | None = None):
         super().__init__(out, precision=precision, deg=deg)
-        # NO_COLOR (no-color.org): rich drops colour by itself but keeps bold; plain means no escapes at all
-        plain = bool(os.environ.get("NO_COLOR"))
-        # markup and emoji off: a name is text, never rich markup ('[/]' would raise, '[link=...]' link) or an
-        # emoji code (':thumbs_up:'); nothing of screw's own is written as markup
-        self.console = console or Console(file=out, highlight=False, soft_wrap=False, markup=False, emoji=False,
-                                          color_system=None if plain else "auto")
+        self._console = console  # made on first use: a plain single configuration never imports rich
+        self._given = console is not None  # a console of the caller's (tests): always printed with rich
         self._stream: StreamTable | None = None  # the one table of an --input batch, printed chunk by chunk
         self._bold_codes: tuple[str, str] | None = None
         self._blocks = 0  # single-configuration blocks printed (several tips: one each, a blank line between)
         self._several = False  # the batch table answers several tips (--csv is refused then)
         self._preset: tuple[list[int], list[int]] | None = None  # the batch table's columns, laid out elsewhere
+
+    @property
+    def console(self) -> Console:
+        """The rich console the tables are printed on (made, and rich imported, on first use)."""
+        if self._console is None:
+            from rich.console import Console
+
+            # NO_COLOR (no-color.org): rich drops colour by itself but keeps bold; plain means no escapes at all
+            plain = bool(os.environ.get("NO_COLOR"))
+            # markup and emoji off: a name is text, never rich markup ('[/]' would raise, '[link=...]' link) or an
+            # emoji code (':thumbs_up:'); nothing of screw's own is written as markup
+            self._console = Console(file=self._out, highlight=False, soft_wrap=False, markup=False, emoji=False,
+                                    color_system=None if plain else "auto")
+        return self._console
+
+    @console.setter
+    def console(self, console: Console) -> None:
+        self._console = console
 
     def state(self):
         t = self._stream
@@ -209,6 +227,9 @@ class TableRenderer(Renderer):
     # ------------------------------------------------------------------ building blocks
     @staticmethod
     def _table(*columns, numeric_from: int = 1) -> Table:
+        from rich import box
+        from rich.table import Table
+
         t = Table(box=box.SIMPLE_HEAD, pad_edge=False, show_edge=False)
         for i, c in enumerate(columns):
             t.add_column(c, justify="right" if i >= numeric_from else "left", no_wrap=True, min_width=len(c))
@@ -239,6 +260,8 @@ class TableRenderer(Renderer):
 
     def _bold(self, text: str) -> str:
         if self._bold_codes is None:
+            from rich.text import Text
+
             with self.console.capture() as cap:
                 self.console.print(Text("\0", style="bold"), end="")
             pre, _, post = cap.get().partition("\0")
@@ -257,13 +280,15 @@ class TableRenderer(Renderer):
     @staticmethod
     def _grid(numbers: int) -> Table:
         """A borderless label column and ``numbers`` right-aligned number columns."""
+        from rich.table import Table
+
         g = Table.grid(padding=(0, 2))
         g.add_column(justify="left", no_wrap=True)
         for _ in range(numbers):
             g.add_column(justify="right", no_wrap=True)
         return g
 
-    def _matrix_rows(self, grid: Table, label: str, M) -> None:
+    def _matrix_rows(self, grid: Table | Block, label: str, M) -> None:
         for r, row in enumerate(M):
             grid.add_row(label if r == 0 else "", *(self.num(x) for x in row))
 
@@ -283,11 +308,16 @@ class TableRenderer(Renderer):
         t = build(range(len(headers)))
         if self._width_of(t) <= self.console.width:
             return t
+        from rich.console import Group
+        from rich.text import Text
+
         half = len(headers) // 2
         return Group(build(range(half)), Text(""), build(range(half, len(headers))))
 
     def print(self, *things) -> None:
         """Print, never cutting a number short: a table wider than the console gets the width it needs."""
+        from rich.table import Table
+
         for t in things:
             width = self.console.width
             if isinstance(t, Table):
@@ -305,12 +335,66 @@ class TableRenderer(Renderer):
         self._blocks += 1
         return ("\n" if self._blocks > 1 and h.several else "") + f"{h.robot}: {h.base} -> {h.tip}"
 
-    def _q_table(self, h, q) -> Table:
-        t = self._table("joint", "q", "unit", numeric_from=1)
-        t.columns[2].justify = "left"
+    def _q_table(self, h, q) -> Block:
+        t = Block(["joint", "q", "unit"], ["left", "right", "left"])
         for name, kind, x in zip(h.joints, h.kinds, q, strict=True):
             t.add_row(name, self.value(x, kind), self.unit(kind))
         return t
+
+    # ------------------------------------------------------------------ a single configuration, with or without rich
+    def _plain_width(self) -> int | None:
+        """The console's width where the output takes plain text (:func:`.plain.plain_width`), else None."""
+        return None if self._given else plain_width(self._out)
+
+    def _columns(self) -> int:
+        width = self._plain_width()
+        return self.console.width if width is None else width
+
+    def _emit(self, *pieces) -> None:
+        """Print ``pieces``: strings, :class:`~.plain.Block` (a table, or a grid) and tuples of them (a group,
+        printed at the console's width), as :meth:`print` prints them with rich; as text where that is the
+        same (:func:`.plain.lay_out`), without rich."""
+        width = self._plain_width()
+        text = None if width is None else lay_out(pieces, width)
+        if text is not None:
+            self.out.write(text)
+            self.out.flush()
+            return
+        self.print(*(self._rich(p) for p in pieces))
+
+    def _rich(self, piece):
+        """The rich renderable of a piece of :meth:`_emit`."""
+        if isinstance(piece, str):
+            return piece
+        if isinstance(piece, tuple):
+            from rich.console import Group
+            from rich.text import Text
+
+            return Group(*(Text(p) if isinstance(p, str) else self._rich(p) for p in piece))
+        from rich.text import Text
+
+        k = len(piece.justify)
+        t = self._grid(k - 1) if piece.headers is None else self._table(*piece.headers)
+        for c, column in enumerate(t.columns):
+            column.justify = piece.justify[c]
+            column.no_wrap = c not in piece.fold
+        for i, row in enumerate(piece.rows):
+            t.add_row(*(Text(x, style=piece.styles[i, c]) if (i, c) in piece.styles else x for c, x in enumerate(row)))
+        return t
+
+    def _joint_block(self, names, headers, rows, width: int):
+        """:meth:`_joint_table` as a Block, or a group of its two halves where one is wider than ``width``."""
+        def build(cols):
+            t = Block(["joint", *(headers[k] for k in cols)], ["left"] + ["right"] * len(cols))
+            for name, row in zip(names, rows, strict=True):
+                t.add_row(name, *(self.num(row[k]) for k in cols))
+            return t
+
+        t = build(range(len(headers)))
+        if t.width() <= width:
+            return t
+        half = len(headers) // 2
+        return (build(range(half)), "", build(range(half, len(headers))))
 
     def _where(self, b, i: int) -> str:
         return str(b.lines[i]) if b.lines else str(b.start + i + 1)
@@ -342,6 +426,8 @@ class TableRenderer(Renderer):
 
     # ------------------------------------------------------------------ commands
     def robots(self, result) -> None:
+        from rich.text import Text
+
         wide = self.console.width >= 120  # the source column only where it fits
         cols = ["name", "chain", "tip", *(["source"] if wide else []), "about"]
         t = self._table(*cols, numeric_from=len(cols))
@@ -425,6 +511,7 @@ class TableRenderer(Renderer):
         for tj in c.tree:
             kids.setdefault(tj.parent, []).append(tj)
         mark = {True: " *", False: ""}
+        from rich.tree import Tree
 
         root = Tree(f"{c.root}{mark[c.root in on_chain]}", guide_style="dim")
         stack = [(root, c.root)]
@@ -462,13 +549,13 @@ class TableRenderer(Renderer):
         h = b.header
         a = self.angle_unit
         if b.single:
-            g = self._grid(4)
+            g = Block(None, ["left"] + ["right"] * 4)
             self._matrix_rows(g, "g_st(q)", result.pose[0])
             g.add_row("position (m)", *(self.num(x) for x in result.pose[0, :3, 3]))
             g.add_row("quaternion (w, x, y, z)", *(self.num(x) for x in result.quaternion_wxyz[0]))
             g.add_row(f"roll, pitch, yaw ({a})", *(self.angle(x) for x in result.rpy[0]))
             g.add_row(f"ZYZ Euler ({a})", *(self.angle(x) for x in result.zyz[0]))
-            self.print(self._title(h), "", self._q_table(h, b.q[0]), "", g)
+            self._emit(self._title(h), "", self._q_table(h, b.q[0]), "", g)
             return
         self._fk_table(h).add(self._fk_rows(result))
 
@@ -507,18 +594,20 @@ class TableRenderer(Renderer):
             self._jacobian_block(result, i)
 
     def _jacobian_block(self, result, i: int) -> None:
-        """One configuration given on the command line: the chain, its q, the Jacobian (rich tables)."""
+        """One configuration given on the command line: the chain, its q, the Jacobian."""
         b = result.batch
         h = b.header
         J = result.jacobian[i]
-        t = self._table("", *h.joints)
+        table = Block(["", *h.joints], ["left"] + ["right"] * len(h.joints))
         for r, name in enumerate(ROWS):
-            t.add_row(name, *(self.num(x) for x in J[r]))
+            table.add_row(name, *(self.num(x) for x in J[r]))
         caption = f"{result.frame} Jacobian, one column per joint rate (per rad or m)"
-        if self._width_of(t) > self.console.width:  # too wide for the terminal: one row per joint instead
-            t = self._joint_table(h.joints, ROWS, J.T)  # long joint names: the v rows, then the omega rows
+        width = self._columns()
+        t: Block | tuple = table
+        if table.width() > width:  # too wide for the terminal: one row per joint instead
+            t = self._joint_block(h.joints, ROWS, J.T, width)  # long joint names: the v rows, then the omega rows
             caption = f"{result.frame} Jacobian, transposed to fit: one row per joint rate (per rad or m)"
-        self.print(self._title(h), "", self._q_table(h, b.q[i]), "", caption, t)
+        self._emit(self._title(h), "", self._q_table(h, b.q[i]), "", caption, t)
 
     def _jacobian_rows(self, result, indices=None) -> None:
         """``--input``: one Jacobian table per line as text (:meth:`_text_table`), as rich would print them;
@@ -564,24 +653,22 @@ class TableRenderer(Renderer):
                                                                   else "")
             # the measure and the rule, never a formula that reads as the rule ("x = 0.09 >= 0.001")
             test = f"{m} {self.sig(result.value[0])} (near-singular below {result.limit:g})"
-            g = self._grid(1)
-            g.columns[1].justify = "left"
-            g.columns[1].no_wrap = False  # many singular values, a long test: fold between words, never cut one
-            g.add_row("verdict", Text(text, style=VERDICT_STYLE[verdict if verdict == "singular" or not near
-                                                                else "near-singular"]))
+            # many singular values, a long test: fold between words, never cut one
+            g = Block(None, ["left", "left"], fold=frozenset({1}))
+            g.add_row("verdict", text, style={1: VERDICT_STYLE[verdict if verdict == "singular" or not near
+                                                               else "near-singular"]})
             g.add_row("singular values", "  ".join(self.sig(x) for x in r.singular_values))
             g.add_row("sigma_min", self.sig(r.sigma_min))
             g.add_row("inverse condition", self.sig(r.inverse_condition))
             g.add_row("yoshikawa", self.sig(r.yoshikawa))
             g.add_row("threshold", test)
             g.add_row("rank tolerance", f"{float(r.tol):.3g}")
-            self.print(self._title(h), "", self._q_table(h, b.q[0]), "", g)
+            self._emit(self._title(h), "", self._q_table(h, b.q[0]), "", g)
             if r.cases:
-                t = self._table("case", "joints", numeric_from=2)
-                t.columns[1].no_wrap = False
+                t = Block(["case", "joints"], ["left", "left"], fold=frozenset({1}))
                 for c in r.cases:
                     t.add_row(c.case, ", ".join(c.joints))
-                self.print("", t)
+                self._emit("", t)
             return
         self._singular_table(h).add(self._singular_rows(result))
 
@@ -606,4 +693,6 @@ class TableRenderer(Renderer):
         return self._tipped(h, rows)
 
     def scan(self, result) -> None:
+        from .scan_table import ScanTable
+
         ScanTable(self.console, self.precision, self.deg, result.kinds).render(result.report, result.how)
