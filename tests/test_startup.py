@@ -242,3 +242,34 @@ def test_the_checkout_has_no_module_named_like_a_deferred_one():
     for name in NEVER:
         if name.startswith("screwcli."):
             assert (package / (name.removeprefix("screwcli.").replace(".", "/") + ".py")).is_file(), name
+
+
+# ---------------------------------------------------------------------------------------------- the collector
+def test_the_console_script_collects_garbage_while_the_command_runs(tmp_path):
+    """Off for the start-up only (screwcli/__main__.py): on, with the imports frozen, when the command runs."""
+    code = ("import atexit, gc, sys\n"
+            "from screwcli.cli.commands import fk\n"
+            "run = fk.run\n"
+            "def seen(*a, **k):\n"
+            "    print('COLLECTING', gc.isenabled(), gc.get_freeze_count() > 1000, file=sys.stderr)\n"
+            "    return run(*a, **k)\n"
+            "fk.run = seen\n"
+            "sys.argv = ['screw', 'fk', 'planar_2r', '0.1', '0.2', '--json']\n"
+            "from screwcli.__main__ import main\n"
+            "main()\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=_env(),
+                       cwd=tmp_path, stdin=subprocess.DEVNULL)
+    assert r.returncode == 0, r.stderr
+    assert "COLLECTING True True" in r.stderr
+
+
+def test_the_library_and_the_cli_in_a_process_leave_the_collector_alone():
+    import gc
+
+    from click.testing import CliRunner
+
+    from screwcli.cli import cli
+
+    frozen = gc.get_freeze_count()
+    r = CliRunner().invoke(cli, ["fk", "planar_2r", "0.1", "0.2", "--json"])
+    assert r.exit_code == 0 and gc.isenabled() and gc.get_freeze_count() == frozen

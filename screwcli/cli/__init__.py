@@ -8,6 +8,7 @@ singularity). ``--debug`` (or ``SCREW_DEBUG=1``) shows the traceback of an unexp
 from __future__ import annotations
 
 import errno
+import gc
 import importlib
 import os
 import signal
@@ -79,6 +80,10 @@ class ScrewGroup(click.Group):
         if name not in self.commands and name in self.lazy:
             module = importlib.import_module(f".{self.lazy[name][0]}", __name__)
             self.add_command(getattr(module, name), name)
+            if _state["collect"]:  # the console script's start-up is over (screwcli/__main__.py)
+                _state["collect"] = False
+                gc.freeze()
+                gc.enable()
         return super().get_command(ctx, name)
 
     def invoke(self, ctx):
@@ -192,7 +197,8 @@ class Interrupted(BaseException):
 
 
 _CAUGHT = tuple(getattr(signal, s) for s in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, s))
-_state: dict = {"raised": False, "pending": None}  # pending: the signal raised and not yet ended the run
+# pending: the signal raised and not yet ended the run; collect: turn the garbage collector on as the command runs
+_state: dict = {"raised": False, "pending": None, "collect": False}
 
 
 def _on_signal(signum, frame) -> None:
@@ -262,11 +268,14 @@ def escape_unencodable(stream) -> None:
             pass
 
 
-def main(pending=None):
+def main(pending=None, *, collect_from_the_command: bool = False):
     """The console script. ``pending``: the signals that arrived before our handlers were installed, a signal
     number or the list that the early handler of screwcli/__main__.py appends to; the list is read once ours
-    are installed, so that a signal arriving in between is not lost."""
+    are installed, so that a signal arriving in between is not lost. ``collect_from_the_command``: the garbage
+    collector, off for the start-up, is turned on once the command's module is imported (screwcli/__main__.py)."""
     import warnings
+
+    _state["collect"] = collect_from_the_command
 
     warnings.showwarning = _show_warning
     escape_unencodable(sys.stdout)  # standard error escapes already (Python's default for it)
