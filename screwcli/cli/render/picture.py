@@ -101,11 +101,16 @@ _EXACT: dict[RcKeyType, Any] = {"path.simplify": False, "svg.hashsalt": "screw",
 
 def render_png(fig: Figure, f) -> None:
     """``fig`` as PNG onto the binary stream ``f``: an 8-bit palette image (256 colours chosen for the picture,
-    Floyd-Steinberg dithered), which looks the same as truecolour at half the size or less."""
+    Floyd-Steinberg dithered), which looks the same as truecolour at half the size or less. The figure is rendered
+    to raw RGBA pixels (the truecolour PNG it used to be rendered to, and read back from, was the same pixels, at
+    ~0.1 s of encoding and decoding an 800 x 700 picture)."""
     buf = io.BytesIO()
     with rc_context(_EXACT):
-        fig.savefig(buf, format="png", dpi=DPI, metadata={"Software": None})
-    rgb = Image.open(buf).convert("RGB")
+        fig.savefig(buf, format="rgba", dpi=DPI)
+    w, h = round(fig.get_figwidth() * DPI), round(fig.get_figheight() * DPI)
+    if len(buf.getvalue()) != 4 * w * h:  # not the figure in pixels: a bug, never a wrong picture
+        raise ScrewError(f"the picture came out {len(buf.getvalue())} bytes, not {w} x {h} pixels (this is a bug)")
+    rgb = Image.frombuffer("RGBA", (w, h), buf.getvalue(), "raw", "RGBA", 0, 1).convert("RGB")
     entries = np.array(rgb.quantize(256, method=Image.Quantize.MAXCOVERAGE).getpalette(), dtype=int).reshape(-1, 3)
     off_white = 255 - entries.min(axis=1)
     entries[(off_white <= 8) | (off_white == off_white.min())] = 255  # the background stays pure white
@@ -237,14 +242,16 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
         ax.plot(*scene.tool[:, :3, 3].T, color="#7f8c8d", lw=1, ls=":", gid="tool-path")
         shown.extend(scene.points[:-1].reshape(-1, 3))
     P = scene.points[-1]
+    drawn: list[Artist] = []  # the meshes' triangles: left out of the draw that places the labels
     if meshes is None:
         ax.plot(*P.T, "-o", color=LINK, lw=3.5, ms=3.5, solid_capstyle="round", gid="chain")
     else:
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
         for i, m in enumerate(meshes):
-            ax.add_collection3d(Poly3DCollection(m.vertices[m.faces], facecolor=MESH, edgecolor=MESH_EDGE,
-                                                 linewidths=0.1, alpha=0.9, gid=f"mesh-{i}"))
+            drawn.append(Poly3DCollection(m.vertices[m.faces], facecolor=MESH, edgecolor=MESH_EDGE, linewidths=0.1,
+                                          alpha=0.9, gid=f"mesh-{i}"))
+            ax.add_collection3d(drawn[-1])
             shown.extend(m.vertices)
     shown.extend(P)
     half = 0.13 * reach
@@ -313,7 +320,7 @@ def draw(scene, *, size=(800, 700), view: tuple[float, float] | None = None, deg
                  fontsize=10)
     fig.legend(handles=handles, loc="lower left", bbox_to_anchor=(0.01, 0.005), ncol=2, fontsize=7, frameon=False)
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.92)
-    _place_labels(fig, ax, labels, avoid)
+    _place_labels(fig, ax, labels, avoid, hidden=drawn)
     return fig
 
 
@@ -322,16 +329,24 @@ _RINGS = (0.0, 16.0, 30.0, 46.0, 64.0, 84.0, 106.0)
 _DIRECTIONS = np.radians([45, 135, -45, -135, 0, 180, 90, -90, 22.5, 157.5, -22.5, -157.5])
 
 
-def _place_labels(fig, ax, labels, avoid=None) -> None:
+def _place_labels(fig, ax, labels, avoid=None, hidden=()) -> None:
     """Joint labels where they overlap neither each other nor the ellipsoid (``avoid``, points of its surface):
     each at its anchor if that is free, else at the nearest free place on rings around it, with a thin leader
-    line back to the anchor (``gid="label-<j>"``). Placed in the view's projection, so after the view is set."""
+    line back to the anchor (``gid="label-<j>"``). Placed in the view's projection, so after the view is set,
+    which a draw of the figure fixes: ``hidden`` artists (the meshes' thousands of triangles, half of the time
+    of ``draw --visual``'s drawing) are left out of that draw, which changes neither the view nor a label."""
     from matplotlib.transforms import Bbox
     from mpl_toolkits.mplot3d import proj3d
 
     if not labels:
         return
-    fig.canvas.draw()
+    for a in hidden:
+        a.set_visible(False)
+    try:
+        fig.canvas.draw()
+    finally:
+        for a in hidden:
+            a.set_visible(True)
     renderer = fig.canvas.get_renderer()
     M = ax.get_proj()
 
