@@ -293,3 +293,61 @@ def test_screw_draw_visual_draws_a_robot_names_meshes_within_the_budget(tmp_path
     assert (code, out, err) == (0, "", "")
     groups = _svg_groups((tmp_path / "ur5.svg").read_bytes(), "mesh-")
     assert len(groups) == len(placed) and "chain" not in _svg_groups((tmp_path / "ur5.svg").read_bytes(), "chain")
+
+
+# ---------------------------------------------------------------------------------------------- read without trimesh
+def _mesh_files(robot: str) -> list:
+    from screwcli.model import packages
+
+    src = read_source(robot)
+    pkgs = packages.Packages((), anchor=src.path)
+    return sorted({meshes.resolve(src, r, pkgs) for r in meshes.references(src) if r.element == "visual"})
+
+
+@pytest.mark.slow  # meshes loaded twice
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_meshes_read_without_trimesh_are_trimeshs_triangles(robot):
+    """The drawing's own reader (binary STL, COLLADA through pycollada) gives the triangles trimesh.load does, in
+    its order, corner for corner, to the files' float32 precision (trimesh merges corners that are equal to 8
+    digits into one vertex, the first of them)."""
+    files = _mesh_files(robot)
+    assert files
+    for path in files:
+        read = meshes._triangles(path)
+        assert read is not None, path
+        mesh = trimesh.load(str(path), force="mesh", skip_materials=True)
+        V, F = read
+        atol = 4e-7 * max(1.0, float(np.abs(V).max()))  # float32's epsilon, 1.2e-7, and then some
+        np.testing.assert_allclose(V[F], mesh.vertices[mesh.faces], rtol=0, atol=atol, err_msg=str(path))
+
+
+def test_an_stl_read_without_trimesh_is_trimeshs_and_anything_doubtful_is_left_to_it(tmp_path):
+    stl = cube(tmp_path / "box.stl", 0.1)
+    V, F = meshes._triangles(stl)
+    mesh = trimesh.load(str(stl), force="mesh")
+    np.testing.assert_array_equal(V[F], mesh.vertices[mesh.faces])
+    (tmp_path / "ascii.stl").write_text(trimesh.exchange.stl.export_stl_ascii(mesh))
+    (tmp_path / "short.stl").write_bytes(stl.read_bytes()[:-7])  # cut short: trimesh says what is wrong
+    (tmp_path / "box.obj").write_text(trimesh.exchange.obj.export_obj(mesh))
+    (tmp_path / "bad.dae").write_text("<COLLADA>not quite</COLLADA>")
+    for name in ("ascii.stl", "short.stl", "box.obj", "bad.dae"):
+        assert meshes._triangles(tmp_path / name) is None, name
+
+
+def test_decimate_counts_equal_vertices_once():
+    sphere = trimesh.creation.icosphere(subdivisions=4)  # 5,120 triangles
+    corners = sphere.vertices[sphere.faces].reshape(-1, 3)  # every corner its own vertex, as read from a file
+    merged = meshes.decimate(sphere.vertices, sphere.faces, 500)
+    split = meshes.decimate(corners, np.arange(len(corners)).reshape(-1, 3), 500)
+    np.testing.assert_allclose(split[0][split[1]], merged[0][merged[1]], rtol=0, atol=1e-12)
+
+
+@pytest.mark.slow  # a real drawing
+def test_draw_visual_of_a_robot_name_imports_no_trimesh(tmp_path):
+    code = ("import sys\nsys.argv = ['screw', 'draw', 'ur5', '--home', '--visual', '-o', 'ur5.png']\n"
+            "from screwcli.__main__ import main\ntry:\n    main()\nfinally:\n"
+            "    print('TRIMESH', 'trimesh' in sys.modules, 'scipy' in sys.modules, file=sys.stderr)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                       env={**os.environ, "NO_COLOR": "1"}, stdin=subprocess.DEVNULL)
+    assert r.returncode == 0, r.stderr
+    assert "TRIMESH False False" in r.stderr and (tmp_path / "ur5.png").stat().st_size > 10_000

@@ -123,6 +123,67 @@ def _load(path: Path):
     return mesh, None
 
 
+_STL = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+
+
+def _triangles(path: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(vertices (3F, 3), faces (F, 3))`` of a binary STL or a COLLADA file, read without trimesh, whose import
+    (scipy's spatial module: ~1 s of CPU) was most of ``screw draw --visual``'s time: the triangles
+    ``trimesh.load(force="mesh")`` gives, corner by corner (it merges equal corners into one vertex, which only
+    the drawing's :func:`decimate` would see, and it merges them itself). None for any other file, or any doubt
+    (an ASCII STL, COLLADA in other units than metres, a file pycollada refuses): trimesh reads those.
+    tests/test_visual_meshes.py compares the two on the robots' meshes."""
+    suffix = path.suffix.lower()
+    try:
+        corners: np.ndarray | None
+        if suffix == ".stl":
+            with open(path, "rb") as f:
+                data = f.read()
+            if len(data) < 84 or data[:5].lower() == b"solid":
+                return None
+            count = struct.unpack("<I", data[80:84])[0]
+            if len(data) != 84 + 50 * count:
+                return None
+            corners = np.frombuffer(data, _STL, count, 84)["corners"].reshape(-1, 3).astype(np.float64)
+        elif suffix == ".dae":
+            corners = _collada(path)
+        else:
+            return None
+    except Exception:  # noqa: BLE001 - any doubt: trimesh reads the file (and says why it does not parse)
+        return None
+    if corners is None or not np.all(np.isfinite(corners)):
+        return None
+    return corners, np.arange(len(corners), dtype=np.int64).reshape(-1, 3)
+
+
+def _collada(path: Path) -> np.ndarray | None:
+    """The corners of a COLLADA file's triangles in its scene's frame, as trimesh's reader places them (every
+    geometry's triangle and polygon lists, through the nodes' matrices)."""
+    import collada
+
+    c = collada.Collada(str(path), ignore=[collada.common.DaeError])  # what trimesh ignores (its subclasses)
+    unit = c.assetInfo.unitmeter
+    if c.scene is None or (unit is not None and not np.isclose(unit, 1.0)):
+        return None
+    parts: list[np.ndarray] = []
+
+    def visit(node, matrix) -> None:
+        if isinstance(node, collada.scene.GeometryNode):
+            for primitive in node.geometry.primitives:
+                if isinstance(primitive, collada.polylist.Polylist):
+                    primitive = primitive.triangleset()
+                if isinstance(primitive, collada.triangleset.TriangleSet) and primitive.vertex is not None:
+                    v = np.asarray(primitive.vertex, dtype=np.float64)[primitive.vertex_index].reshape(-1, 3)
+                    parts.append(v @ matrix[:3, :3].T + matrix[:3, 3])
+        elif isinstance(node, collada.scene.Node) and node.children is not None:
+            for child in node.children:
+                visit(child, matrix @ node.matrix)
+
+    for node in c.scene.nodes:
+        visit(node, np.eye(4))
+    return np.concatenate(parts) if parts else np.zeros((0, 3))
+
+
 def _empty_stl(path: Path) -> str | None:
     """For an STL file trimesh read no triangle from (it reads a broken STL as an empty one): why it is corrupt,
     or None when it is a well-formed STL of no triangles."""
@@ -225,12 +286,22 @@ class LinkMesh(NamedTuple):
     faces: np.ndarray
 
 
+class _Triangles(NamedTuple):
+    """A mesh read by :func:`_triangles`: what :func:`placed` reads of trimesh's."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+
+
 def decimate(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[np.ndarray, np.ndarray]:
     """At most ``max_faces`` triangles of the same shape: vertex clustering (the vertices in each cell of a grid
-    become their mean; triangles that collapse are dropped), the grid coarsened until few enough remain."""
+    become their mean; triangles that collapse are dropped), the grid coarsened until few enough remain. Equal
+    vertices count once in a mean (a mesh read corner by corner decimates as one whose corners were merged)."""
     V, F = np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64)
     if len(F) <= max_faces:
         return V, F
+    V, same = np.unique(V, axis=0, return_inverse=True)
+    F = same.reshape(-1)[F]
     lo = V.min(axis=0)
     extent = float((V.max(axis=0) - lo).max()) or 1.0
     n = max(2, int(np.sqrt(max_faces)))
@@ -284,7 +355,8 @@ def placed(robot, chain, q, overrides=(), *, max_faces: int = MAX_FACES, environ
             why = _unreadable(path)
             if why is None:
                 if path not in loaded:
-                    loaded[path] = _load(path)
+                    read = _triangles(path)
+                    loaded[path] = (_Triangles(*read), None) if read is not None else _load(path)
                 mesh, why = loaded[path]
                 if mesh is not None and not len(mesh.faces):
                     why = "no triangles"
