@@ -351,3 +351,17 @@ def test_draw_visual_of_a_robot_name_imports_no_trimesh(tmp_path):
                        env={**os.environ, "NO_COLOR": "1"}, stdin=subprocess.DEVNULL)
     assert r.returncode == 0, r.stderr
     assert "TRIMESH False False" in r.stderr and (tmp_path / "ur5.png").stat().st_size > 10_000
+
+
+def test_merged_rows_are_the_distinct_rows_even_when_keys_collide(monkeypatch):
+    rng = np.random.default_rng(3)
+    V = rng.normal(size=(50, 3))[rng.integers(0, 50, 400)]
+    V[:, 2] = np.round(V[:, 2])  # few distinct z
+    rows, index = meshes._merged(V)
+    np.testing.assert_array_equal(rows[index], V)
+    assert len(rows) == len(np.unique(V, axis=0))
+    # keys of z alone: rows that differ share keys, and are still told apart (by the exact sort)
+    monkeypatch.setattr(meshes, "_MIX", (np.uint64(0), np.uint64(0)))
+    rows2, index2 = meshes._merged(V)
+    np.testing.assert_array_equal(rows2[index2], V)
+    assert len(rows2) == len(rows)

@@ -293,6 +293,27 @@ class _Triangles(NamedTuple):
     faces: np.ndarray
 
 
+_MIX = (np.uint64(0x9E3779B97F4A7C15), np.uint64(0xC2B2AE3D27D4EB4F))  # odd multipliers that mix a row's bits
+
+
+def _merged(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(rows, index)``: the distinct rows of ``V`` ``(N, 3)`` and which one each row is (``rows[index] == V``).
+
+    By a 64-bit key of each row's bits, one 1-D sort (``np.unique(V, axis=0)`` sorts rows field by field, ten
+    times slower: a second on the Panda's 300,000 corners); two rows that share a key and differ, which the check
+    finds, are sorted by ``np.unique`` after all.
+    """
+    bits = np.ascontiguousarray(V, dtype=np.float64).view(np.uint64).reshape(-1, 3)
+    key = (bits[:, 0] * _MIX[0]) ^ (bits[:, 1] * _MIX[1]) ^ bits[:, 2]
+    keys, index = np.unique(key, return_inverse=True)
+    index = index.reshape(-1)
+    rows = np.empty((len(keys), 3))
+    rows[index] = V
+    if not np.array_equal(rows[index], V):
+        rows, index = np.unique(V, axis=0, return_inverse=True)
+    return rows, index.reshape(-1)
+
+
 def decimate(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[np.ndarray, np.ndarray]:
     """At most ``max_faces`` triangles of the same shape: vertex clustering (the vertices in each cell of a grid
     become their mean; triangles that collapse are dropped), the grid coarsened until few enough remain. Equal
@@ -300,8 +321,8 @@ def decimate(vertices: np.ndarray, faces: np.ndarray, max_faces: int) -> tuple[n
     V, F = np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64)
     if len(F) <= max_faces:
         return V, F
-    V, same = np.unique(V, axis=0, return_inverse=True)
-    F = same.reshape(-1)[F]
+    V, same = _merged(V)
+    F = same[F]
     lo = V.min(axis=0)
     extent = float((V.max(axis=0) - lo).max()) or 1.0
     n = max(2, int(np.sqrt(max_faces)))
