@@ -32,8 +32,8 @@ from screwcli.model import robots
 # the inverse kinematics, xacro for a URDF without xacro, the meshes' yourdfpy and trimesh, the cluster's dask.
 NEVER = ("rich", "yourdfpy", "trimesh", "dask", "distributed", "screwcli.kinematics.analytic",
          "screwcli.kinematics.families_small", "screwcli.kinematics.families6r", "screwcli.kinematics.ik",
-         "screwcli.kinematics.subproblems", "screwcli.model.xacro", "screwcli.model.packages",
-         "screwcli.analysis.scan")
+         "screwcli.kinematics.subproblems", "screwcli.kinematics.search", "screwcli.model.xacro",
+         "screwcli.model.packages", "screwcli.analysis.scan")
 NOT_FOR_A_PATH = ("screwcli.model.robots", "tomllib")  # a URDF path needs no names table
 Q = ["0", "-1.57", "1.2", "0", "0", "0"]
 
