@@ -36,6 +36,7 @@ if TYPE_CHECKING:
 
 METHODS = ("auto", "analytic", "numeric")
 SWEEP = 32  # values of a swept joint, by default
+SEED_LOCKS = 5  # values of the locked joint whose closed forms seed Chain._seeded_ik (measured, not used by auto)
 MAX_SWEEP = 100_000  # the most a sweep may ask for (each value a closed-form solve of every target)
 
 
@@ -409,6 +410,8 @@ class Chain:
         if closed is None:
             if lock:
                 raise ScrewError("lock holds joints for the closed form; the numeric solver moves every joint")
+            # a redundant chain stays with the numeric solver's own restarts: seeding them from the closed forms
+            # of locked variants (_seeded_ik) was measured slower on the Panda and the iiwa (docs/ik.md)
             r = solve_ik(self, target, q0, **options)
             shape = r.success.shape
             return IKAnswer(*r, np.full(shape, "numeric", dtype=object), np.full(shape, "", dtype=object),
@@ -484,6 +487,99 @@ class Chain:
                 a.reshape(batch) for a in (success, perr, rerr, iters, methods, branch, singular))
             free = free.reshape(batch + (n,))
         return IKAnswer(q, success, perr, rerr, iters, methods, branch, singular, free, swept)
+
+    def _seed_joint(self, decomposition_tol: float) -> str | None:
+        """The joint whose lock leaves a closed form to seed the numeric solver of a redundant chain with (the
+        first from the tip that does, at the middle of its range: the Panda's and the iiwa's joint 7), or None:
+        a chain of six variables or fewer, or none that decomposes (the numeric solver alone)."""
+        if self.n <= 6:
+            return None
+        key = ("seed", float(decomposition_tol))
+        cache = self._derived.closed_forms
+        if key not in cache:
+            cache[key] = None
+            for i in reversed(range(self.n)):
+                lo, hi = float(self.lower[i]), float(self.upper[i])
+                if not (np.isfinite(lo) and np.isfinite(hi)):
+                    continue
+                try:
+                    self.decomposition({self.joint_names[i]: 0.5 * (lo + hi)}, tol=decomposition_tol)
+                except analytic.NoClosedForm:
+                    continue
+                cache[key] = self.joint_names[i]
+                break
+        return cache[key]
+
+    def _seeded_ik(self, target, q0=None, joint: str | None = None,
+                   decomposition_tol: float = analytic.DECOMPOSITION_TOL, **options) -> IKResult:
+        """The numeric solver, seeded for the targets its first start misses: its start 0 (``q0``) for every
+        target, then for each one not reached, start 0 again from the closed-form solution of the chain with
+        ``joint`` locked nearest ``q0`` (``SEED_LOCKS`` values of the joint, the middle of its range first, each
+        tried on the targets still without one; none valid: the closed form's least-bad answer), and its random
+        restarts after that. The iterations of both are counted. ``joint``: default :meth:`_seed_joint`'s (a
+        chain without one raises NoClosedForm). Not what ``auto`` does (measured slower: docs/ik.md); kept for
+        ``tests/benchmarks/bench_ik.py``, which measures it against the numeric solver on the same targets."""
+        joint = joint or self._seed_joint(decomposition_tol)
+        if joint is None:
+            raise analytic.NoClosedForm("no joint of the chain leaves a closed form when locked")
+        t = check_targets(target)
+        batch = t.shape[:-2]
+        n = self.n
+        first = solve_ik(self, t, q0, **{**options, "restarts": 0})
+        if np.all(first.success):
+            return first
+        flat = t.reshape(-1, 4, 4)
+        near = np.broadcast_to(self._centre() if q0 is None else self.check_q(q0), batch + (n,)).reshape(-1, n)
+        out = [np.array(a).reshape((-1,) + a.shape[len(batch):]) for a in first]
+        todo = np.flatnonzero(~out[1])
+        seeds = self._locked_seeds(flat[todo], near[todo], joint, decomposition_tol, options)
+        r = solve_ik(self, flat[todo], seeds, **options)
+        tol_p, tol_r = tolerances(self, options.get("tol"))
+        better = r.success | (np.maximum(r.position_error / tol_p, r.rotation_error / tol_r)
+                              < np.maximum(out[2][todo] / tol_p, out[3][todo] / tol_r))
+        idx = todo[better]
+        for a, b in zip(out[:4], r[:4], strict=True):
+            a[idx] = b[better]
+        out[4][todo] += r.iterations
+        return IKResult(*(a.reshape(batch + a.shape[1:]) for a in out))
+
+    def _locked_seeds(self, T, near, joint: str, decomposition_tol: float, options) -> np.ndarray:
+        """A start ``(m, n)`` for each target ``T`` ``(m, 4, 4)``: the valid closed-form solution nearest ``near``
+        with ``joint`` held at the first of ``SEED_LOCKS`` values that has one (the middle of its range, then
+        values ever farther from it), else the least-bad closed-form answer over them all, within the limits."""
+        i = self.joint_names.index(joint)
+        lo, hi = float(self.lower[i]), float(self.upper[i])
+        k = np.arange(SEED_LOCKS)
+        # 0, +1, -1, +2, -2, ... steps of a (SEED_LOCKS + 1)-th of the range from the middle
+        values = 0.5 * (lo + hi) + (hi - lo) / (SEED_LOCKS + 1) * np.where(k % 2, (k + 1) // 2, -(k // 2))
+        rev = np.array(self.variable_kinds) != "prismatic"
+        tol_p, tol_r = tolerances(self, options.get("tol"))
+        seeds = near.copy()
+        found = np.zeros(len(T), dtype=bool)
+        best = np.full(len(T), np.inf)
+        for v in values:
+            todo = np.flatnonzero(~found)
+            if not todo.size:
+                break
+            try:
+                s = self.ik_all(T[todo], {joint: float(v)}, unique=True, limits=options.get("limits", True),
+                                tol=options.get("tol"), decomposition_tol=decomposition_tol)
+            except analytic.NoClosedForm:  # (the family found at the middle of the range, not at this value)
+                continue
+            d = s.q - near[todo, None, :]
+            d[..., rev] = wrap_angle(d[..., rev])
+            dist = np.where(s.valid, np.linalg.norm(d, axis=-1), np.inf)
+            bad = np.maximum(s.position_error / tol_p, s.rotation_error / tol_r)
+            bad = np.where(np.isfinite(bad) & ~s.valid, bad, np.inf)
+            ok = s.valid.any(axis=-1)
+            pick = np.where(ok, np.argmin(dist, axis=-1), np.argmin(bad, axis=-1))
+            q = np.take_along_axis(s.q, pick[:, None, None], axis=-2)[:, 0]
+            least = np.take_along_axis(bad, pick[:, None], axis=-1)[:, 0]
+            take = (ok | (least < best[todo])) & np.all(np.isfinite(q), axis=-1)
+            seeds[todo[take]] = q[take]
+            best[todo] = np.where(ok, 0.0, np.minimum(least, best[todo]))
+            found[todo[ok]] = True
+        return np.clip(seeds, self.lower, self.upper)  # (a least-bad answer may lie outside them)
 
     def _centre(self) -> np.ndarray:
         lo, hi = self.lower, self.upper

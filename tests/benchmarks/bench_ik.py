@@ -14,6 +14,9 @@ together, so the batch does not wait on its worst target). The peers, measured i
 - the Robotics Toolbox's ``ik_LM`` (its C++ Levenberg-Marquardt) on its own Panda model (``models.ETS.Panda``),
   where ``roboticstoolbox-python`` is installed (it is not a test extra: it brings ~50 MB of meshes).
 
+It also times the numeric solver seeded from closed forms of the chain with joint 7 locked (``Chain._seeded_ik``,
+#17 item 4: what ``auto`` would do on a redundant arm if it paid) on the same targets.
+
 Prints success rate, median and worst residual, solves per second and the ratio to the Pinocchio loop; never
 fails on time (a program, not a test).
 """
@@ -188,6 +191,8 @@ def main(argv=None) -> int:
     ap.add_argument("--doc-n", type=int, default=200, help="of them, for Pinocchio's documented loop (default 200)")
     ap.add_argument("--rtb-n", type=int, default=1_000, help="targets for the Robotics Toolbox (default 1000)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-seeded", dest="seeded", action="store_false",
+                    help="leave out the numeric solver seeded from closed forms with joint 7 locked")
     args = ap.parse_args(argv)
     path = erd_path("panda_description/urdf/panda.urdf")
     chain = screwcli.load(path, tip="panda_hand")
@@ -219,6 +224,15 @@ def main(argv=None) -> int:
                     small_r.position_error, small_r.rotation_error, cpu_s))
     small = rows[-1]
     same_small = np.array_equal(small_r.q, r.q[:s])
+    if args.seeded:  # #17 item 4: the same solver, the targets its first start misses seeded from locked closed forms
+        for targets in (T, T[:s]):
+            best, cpu_best = float("inf"), float("inf")
+            for _ in range(args.repeat):
+                t, c = time.perf_counter(), time.process_time()
+                sr = chain._seeded_ik(targets, seed=args.seed)
+                best, cpu_best = min(best, time.perf_counter() - t), min(cpu_best, time.process_time() - c)
+            rows.append(Row(f"screw  seeded from joint 7 locked (Chain._seeded_ik), {len(targets):,} targets",
+                            len(targets), best, sr.success, sr.position_error, sr.rotation_error, cpu_best))
     iterations = r.iterations
     os.environ["SCREW_THREADS"] = "1"
     r1 = chain.ik(T[: args.n // 2], seed=args.seed, method="numeric")  # half the batch, 1 thread: the same answers
