@@ -627,8 +627,7 @@ class _Starts:
     def __call__(self, k: np.ndarray) -> np.ndarray:
         out = np.empty((len(k), self.prob.chain.n))
         block = k // BLOCK
-        for b in np.unique(block):
-            b = int(b)
+        for b in sorted(set(block.tolist())):  # (np.unique's first call imports numpy.ma: 20-90 ms)
             rows = self.blocks.get(b)
             if rows is None:
                 if len(self.blocks) >= 8:
