@@ -492,6 +492,8 @@ class Chain:
         """The joint whose lock leaves a closed form to seed the numeric solver of a redundant chain with (the
         first from the tip that does, at the middle of its range: the Panda's and the iiwa's joint 7), or None:
         a chain of six variables or fewer, or none that decomposes (the numeric solver alone)."""
+        from ..kinematics import analytic  # (the IK modules are imported on first use)
+
         if self.n <= 6:
             return None
         key = ("seed", float(decomposition_tol))
@@ -510,8 +512,8 @@ class Chain:
                 break
         return cache[key]
 
-    def _seeded_ik(self, target, q0=None, joint: str | None = None,
-                   decomposition_tol: float = analytic.DECOMPOSITION_TOL, **options) -> IKResult:
+    def _seeded_ik(self, target, q0=None, joint: str | None = None, decomposition_tol: float | None = None,
+                   **options) -> IKResult:
         """The numeric solver, seeded for the targets its first start misses: its start 0 (``q0``) for every
         target, then for each one not reached, start 0 again from the closed-form solution of the chain with
         ``joint`` locked nearest ``q0`` (``SEED_LOCKS`` values of the joint, the middle of its range first, each
@@ -519,6 +521,12 @@ class Chain:
         restarts after that. The iterations of both are counted. ``joint``: default :meth:`_seed_joint`'s (a
         chain without one raises NoClosedForm). Not what ``auto`` does (measured slower: docs/ik.md); kept for
         ``tests/benchmarks/bench_ik.py``, which measures it against the numeric solver on the same targets."""
+        from ..kinematics import analytic
+        from ..kinematics.ik import IKResult, check_targets, tolerances
+        from ..kinematics.ik import solve as solve_ik
+
+        if decomposition_tol is None:
+            decomposition_tol = analytic.DECOMPOSITION_TOL
         joint = joint or self._seed_joint(decomposition_tol)
         if joint is None:
             raise analytic.NoClosedForm("no joint of the chain leaves a closed form when locked")
@@ -547,6 +555,10 @@ class Chain:
         """A start ``(m, n)`` for each target ``T`` ``(m, 4, 4)``: the valid closed-form solution nearest ``near``
         with ``joint`` held at the first of ``SEED_LOCKS`` values that has one (the middle of its range, then
         values ever farther from it), else the least-bad closed-form answer over them all, within the limits."""
+        from ..kinematics import analytic
+        from ..kinematics.ik import tolerances
+        from ..kinematics.subproblems import wrap_angle
+
         i = self.joint_names.index(joint)
         lo, hi = float(self.lower[i]), float(self.upper[i])
         k = np.arange(SEED_LOCKS)
