@@ -88,7 +88,10 @@ def test_subproblem5_recovers_the_three_rotations(shape, data):
     ex = lambda xi: xi[..., None, :]  # noqa: E731
     left = apply(motion(ex(xi1), s.theta1), ex(p))
     right = apply(motion(ex(xi2), s.theta2) @ motion(ex(xi3), s.theta3), ex(q))
-    scale = np.maximum(1.0, np.maximum(np.linalg.norm(p - r2, axis=-1), np.linalg.norm(q - r2, axis=-1)))
+    # the tolerance's scale as subproblem5 defines it: distances from the point of axis 2 nearest the origin (the
+    # point r2 drawn here is another point of that axis, which the twist does not carry)
+    foot2 = r2 - w2 * np.sum(w2 * r2, axis=-1, keepdims=True)
+    scale = np.maximum(1.0, np.maximum(np.linalg.norm(p - foot2, axis=-1), np.linalg.norm(q - foot2, axis=-1)))
     miss = np.linalg.norm(left - right, axis=-1)
     assert np.all(miss[s.valid] <= 1e-9 * np.broadcast_to(scale[..., None], miss.shape)[s.valid])
     assert_distinct(np.stack([s.theta1, s.theta2, s.theta3], -1), s.valid)

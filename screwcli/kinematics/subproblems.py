@@ -626,7 +626,8 @@ def subproblem5(xi1, xi2, xi3, p, q, *, tol: float = TOL) -> Subproblem5:
     Args:
         xi1, xi2, xi3: ``(..., 6)`` zero-pitch unit twists.
         p, q: ``(..., 3)`` points.
-        tol: existence tolerance, metres times ``max(1, |p - r2|, |q - r2|)``.
+        tol: existence tolerance, metres times ``max(1, |p - r2|, |q - r2|)``, ``r2`` the point of axis 2
+            nearest the origin.
 
     Returns:
         Subproblem5 with four slots ``(..., 4)``, sorted by ``theta1`` in ``(-pi, pi]``; ``valid`` where the
