@@ -130,8 +130,9 @@ def test_default_chain_is_yourdfpys(name):
     np.testing.assert_allclose(chain.fk(q), model.get_transform(chain.tip, chain.base), atol=1e-12, rtol=0)
 
 
-# Every kinematic command, as a user types it, each in a fresh interpreter whose -X importtime report (every
-# module it imported, by Python itself) must name neither yourdfpy nor trimesh.
+# Every kinematic command, as a user types it, each in a fresh interpreter whose sys.modules at exit must hold
+# neither yourdfpy nor trimesh. (Not -X importtime's report: it leaves out modules imported through
+# importlib.import_module, as the command modules and the deferred imports are.)
 KINEMATIC = [
     ["fk", "panda", "0", "-0.785", "0", "-2.356", "0", "1.571", "0.785"],
     ["jacobian", "ur5", "0", "-1.57", "1.2", "0", "0", "0"],
@@ -144,13 +145,24 @@ KINEMATIC = [
 ]
 
 
+_LIST_MODULES = """
+import atexit, sys
+listing = sys.argv.pop()
+atexit.register(lambda: open(listing, "w").write("\\n".join(sorted(sys.modules))))
+sys.argv = ["screw", *sys.argv[1:]]
+from screwcli.__main__ import main
+main()
+"""
+
+
 @pytest.mark.parametrize("args", KINEMATIC, ids=[a[0] for a in KINEMATIC])
 def test_kinematic_commands_never_import_yourdfpy_or_trimesh(args, tmp_path):
     env = {**os.environ, "NO_COLOR": "1", "COLUMNS": "80"}
-    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "screwcli", *args], capture_output=True,
+    listing = tmp_path / "modules.txt"
+    r = subprocess.run([sys.executable, "-c", _LIST_MODULES, *args, str(listing)], capture_output=True,
                        text=True, timeout=120, env=env, cwd=tmp_path, stdin=subprocess.DEVNULL)
-    imported = [line.rsplit("|", 1)[-1].strip() for line in r.stderr.splitlines() if line.startswith("import time:")]
-    assert "screwcli.model.loader" in imported and "numpy" in imported  # the report is whole: it saw the loader
     assert r.returncode in (0, 1), r.stderr[-2000:]
+    imported = listing.read_text().split()
+    assert "screwcli.model.loader" in imported and "numpy" in imported  # the list is whole: it saw the loader
     heavy = [m for m in imported if m.split(".")[0] in ("yourdfpy", "trimesh")]
     assert heavy == []
