@@ -210,6 +210,21 @@ def _cross(a, b):
     return a[_NEXT] * b[_AFTER] - a[_AFTER] * b[_NEXT]
 
 
+def _far_axis(Rf: np.ndarray, cf: np.ndarray, sf: np.ndarray) -> np.ndarray:
+    """Unit axes ``(3, >= n)`` of rotations ``Rf (3, 3, n)`` beyond a quarter turn (``cos cf < 0``), signed along
+    ``sf (3, n)`` (their ``sin(theta) omega``): ``(R + R^T)/2 - cos I = (1 - cos) omega omega^T``, its largest
+    column. Padded as :func:`_pad` pads; the caller takes the first ``n`` columns."""
+    B = 0.5 * (Rf + Rf.transpose(1, 0, 2))
+    B[0, 0] -= cf
+    B[1, 1] -= cf
+    B[2, 2] -= cf
+    col = B[:, np.argmax(B[[0, 1, 2], [0, 1, 2]], axis=0), np.arange(cf.size)]
+    col, sf = _pad(col, sf)
+    axis = col / np.sqrt(_sum("in,in->n", col, col))
+    axis *= np.where(_sum("in,in->n", axis, sf) < 0.0, -1.0, 1.0)
+    return axis
+
+
 def body_error(g, target):
     """The body twist error ``V_b = log(g^-1 g_d)^vee`` ``(6, N)``, ``|p_d - p|`` and the rotation angle ``(N,)``
     for poses ``g`` and ``target`` ``(4, 4, N)`` (batch-last).
@@ -242,16 +257,7 @@ def body_error(g, target):
     e[3:] = w
     far = np.flatnonzero(cos < 0.0)
     if far.size:  # beyond a quarter turn the axis comes from (R + R^T)/2 - cos I = (1 - cos) omega omega^T
-        Rf, cf = Re[:, :, far], cos[far]
-        B = 0.5 * (Rf + Rf.transpose(1, 0, 2))
-        B[0, 0] -= cf
-        B[1, 1] -= cf
-        B[2, 2] -= cf
-        col = B[:, np.argmax(B[[0, 1, 2], [0, 1, 2]], axis=0), np.arange(far.size)]
-        sf = s[:, far]
-        col, sf = _pad(col, sf)
-        axis = col / np.sqrt(_sum("in,in->n", col, col))
-        axis *= np.where(_sum("in,in->n", axis, sf) < 0.0, -1.0, 1.0)
+        axis = _far_axis(Re[:, :, far], cos[far], s[:, far])
         tf = theta[far]
         wf = axis[:, : far.size] * tf
         half = 0.5 * tf
@@ -445,16 +451,7 @@ def hybrid_error(Rd, pd, Rt, p, e):
     np.multiply(s, np.divide(theta, sin, out=np.ones(N), where=sin > 0), out=w)  # theta / sin(theta), 1 at 0
     far = (cos < 0.0).nonzero()[0]
     if far.size:  # beyond a quarter turn the axis comes from (R + R^T)/2 - cos I = (1 - cos) omega omega^T
-        Rf, cf = Rs[:, :, far], cos[far]
-        B = 0.5 * (Rf + Rf.transpose(1, 0, 2))
-        B[0, 0] -= cf
-        B[1, 1] -= cf
-        B[2, 2] -= cf
-        col = B[:, np.argmax(B[[0, 1, 2], [0, 1, 2]], axis=0), np.arange(far.size)]
-        sf = s[:, far]
-        col, sf = _pad(col, sf)
-        axis = col / np.sqrt(_sum("in,in->n", col, col))
-        axis *= np.where(_sum("in,in->n", axis, sf) < 0.0, -1.0, 1.0)
+        axis = _far_axis(Rs[:, :, far], cos[far], s[:, far])
         w[:, far] = axis[:, : far.size] * theta[far]
     t2 = theta * theta
     half = 0.5 * theta
